@@ -1,0 +1,133 @@
+//! What one scalar velocity loop looks like to the composed controller.
+
+use crate::error::Error;
+
+/// Run-time problems seen in one sample of one channel.
+///
+/// Whenever any flag is set the channel's state (observer, integral) was left
+/// as it was, and its output is the last input that was applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Faults {
+    /// The reference was NaN or infinite.
+    pub reference: bool,
+    /// The measurement was NaN or infinite.
+    pub measurement: bool,
+    /// Finite inputs produced a non-finite command (overflow).
+    pub numeric: bool,
+}
+
+impl Faults {
+    /// True when any flag is set.
+    #[must_use]
+    pub fn any(&self) -> bool {
+        self.reference || self.measurement || self.numeric
+    }
+}
+
+/// Every term of one channel's sample, for logging and tuning.
+///
+/// Units are the channel's: input units N·m (angular) or N (linear), output
+/// units rad/s or m/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ChannelOutput<T> {
+    /// Measured output `y` used this sample.
+    pub measurement: T,
+    /// Tracking error `e = reference − y` (eqs. 19, 21).
+    pub error: T,
+    /// Proportional term `kP·e`.
+    pub proportional: T,
+    /// Integral term `kI·∫e`.
+    pub integral: T,
+    /// The integral `∫e` (output units × s) this sample's integral term used.
+    pub integral_state: T,
+    /// Disturbance estimate `x̂₂` that was cancelled (zero for a law without
+    /// an observer).
+    pub disturbance: T,
+    /// Unbounded command `−x̂₂ + kP·e + kI·∫e` (eqs. 18, 20).
+    pub command: T,
+    /// Command after the channel's symmetric bound.
+    pub output: T,
+    /// Input that actually acted (after the mixer), as committed.
+    pub applied: T,
+    /// `applied` differs from `command`: a bound was active.
+    pub saturated: bool,
+    /// Run-time faults of this sample.
+    pub faults: Faults,
+}
+
+impl<T: nalgebra::RealField + Copy> ChannelOutput<T> {
+    /// The output of a faulted sample: hold `last`, every other term zero.
+    pub(crate) fn hold(last: T, faults: Faults) -> Self {
+        let z = T::zero();
+        Self {
+            measurement: z,
+            error: z,
+            proportional: z,
+            integral: z,
+            integral_state: z,
+            disturbance: z,
+            command: last,
+            output: last,
+            applied: last,
+            saturated: false,
+            faults,
+        }
+    }
+}
+
+/// One scalar velocity loop run in two phases, so that a mixer can sit
+/// between the command and the input that really acts.
+///
+/// 1. [`propose`](Self::propose) computes this sample's command without
+///    changing state;
+/// 2. the caller applies it (through a [`TrackMixer`](crate::TrackMixer),
+///    say) and passes the applied value to [`commit`](Self::commit), which
+///    advances the state with it.
+///
+/// [`step`](Self::step) does both for a channel used alone, with its own
+/// bound as the only limit.
+pub trait Channel<T: nalgebra::RealField + Copy> {
+    /// Command for this sample; changes nothing.
+    fn propose(&self, reference: T, measurement: T) -> ChannelOutput<T>;
+
+    /// Advances the state with the input that was applied after `proposal`.
+    /// A faulted proposal changes nothing; a non-finite `applied` is replaced
+    /// by the proposal's bounded output.
+    fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T);
+
+    /// Sample period `T` (s) the channel was built for.
+    fn period(&self) -> T;
+
+    /// Symmetric bound on the channel's output (input units).
+    fn output_limit(&self) -> T;
+
+    /// Bumpless start from a measured output and the input acting now (for
+    /// a switch from manual to automatic control).
+    ///
+    /// # Errors
+    /// A non-finite argument; nothing is changed then.
+    fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error>;
+
+    /// One sample of the channel alone: propose, apply the bounded output,
+    /// commit.
+    fn step(&mut self, reference: T, measurement: T) -> ChannelOutput<T> {
+        let mut out = self.propose(reference, measurement);
+        let applied = out.output;
+        self.commit(&mut out, applied);
+        out
+    }
+}
+
+/// A configuration that validates and builds into a [`Channel`].
+pub trait ChannelConfig<T: nalgebra::RealField + Copy> {
+    /// The runtime channel.
+    type Channel: Channel<T>;
+
+    /// Validates and builds.
+    ///
+    /// # Errors
+    /// See the implementing configuration.
+    fn build(&self) -> Result<Self::Channel, Error>;
+}

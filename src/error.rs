@@ -1,0 +1,95 @@
+//! The one error type of the crate.
+
+use core::fmt;
+
+/// Why a parameter was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ErrorKind {
+    /// The value is NaN or infinite.
+    NonFinite,
+    /// The value must be strictly positive.
+    NonPositive,
+    /// The continuous-time loop or observer built from these gains is not
+    /// asymptotically stable (its matrix is not Hurwitz).
+    NotHurwitz,
+    /// The discrete-time recursion actually run at the sample period is
+    /// unstable: its spectral radius (reported) is not below one.
+    UnstableDiscretization {
+        /// Spectral radius of the discrete error dynamics.
+        spectral_radius: f64,
+    },
+    /// Two parts that must agree do not (for example the two channels of a
+    /// [`VelocityController`](crate::VelocityController) run at different
+    /// sample periods).
+    Mismatch,
+}
+
+/// A refused configuration or run-time argument: which parameter, and why.
+///
+/// `channel` is filled in by composed controllers (`"angular"` or
+/// `"linear"`) so that an error in a two-channel configuration says where it
+/// is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Error {
+    /// The channel the parameter belongs to, when the error comes from a
+    /// composed controller.
+    pub channel: Option<&'static str>,
+    /// The parameter's name as it appears in the configuration.
+    pub parameter: &'static str,
+    /// Why it was refused.
+    pub kind: ErrorKind,
+}
+
+impl Error {
+    pub(crate) const fn new(parameter: &'static str, kind: ErrorKind) -> Self {
+        Self {
+            channel: None,
+            parameter,
+            kind,
+        }
+    }
+
+    pub(crate) fn in_channel(mut self, channel: &'static str) -> Self {
+        self.channel = Some(channel);
+        self
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(channel) = self.channel {
+            write!(f, "{channel} channel: ")?;
+        }
+        let p = self.parameter;
+        match self.kind {
+            ErrorKind::NonFinite => write!(f, "`{p}` is not finite"),
+            ErrorKind::NonPositive => write!(f, "`{p}` must be strictly positive"),
+            ErrorKind::NotHurwitz => write!(
+                f,
+                "`{p}` does not give an asymptotically stable continuous-time loop"
+            ),
+            ErrorKind::UnstableDiscretization { spectral_radius } => write!(
+                f,
+                "`{p}` gives an unstable discrete-time recursion at this sample period \
+                 (spectral radius {spectral_radius:.6} >= 1)"
+            ),
+            ErrorKind::Mismatch => write!(f, "`{p}` differs between parts that must agree"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive<T: nalgebra::RealField + Copy>(
+    parameter: &'static str,
+    value: T,
+) -> Result<T, Error> {
+    if !value.is_finite() {
+        Err(Error::new(parameter, ErrorKind::NonFinite))
+    } else if value <= T::zero() {
+        Err(Error::new(parameter, ErrorKind::NonPositive))
+    } else {
+        Ok(value)
+    }
+}

@@ -1,0 +1,225 @@
+//! From force and torque to left and right track torques (eqs. 9-14).
+
+use nalgebra::{convert, RealField};
+
+use crate::error::{positive, Error};
+
+/// What to give up when a track's motor cannot deliver its share.
+///
+/// Per-track clipping is the paper's eq. 12. It is the simplest, but when
+/// one track saturates both the applied force and the applied torque change,
+/// and in a hard turn at speed most of the turning torque can be lost. The
+/// other two policies choose what to keep:
+///
+/// | policy | keeps | gives up |
+/// |---|---|---|
+/// | [`PerTrack`](Self::PerTrack) | each track's own command up to its limit | both `F` and `τ`, in no particular proportion |
+/// | [`YawPriority`](Self::YawPriority) | the turning torque `τ` (up to `τ̄max`) | forward force first |
+/// | [`Proportional`](Self::Proportional) | the ratio `τ/F` (the commanded curvature of the push) | both magnitudes, scaled by one factor |
+///
+/// Yaw priority suits path following in tight spaces (heading errors are
+/// what make a tracked robot leave its path); proportional scaling keeps the
+/// direction of the command and so the shape of the manoeuvre, at the cost of
+/// slowing both loops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum SaturationPolicy {
+    /// Clip each track to `±τ_max` independently (eq. 12).
+    #[default]
+    PerTrack,
+    /// Clip `τ` to `±τ̄max`, then shrink `F` until both tracks fit.
+    YawPriority,
+    /// Scale `F` and `τ` by one factor so that the larger track fits.
+    Proportional,
+}
+
+/// Plain-data geometry and limits of a [`TrackMixer`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MixerConfig<T> {
+    /// Track (sprocket) height `d` (m): a track torque `τᵢ` pushes with
+    /// `Fᵢ = 2τᵢ/d` (eq. 9).
+    pub track_height: T,
+    /// Distance `D` between the two tracks (m).
+    pub track_spacing: T,
+    /// Torque limit `τ_max` of each track motor (N·m).
+    pub torque_limit: T,
+    /// Saturation policy.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub policy: SaturationPolicy,
+}
+
+impl<T: RealField + Copy> MixerConfig<T> {
+    /// Geometry that yields the given channel limits `F_max = 4τ_max/d` and
+    /// `τ̄max = 2Dτ_max/d` (eqs. 13-14) for a chosen track height `d`: the
+    /// paper reports only the two limits for its robot.
+    #[must_use]
+    pub fn from_limits(force_limit: T, torque_limit: T, track_height: T) -> Self {
+        let two: T = convert(2.0);
+        let four: T = convert(4.0);
+        Self {
+            track_height,
+            track_spacing: two * torque_limit / force_limit,
+            torque_limit: force_limit * track_height / four,
+            policy: SaturationPolicy::PerTrack,
+        }
+    }
+}
+
+/// Result of one [`TrackMixer::mix`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MixOutput<T> {
+    /// Left track torque `τ_l` (N·m), within `±τ_max`.
+    pub left: T,
+    /// Right track torque `τ_r` (N·m), within `±τ_max`.
+    pub right: T,
+    /// Force the two track torques apply, `F = 2(τ_r + τ_l)/d` (N).
+    pub force: T,
+    /// Yaw torque they apply, `τ = D(τ_r − τ_l)/d` (N·m).
+    pub torque: T,
+    /// The left track's torque differs from its unsaturated value (eq. 11).
+    pub left_saturated: bool,
+    /// The right track's torque differs from its unsaturated value (eq. 10).
+    pub right_saturated: bool,
+    /// A non-finite force or torque was given and replaced by zero.
+    pub invalid_input: bool,
+}
+
+/// Maps the channels' force `F` and yaw torque `τ` to track torques with
+/// saturation, and back.
+///
+/// Unsaturated (eqs. 10-11): `τ_r = ½(F d/2 + τ d/D)`,
+/// `τ_l = ½(F d/2 − τ d/D)`. Inverse: `F = 2(τ_r + τ_l)/d`,
+/// `τ = D(τ_r − τ_l)/d`. Channel limits (eqs. 13-14): `|F| ≤ 4τ_max/d`,
+/// `|τ| ≤ 2Dτ_max/d`.
+///
+/// # Example
+/// ```
+/// use adrc::{MixerConfig, TrackMixer};
+///
+/// let mixer = TrackMixer::new(&MixerConfig::from_limits(83.33, 24.17, 0.06))?;
+/// let out = mixer.mix(10.0, 2.0);
+/// assert!((out.force - 10.0).abs() < 1e-12 && (out.torque - 2.0).abs() < 1e-12);
+/// # Ok::<(), adrc::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackMixer<T> {
+    height: T,
+    spacing: T,
+    limit: T,
+    policy: SaturationPolicy,
+}
+
+impl<T: RealField + Copy> TrackMixer<T> {
+    /// Validates the geometry.
+    ///
+    /// # Errors
+    /// Non-finite or non-positive `track_height`, `track_spacing` or
+    /// `torque_limit`.
+    pub fn new(config: &MixerConfig<T>) -> Result<Self, Error> {
+        Ok(Self {
+            height: positive("track_height", config.track_height)?,
+            spacing: positive("track_spacing", config.track_spacing)?,
+            limit: positive("torque_limit", config.torque_limit)?,
+            policy: config.policy,
+        })
+    }
+
+    /// Largest force the tracks can apply, `F_max = 4τ_max/d` (eq. 13), N.
+    #[must_use]
+    pub fn force_limit(&self) -> T {
+        convert::<f64, T>(4.0) * self.limit / self.height
+    }
+
+    /// Largest yaw torque, `τ̄max = 2Dτ_max/d` (eq. 14), N·m.
+    #[must_use]
+    pub fn torque_limit(&self) -> T {
+        convert::<f64, T>(2.0) * self.spacing * self.limit / self.height
+    }
+
+    /// Per-motor torque limit `τ_max`, N·m.
+    #[must_use]
+    pub fn motor_limit(&self) -> T {
+        self.limit
+    }
+
+    /// The saturation policy.
+    #[must_use]
+    pub fn policy(&self) -> SaturationPolicy {
+        self.policy
+    }
+
+    /// Unsaturated `(left, right)` track torques of eqs. 10-11.
+    #[must_use]
+    pub fn tracks(&self, force: T, torque: T) -> (T, T) {
+        let (common, differential) = self.split(force, torque);
+        (common - differential, common + differential)
+    }
+
+    /// `(F, τ)` applied by the track torques `(left, right)`.
+    #[must_use]
+    pub fn applied(&self, left: T, right: T) -> (T, T) {
+        let two: T = convert(2.0);
+        (
+            two * (right + left) / self.height,
+            self.spacing * (right - left) / self.height,
+        )
+    }
+
+    /// Track torques for `force` (N) and `torque` (N·m), saturated by the
+    /// policy, with the force and torque they really apply.
+    #[must_use]
+    pub fn mix(&self, force: T, torque: T) -> MixOutput<T> {
+        let invalid_input = !(force.is_finite() && torque.is_finite());
+        let (force, torque) = if invalid_input {
+            (T::zero(), T::zero())
+        } else {
+            (force, torque)
+        };
+        let lim = self.limit;
+        let (l0, r0) = self.tracks(force, torque);
+        let (left, right) = match self.policy {
+            SaturationPolicy::PerTrack => (l0.clamp(-lim, lim), r0.clamp(-lim, lim)),
+            SaturationPolicy::YawPriority => {
+                let (common, differential) = self.split(force, torque);
+                let differential = differential.clamp(-lim, lim);
+                let room = lim - differential.abs();
+                let common = common.clamp(-room, room);
+                (common - differential, common + differential)
+            }
+            SaturationPolicy::Proportional => {
+                let peak = l0.abs().max(r0.abs());
+                if peak > lim {
+                    let k = lim / peak;
+                    (l0 * k, r0 * k)
+                } else {
+                    (l0, r0)
+                }
+            }
+        };
+        // rounding in the policies must never leave a torque past the limit
+        let (left, right) = (left.clamp(-lim, lim), right.clamp(-lim, lim));
+        let (force, torque) = self.applied(left, right);
+        MixOutput {
+            left,
+            right,
+            force,
+            torque,
+            left_saturated: left != l0,
+            right_saturated: right != r0,
+            invalid_input,
+        }
+    }
+
+    /// `(common, differential)` parts of the track torques:
+    /// `τ_r = common + differential`, `τ_l = common − differential`.
+    fn split(&self, force: T, torque: T) -> (T, T) {
+        let four: T = convert(4.0);
+        let two: T = convert(2.0);
+        (
+            force * self.height / four,
+            torque * self.height / (two * self.spacing),
+        )
+    }
+}

@@ -1,0 +1,255 @@
+//! Proportional-integral law: the paper's baseline, and the feedback part of
+//! the ADRC law.
+
+use nalgebra::{convert, RealField};
+
+use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults};
+use crate::error::{positive, Error, ErrorKind};
+
+/// PI gains `kP`, `kI` of eqs. 18 and 20.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum PiGains<T> {
+    /// Gains as the paper prints them: `kP` in input units per output unit
+    /// (N·m per rad/s, N per m/s) and `kI` in the same per second.
+    Explicit {
+        /// Proportional gain `kP`.
+        kp: T,
+        /// Integral gain `kI`.
+        ki: T,
+    },
+    /// A double pole of the tracking-error dynamics at `−ω_c` (rad/s):
+    /// `kP = 2 b ω_c`, `kI = b ω_c²`, so `s² + (kP/b) s + kI/b = (s + ω_c)²`
+    /// (the matrix `A₁` of eq. 22 with the disturbance cancelled).
+    Bandwidth {
+        /// Controller bandwidth `ω_c` (rad/s).
+        omega_c: T,
+    },
+}
+
+impl<T: RealField + Copy> PiGains<T> {
+    /// Resolves to `(kP, kI)` for input gain `b`.
+    ///
+    /// # Errors
+    /// Non-finite values; `omega_c ≤ 0`; `kP ≤ 0` or `kI ≤ 0`, which leave
+    /// the tracking-error dynamics `s² + (kP/b)s + kI/b` without asymptotic
+    /// stability ([`ErrorKind::NotHurwitz`]).
+    pub fn resolve(&self, b: T) -> Result<(T, T), Error> {
+        let b = positive("b", b)?;
+        match *self {
+            PiGains::Bandwidth { omega_c } => {
+                let w = positive("omega_c", omega_c)?;
+                Ok((convert::<f64, T>(2.0) * b * w, b * w * w))
+            }
+            PiGains::Explicit { kp, ki } => {
+                let hurwitz = |name, x: T| match positive(name, x) {
+                    Err(e) if e.kind == ErrorKind::NonPositive => {
+                        Err(Error::new(name, ErrorKind::NotHurwitz))
+                    }
+                    r => r,
+                };
+                Ok((hurwitz("kp", kp)?, hurwitz("ki", ki)?))
+            }
+        }
+    }
+}
+
+/// Plain-data configuration of a [`Pi`] channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PiConfig<T> {
+    /// Input gain `b` of `ẏ = (u + d)/b`: `J` (kg·m²) or `m` (kg). Used to
+    /// resolve bandwidth gains and by the closed-loop analysis.
+    pub b: T,
+    /// Gains.
+    pub gains: PiGains<T>,
+    /// Sample period `T` (s).
+    pub period: T,
+    /// Symmetric output bound (N·m or N).
+    pub output_limit: T,
+}
+
+/// PI law `u = kP·e + kI·∫e` with conditional-integration anti-windup.
+///
+/// # Discrete form
+/// At sample `k`, with `eₖ = rₖ − yₖ`, the integral is advanced by the
+/// backward rectangle rule `Iₖ = Iₖ₋₁ + T·eₖ` and `uₖ = kP·eₖ + kI·Iₖ`,
+/// bounded to `±output_limit`.
+///
+/// # Anti-windup
+/// Conditional integration (also called clamping): when the applied input
+/// differs from the command and the error pushes the command further the same
+/// way, the sample's increment is dropped, so the integral stops growing
+/// while the actuator is saturated and unwinds as soon as the error turns.
+///
+/// # Example
+/// ```
+/// use adrc::{Channel, Pi, PiConfig, PiGains};
+///
+/// let mut pi = Pi::new(&PiConfig {
+///     b: 0.2,
+///     gains: PiGains::Explicit { kp: 12.0, ki: 6.0 },
+///     period: 0.01,
+///     output_limit: 24.17,
+/// })?;
+/// let out = pi.step(1.0, 0.0);
+/// assert!((out.output - (12.0 + 6.0 * 0.01)).abs() < 1e-12);
+/// # Ok::<(), adrc::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pi<T> {
+    kp: T,
+    ki: T,
+    period: T,
+    limit: T,
+    integral: T,
+    last: T,
+}
+
+impl<T: RealField + Copy> Pi<T> {
+    /// Validates `config` and builds the law at rest.
+    ///
+    /// # Errors
+    /// Those of [`PiGains::resolve`]; non-finite or non-positive `period` or
+    /// `output_limit`.
+    pub fn new(config: &PiConfig<T>) -> Result<Self, Error> {
+        let (kp, ki) = config.gains.resolve(config.b)?;
+        Ok(Self {
+            kp,
+            ki,
+            period: positive("period", config.period)?,
+            limit: positive("output_limit", config.output_limit)?,
+            integral: T::zero(),
+            last: T::zero(),
+        })
+    }
+
+    /// Proportional gain `kP`.
+    #[must_use]
+    pub fn kp(&self) -> T {
+        self.kp
+    }
+
+    /// Integral gain `kI`.
+    #[must_use]
+    pub fn ki(&self) -> T {
+        self.ki
+    }
+
+    /// The integral `∫e` accumulated so far.
+    #[must_use]
+    pub fn integral(&self) -> T {
+        self.integral
+    }
+
+    /// The PI terms plus `offset`, for this law and for ADRC (which passes
+    /// `offset = −x̂₂`).
+    pub(crate) fn propose_with(&self, r: T, y: T, offset: T, disturbance: T) -> ChannelOutput<T> {
+        let mut faults = Faults {
+            reference: !r.is_finite(),
+            measurement: !y.is_finite(),
+            numeric: false,
+        };
+        if !faults.any() {
+            let error = r - y;
+            let integral_state = self.integral + self.period * error;
+            let proportional = self.kp * error;
+            let integral = self.ki * integral_state;
+            let command = offset + proportional + integral;
+            if command.is_finite() && integral_state.is_finite() {
+                let output = command.clamp(-self.limit, self.limit);
+                return ChannelOutput {
+                    measurement: y,
+                    error,
+                    proportional,
+                    integral,
+                    integral_state,
+                    disturbance,
+                    command,
+                    output,
+                    applied: output,
+                    saturated: output != command,
+                    faults,
+                };
+            }
+            faults.numeric = true;
+        }
+        ChannelOutput::hold(self.last, faults)
+    }
+
+    /// Records `applied` into `out` and advances the integral; returns the
+    /// sanitized applied input, or `None` for a faulted sample.
+    pub(crate) fn commit_with(&mut self, out: &mut ChannelOutput<T>, applied: T) -> Option<T> {
+        if out.faults.any() {
+            return None;
+        }
+        let applied = if applied.is_finite() {
+            applied
+        } else {
+            out.output
+        };
+        out.applied = applied;
+        out.saturated = applied != out.command;
+        let excess = out.command - applied;
+        let zero = T::zero();
+        let winding = (excess > zero && out.error > zero) || (excess < zero && out.error < zero);
+        if !winding {
+            self.integral = out.integral_state;
+        }
+        self.last = applied;
+        Some(applied)
+    }
+
+    /// Bumpless start: `kI·∫e` is set to the applied input, so the first
+    /// output equals `applied` when the reference equals the measurement.
+    pub(crate) fn reset_to(&mut self, integral: T, applied: T) {
+        self.integral = integral;
+        self.last = applied;
+    }
+}
+
+impl<T: RealField + Copy> Channel<T> for Pi<T> {
+    fn propose(&self, reference: T, measurement: T) -> ChannelOutput<T> {
+        self.propose_with(reference, measurement, T::zero(), T::zero())
+    }
+
+    fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T) {
+        self.commit_with(proposal, applied);
+    }
+
+    fn period(&self) -> T {
+        self.period
+    }
+
+    fn output_limit(&self) -> T {
+        self.limit
+    }
+
+    /// Sets `∫e = applied / kI`, so that with a reference equal to the
+    /// measurement the first output equals `applied`.
+    fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error> {
+        finite_pair(measurement, applied)?;
+        self.reset_to(applied / self.ki, applied);
+        Ok(())
+    }
+}
+
+impl<T: RealField + Copy> ChannelConfig<T> for PiConfig<T> {
+    type Channel = Pi<T>;
+
+    fn build(&self) -> Result<Pi<T>, Error> {
+        Pi::new(self)
+    }
+}
+
+/// Run-time check of a bumpless reset's arguments.
+pub(crate) fn finite_pair<T: RealField + Copy>(measurement: T, applied: T) -> Result<(), Error> {
+    if !measurement.is_finite() {
+        Err(Error::new("measurement", ErrorKind::NonFinite))
+    } else if !applied.is_finite() {
+        Err(Error::new("applied", ErrorKind::NonFinite))
+    } else {
+        Ok(())
+    }
+}
