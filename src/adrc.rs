@@ -3,8 +3,8 @@
 use nalgebra::RealField;
 
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
-use crate::eso::{Eso, EsoConfig};
 use crate::error::Error;
+use crate::eso::{Eso, EsoConfig};
 use crate::pi::{finite_pair, Pi, PiConfig, PiGains};
 
 /// Plain-data configuration of one [`Adrc`] channel.

@@ -1,22 +1,42 @@
 //! The linear extended state observer of eq. 17.
 
-use nalgebra::{convert, Matrix2, RealField, Vector2};
+use nalgebra::{convert, Matrix2, RealField};
 
 use crate::error::{positive, Error, ErrorKind};
-use crate::math::{spectral_radius, to_f64, zoh};
+use crate::math::{sampled_poles, spectral_radius, to_f64};
 
-/// How the continuous observer of eq. 17 is turned into a recursion at the
-/// sample period `T`.
+/// How the continuous observer of eq. 17 becomes a recursion at the sample
+/// period `T`.
+///
+/// Both variants run the same predictor-form observer of the sampled plant
+/// `yₖ₊₁ = yₖ + (T/b)(uₖ + dₖ)` (exact when the input and the disturbance are
+/// constant over a sample, as under eq. 27):
+///
+/// ```text
+/// x̂₁ₖ₊₁ = x̂₁ₖ + (T/b)(x̂₂ₖ + uₖ) + l₁ (yₖ − x̂₁ₖ)
+/// x̂₂ₖ₊₁ = x̂₂ₖ              + l₂ (yₖ − x̂₁ₖ)
+/// ```
+///
+/// and differ only in the discrete gains `l₁, l₂` they derive from `l, η`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Discretization {
-    /// `x̂ₖ₊₁ = x̂ₖ + T·f(x̂ₖ, yₖ, uₖ)`: what the paper ran on its robot and in
-    /// its Unity simulation. Unstable once the observer gains times `T` are
-    /// too large; construction refuses such gains.
+    /// Forward Euler of eq. 17: `l₁ = l T`, `l₂ = η T`. What the paper ran on
+    /// its robot and in its Unity simulation. Unstable once `l T` or
+    /// `η T²/b` is too large; construction refuses such gains.
     ForwardEuler,
-    /// Exact solution of eq. 17 over one period with `y` and `u` held
-    /// (zero-order hold). Stable at every period for which the continuous
-    /// observer is, because its eigenvalues are `e^{λT}`.
+    /// Zero-order-hold pole mapping: `l₁, l₂` put the eigenvalues of the
+    /// discrete error dynamics exactly at `e^{λᵢT}`, the images of the
+    /// eigenvalues `λᵢ` of the continuous `A₃`, which is what sampling the
+    /// continuous error dynamics exactly gives. Stable at every period for
+    /// which the continuous observer is, and equal to Euler to first order in
+    /// `T`.
+    ///
+    /// (Discretizing eq. 17 itself with the measurement held over the period
+    /// has the same eigenvalues but treats `y` as constant while the plant
+    /// moves, which biases `x̂₂` whenever the acceleration changes; the form
+    /// above has no such bias.)
     #[default]
     ZeroOrderHold,
 }
@@ -100,6 +120,8 @@ impl<T: RealField + Copy> EsoConfig<T> {
 /// The estimation error `x̃ = x − x̂` obeys `x̃' = A₃ x̃ + [0, 1]ᵀ ḋ` with
 /// `A₃ = [[−l, 1/b], [−η, 0]]`.
 ///
+/// At the sample period the recursion is the one of [`Discretization`].
+///
 /// # Update order
 /// At sample `k` the caller measures `yₖ`, reads [`disturbance`](Self::disturbance)
 /// (`x̂₂ₖ`, built from samples up to `k − 1`) to form its command, applies the
@@ -112,7 +134,7 @@ impl<T: RealField + Copy> EsoConfig<T> {
 /// use adrc::{Discretization, Eso, EsoConfig, ObserverGains};
 ///
 /// let config = EsoConfig {
-///     b: 0.2, // yaw inertia J, kg·m²
+///     b: 0.2_f64, // yaw inertia J, kg·m²
 ///     gains: ObserverGains::Bandwidth { omega_o: 35.67 },
 ///     period: 0.01,
 ///     discretization: Discretization::ZeroOrderHold,
@@ -133,11 +155,13 @@ pub struct Eso<T> {
     eta: T,
     period: T,
     discretization: Discretization,
-    /// `x̂ₖ₊₁ = ad x̂ₖ + bu uₖ + by yₖ`
-    ad: Matrix2<T>,
-    bu: Vector2<T>,
-    by: Vector2<T>,
-    x: Vector2<T>,
+    /// `T/b`
+    t_over_b: T,
+    /// discrete gains `l₁` (dimensionless) and `l₂` (input units per output unit)
+    l1: T,
+    l2: T,
+    x1: T,
+    x2: T,
 }
 
 impl<T: RealField + Copy> Eso<T> {
@@ -147,27 +171,38 @@ impl<T: RealField + Copy> Eso<T> {
     /// Those of [`EsoConfig::resolved_gains`]; a non-finite or non-positive
     /// `period`; [`ErrorKind::UnstableDiscretization`] (parameter `gains`)
     /// when the recursion at `period` has spectral radius ≥ 1, which happens
-    /// for forward Euler once `l·T` or `η T²/b` is too large.
+    /// for forward Euler once `l T` or `η T²/b` is too large (and, for the
+    /// zero-order hold, only when rounding makes `e^{λT}` equal to one).
     pub fn new(config: &EsoConfig<T>) -> Result<Self, Error> {
         let (l, eta) = config.resolved_gains()?;
         let period = positive("period", config.period)?;
         let b = config.b;
-        let a = error_matrix(b, l, eta);
-        let (ad, gamma) = match config.discretization {
-            Discretization::ForwardEuler => (
-                Matrix2::identity() + a * period,
-                Matrix2::identity() * period,
-            ),
-            Discretization::ZeroOrderHold => zoh(&a, period)
-                .ok_or(Error::new("gains", ErrorKind::NonFinite))?,
+        let t_over_b = period / b;
+        let (l1, l2) = match config.discretization {
+            Discretization::ForwardEuler => (l * period, eta * period),
+            Discretization::ZeroOrderHold => {
+                // char. polynomial of [[1 − l₁, T/b], [−l₂, 1]] around z = 1:
+                // (z − 1)² + l₁ (z − 1) + l₂ T/b; match it to the sampled poles
+                let (p, s) = sampled_poles(&error_matrix(b, l, eta), period);
+                (-s, p / t_over_b)
+            }
         };
-        let bu = gamma * Vector2::new(T::one() / b, T::zero());
-        let by = gamma * Vector2::new(l, eta);
-        let finite = ad.iter().chain(bu.iter()).chain(by.iter()).all(|x| x.is_finite());
-        if !finite {
+        let eso = Self {
+            b,
+            l,
+            eta,
+            period,
+            discretization: config.discretization,
+            t_over_b,
+            l1,
+            l2,
+            x1: T::zero(),
+            x2: T::zero(),
+        };
+        if !(l1.is_finite() && l2.is_finite() && t_over_b.is_finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
-        let rho = spectral_radius(&ad);
+        let rho = eso.spectral_radius();
         if rho >= T::one() {
             return Err(Error::new(
                 "gains",
@@ -176,17 +211,7 @@ impl<T: RealField + Copy> Eso<T> {
                 },
             ));
         }
-        Ok(Self {
-            b,
-            l,
-            eta,
-            period,
-            discretization: config.discretization,
-            ad,
-            bu,
-            by,
-            x: Vector2::zeros(),
-        })
+        Ok(eso)
     }
 
     /// Advances the estimate by one period with the measured output `y` and
@@ -197,9 +222,12 @@ impl<T: RealField + Copy> Eso<T> {
         if !(y.is_finite() && u.is_finite()) {
             return false;
         }
-        let next = self.ad * self.x + self.bu * u + self.by * y;
-        if next.iter().all(|x| x.is_finite()) {
-            self.x = next;
+        let innovation = y - self.x1;
+        let x1 = self.x1 + self.t_over_b * (self.x2 + u) + self.l1 * innovation;
+        let x2 = self.x2 + self.l2 * innovation;
+        if x1.is_finite() && x2.is_finite() {
+            self.x1 = x1;
+            self.x2 = x2;
             true
         } else {
             false
@@ -210,7 +238,8 @@ impl<T: RealField + Copy> Eso<T> {
     /// Non-finite arguments are refused (`false`) and change nothing.
     pub fn reset(&mut self, y: T, d: T) -> bool {
         if y.is_finite() && d.is_finite() {
-            self.x = Vector2::new(y, d);
+            self.x1 = y;
+            self.x2 = d;
             true
         } else {
             false
@@ -220,13 +249,13 @@ impl<T: RealField + Copy> Eso<T> {
     /// Estimated output `x̂₁` (rad/s or m/s).
     #[must_use]
     pub fn output(&self) -> T {
-        self.x[0]
+        self.x1
     }
 
     /// Estimated total disturbance `x̂₂` in input units (N·m or N).
     #[must_use]
     pub fn disturbance(&self) -> T {
-        self.x[1]
+        self.x2
     }
 
     /// Output-error gain `l` (1/s), resolved from the configuration.
@@ -265,18 +294,24 @@ impl<T: RealField + Copy> Eso<T> {
         error_matrix(self.b, self.l, self.eta)
     }
 
-    /// Discrete transition matrix of the recursion (also the matrix of its
-    /// estimation-error dynamics).
+    /// Discrete gains `(l₁, l₂)` of the recursion (see [`Discretization`]).
+    #[must_use]
+    pub fn discrete_gains(&self) -> (T, T) {
+        (self.l1, self.l2)
+    }
+
+    /// Matrix of the discrete estimation-error dynamics,
+    /// `x̃ₖ₊₁ = [[1 − l₁, T/b], [−l₂, 1]] x̃ₖ + [0, 1]ᵀ (dₖ₊₁ − dₖ)`.
     #[must_use]
     pub fn transition(&self) -> Matrix2<T> {
-        self.ad
+        Matrix2::new(T::one() - self.l1, self.t_over_b, -self.l2, T::one())
     }
 
     /// Spectral radius of [`transition`](Self::transition); below one by
     /// construction.
     #[must_use]
     pub fn spectral_radius(&self) -> T {
-        spectral_radius(&self.ad)
+        spectral_radius(&self.transition())
     }
 }
 

@@ -23,6 +23,7 @@ use crate::error::{positive, Error};
 /// slowing both loops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum SaturationPolicy {
     /// Clip each track to `±τ_max` independently (eq. 12).
     #[default]
@@ -98,7 +99,7 @@ pub struct MixOutput<T> {
 /// ```
 /// use adrc::{MixerConfig, TrackMixer};
 ///
-/// let mixer = TrackMixer::new(&MixerConfig::from_limits(83.33, 24.17, 0.06))?;
+/// let mixer = TrackMixer::new(&MixerConfig::<f64>::from_limits(83.33, 24.17, 0.06))?;
 /// let out = mixer.mix(10.0, 2.0);
 /// assert!((out.force - 10.0).abs() < 1e-12 && (out.torque - 2.0).abs() < 1e-12);
 /// # Ok::<(), adrc::Error>(())

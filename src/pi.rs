@@ -87,7 +87,7 @@ pub struct PiConfig<T> {
 /// ```
 /// use adrc::{Channel, Pi, PiConfig, PiGains};
 ///
-/// let mut pi = Pi::new(&PiConfig {
+/// let mut pi = Pi::new(&PiConfig::<f64> {
 ///     b: 0.2,
 ///     gains: PiGains::Explicit { kp: 12.0, ki: 6.0 },
 ///     period: 0.01,

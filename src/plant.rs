@@ -36,7 +36,7 @@ pub struct PlantConfig<T> {
 /// use adrc::{PlantConfig, SaturatedScalarPlant};
 ///
 /// let mut plant = SaturatedScalarPlant::new(
-///     &PlantConfig { b: 0.2, input_limit: Some(5.0), panels: 4 },
+///     &PlantConfig { b: 0.2_f64, input_limit: Some(5.0), panels: 4 },
 ///     0.0,
 /// )?;
 /// // 10 N·m is clipped to 5 N·m; the disturbance adds 1 N·m: ω̇ = 30 rad/s²
@@ -113,9 +113,8 @@ impl<T: RealField + Copy> SaturatedScalarPlant<T> {
         for i in 0..self.panels {
             let centre = t + width * (convert::<f64, T>(f64::from(i)) + half);
             let r = width * half * node;
-            integral += (d(centre - r) * w_out + d(centre) * w_mid + d(centre + r) * w_out)
-                * width
-                * half;
+            integral +=
+                (d(centre - r) * w_out + d(centre) * w_mid + d(centre + r) * w_out) * width * half;
         }
         self.y += (applied * h + integral) / self.b;
         applied

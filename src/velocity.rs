@@ -4,8 +4,8 @@ use nalgebra::{convert, RealField};
 
 use crate::adrc::{Adrc, AdrcConfig};
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
-use crate::eso::{Discretization, EsoConfig, ObserverGains};
 use crate::error::{Error, ErrorKind};
+use crate::eso::{Discretization, EsoConfig, ObserverGains};
 use crate::mixer::{MixOutput, MixerConfig, TrackMixer};
 use crate::pi::{finite_pair, PiConfig, PiGains};
 
@@ -151,7 +151,10 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     where
         C: ChannelConfig<T, Channel = L>,
     {
-        let angular = config.angular.build().map_err(|e| e.in_channel("angular"))?;
+        let angular = config
+            .angular
+            .build()
+            .map_err(|e| e.in_channel("angular"))?;
         let linear = config.linear.build().map_err(|e| e.in_channel("linear"))?;
         let mixer = TrackMixer::new(&config.mixer)?;
         if angular.period() != linear.period() {
