@@ -1,10 +1,11 @@
 //! Proportional-integral law: the paper's baseline, and the feedback part of
 //! the ADRC law.
 
-use nalgebra::{convert, RealField};
+use nalgebra::{convert, Matrix2, RealField};
 
 use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults};
 use crate::error::{positive, Error, ErrorKind};
+use crate::math::{spectral_radius, to_f64};
 
 /// PI gains `kP`, `kI` of eqs. 18 and 20.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,14 +113,36 @@ impl<T: RealField + Copy> Pi<T> {
     ///
     /// # Errors
     /// Those of [`PiGains::resolve`]; non-finite or non-positive `period` or
-    /// `output_limit`.
+    /// `output_limit`; [`ErrorKind::UnstableDiscretization`] (parameter
+    /// `gains`) when the sampled tracking-error dynamics on the nominal
+    /// plant, `[[1 − T²kI/b, T(1 − TkP/b)], [−TkI/b, 1 − TkP/b]]` in
+    /// `[∫e, e]`, have spectral radius ≥ 1 (gains too high for the period).
     pub fn new(config: &PiConfig<T>) -> Result<Self, Error> {
         let (kp, ki) = config.gains.resolve(config.b)?;
+        let period = positive("period", config.period)?;
+        let limit = positive("output_limit", config.output_limit)?;
+        let tb = period / config.b;
+        let one = T::one();
+        let sampled = Matrix2::new(
+            one - period * tb * ki,
+            period * (one - tb * kp),
+            -tb * ki,
+            one - tb * kp,
+        );
+        let rho = spectral_radius(&sampled);
+        if rho >= one || !rho.is_finite() {
+            return Err(Error::new(
+                "gains",
+                ErrorKind::UnstableDiscretization {
+                    spectral_radius: to_f64(rho),
+                },
+            ));
+        }
         Ok(Self {
             kp,
             ki,
-            period: positive("period", config.period)?,
-            limit: positive("output_limit", config.output_limit)?,
+            period,
+            limit,
             integral: T::zero(),
             last: T::zero(),
         })

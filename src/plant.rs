@@ -18,6 +18,16 @@ pub struct PlantConfig<T> {
     pub panels: u32,
 }
 
+/// What one [`SaturatedScalarPlant::advance`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Advance<T> {
+    /// `sat(u, u_max)`, the input that acted (N·m or N).
+    pub applied: T,
+    /// Mean disturbance over the period, `(1/h)∫d` (N·m or N): the value the
+    /// sampled observer can at best estimate.
+    pub mean_disturbance: T,
+}
+
 /// `ẏ = (sat(u, u_max) + d(t))/b` (eqs. 15-16), advanced exactly over a
 /// sample period with `u` held (eq. 27).
 ///
@@ -40,8 +50,8 @@ pub struct PlantConfig<T> {
 ///     0.0,
 /// )?;
 /// // 10 N·m is clipped to 5 N·m; the disturbance adds 1 N·m: ω̇ = 30 rad/s²
-/// let applied = plant.advance(10.0, 0.0, 0.1, |_t| 1.0);
-/// assert_eq!(applied, 5.0);
+/// let step = plant.advance(10.0, 0.0, 0.1, |_t| 1.0);
+/// assert_eq!((step.applied, step.mean_disturbance), (5.0, 1.0));
 /// assert!((plant.output() - 3.0).abs() < 1e-12);
 /// # Ok::<(), adrc::Error>(())
 /// ```
@@ -102,8 +112,9 @@ impl<T: RealField + Copy> SaturatedScalarPlant<T> {
     }
 
     /// Holds `u` over `[t, t + h]` against the disturbance `d` (input units,
-    /// a function of time in s) and returns the input that acted.
-    pub fn advance(&mut self, u: T, t: T, h: T, mut d: impl FnMut(T) -> T) -> T {
+    /// a function of time in s); returns the input that acted and the mean
+    /// disturbance over the period.
+    pub fn advance(&mut self, u: T, t: T, h: T, mut d: impl FnMut(T) -> T) -> Advance<T> {
         let applied = self.saturate(u);
         let half: T = convert(0.5);
         let node: T = convert::<f64, T>(0.6).sqrt();
@@ -117,6 +128,9 @@ impl<T: RealField + Copy> SaturatedScalarPlant<T> {
                 (d(centre - r) * w_out + d(centre) * w_mid + d(centre + r) * w_out) * width * half;
         }
         self.y += (applied * h + integral) / self.b;
-        applied
+        Advance {
+            applied,
+            mean_disturbance: integral / h,
+        }
     }
 }

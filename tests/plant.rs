@@ -36,8 +36,9 @@ fn jumps_inside_a_period_cost_at_most_a_panel() {
     let d = |t: f64| if t >= 0.0137 { 1.0 } else { 0.0 };
     for panels in [1, 4, 16] {
         let mut p = plant(None, panels);
-        p.advance(0.0, 0.01, 0.01, d);
+        let mean = p.advance(0.0, 0.01, 0.01, d).mean_disturbance;
         let exact = (0.02 - 0.0137) / 0.2;
+        assert!((mean - 0.63).abs() <= 1.0 / f64::from(panels));
         let bound = 0.01 / f64::from(panels) / 0.2;
         assert!((p.output() - exact).abs() <= bound, "panels={panels}");
     }
@@ -46,12 +47,12 @@ fn jumps_inside_a_period_cost_at_most_a_panel() {
 #[test]
 fn saturates_the_input() {
     let mut p = plant(Some(5.0), 1);
-    assert_eq!(p.advance(10.0, 0.0, 0.1, |_| 0.0), 5.0);
-    assert_eq!(p.advance(-7.0, 0.1, 0.1, |_| 0.0), -5.0);
-    assert_eq!(p.advance(f64::NAN, 0.2, 0.1, |_| 0.0), 0.0);
+    assert_eq!(p.advance(10.0, 0.0, 0.1, |_| 0.0).applied, 5.0);
+    assert_eq!(p.advance(-7.0, 0.1, 0.1, |_| 0.0).applied, -5.0);
+    assert_eq!(p.advance(f64::NAN, 0.2, 0.1, |_| 0.0).applied, 0.0);
     assert_relative_eq!(p.output(), 0.0, epsilon = 1e-15);
     let mut free = plant(None, 1);
-    assert_eq!(free.advance(1e6, 0.0, 0.1, |_| 0.0), 1e6);
+    assert_eq!(free.advance(1e6, 0.0, 0.1, |_| 0.0).applied, 1e6);
 }
 
 #[test]
