@@ -39,7 +39,7 @@ use crate::adrc::AdrcConfig;
 use crate::error::{positive, Error, ErrorKind};
 use crate::eso::Eso;
 use crate::math::{spectral_radius as radius2, to_f64};
-use crate::modal::{norms, Loop, Norms};
+use crate::modal::{norms, Block, Loop, Norms};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -283,11 +283,25 @@ pub struct ClosedLoop<T> {
     l: T,
     eta: T,
     lp: Loop<T>,
+    /// with the observer poles moved two and three times as far, when they
+    /// collide with the controller's (see [`ClosedLoop::new`])
+    twin: Twins<T>,
 }
+
+/// The loops with the observer poles moved further, for extrapolation.
+type Twins<T> = Option<[Loop<T>; 2]>;
 
 impl<T: RealField + Copy> ClosedLoop<T> {
     /// The loop for input gain `b` (`J` or `m`), PI gains `kP`, `kI` and
     /// observer gains `l`, `η`.
+    ///
+    /// When a controller pole equals an observer pole (to within `√ε`
+    /// relative; bandwidth tunings with `ω_c = ω_o` do this) the modal
+    /// decoupling does not exist. The norms are then computed with the
+    /// observer poles scaled by `1 + δ`, `1 + 2δ` and `1 + 3δ`, `δ = ε^{1/6}`,
+    /// and extrapolated to `δ = 0` by the quadratic through the three, which
+    /// is accurate to about `ε^{1/2}` relative (1e-8 in f64, 1e-3 in f32) but,
+    /// unlike the general case, not a proven upper bound.
     ///
     /// # Errors
     /// A non-finite or non-positive parameter: with all five positive both
@@ -308,16 +322,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             gain("eta", eta)?,
         );
         let (a1, a2, a3) = matrices(b, kp, ki, l, eta);
-        // A controller pole equal to an observer pole (to within √ε) makes
-        // the decoupling ill-conditioned: move the observer poles apart by
-        // 4√ε relative (l and η scaled so that A₃'s eigenvalues scale).
-        let scale = if poles_collide(&a1, &a3) {
-            T::one() + convert::<f64, T>(4.0) * T::default_epsilon().sqrt()
-        } else {
-            T::one()
-        };
-        let a3s = Matrix2::new(-l * scale, T::one() / b, -eta * scale * scale, T::zero());
-        let lp = Loop::new(&a1, &a2, &a3s).ok_or(Error::new("gains", ErrorKind::NonFinite))?;
+        let (lp, twin) = loops(&a1, &a2, &a3).ok_or(Error::new("gains", ErrorKind::NonFinite))?;
         Ok(Self {
             b,
             kp,
@@ -325,7 +330,18 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             l,
             eta,
             lp,
+            twin,
         })
+    }
+
+    /// Norms of `c e^{Φt} s₀` for each `(c, s₀)`, the first `n` with dwell
+    /// windows when `dwell = Some((τ, n))`.
+    fn evaluate<const K: usize>(
+        &self,
+        rows: &[(RowVector4<T>, Vector4<T>); K],
+        dwell: Option<(T, usize)>,
+    ) -> [Norms<T>; K] {
+        evaluate(&self.lp, self.twin.as_ref(), rows, dwell)
     }
 
     /// `A₁ = [[0, 1], [−kI/b, −kP/b]]`: tracking-error dynamics.
@@ -369,19 +385,22 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     /// accuracy, however stiff): controller pair, then observer pair.
     #[must_use]
     pub fn spectrum(&self) -> Spectrum<T, 4> {
-        let [c1, c2] = self.lp.ctrl().eigenvalues();
-        let [o1, o2] = self.lp.obs().eigenvalues();
+        let (a1, _, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
+        let (ctrl, obs) = (Block::new(&a1), Block::new(&a3));
+        let [c1, c2] = ctrl.eigenvalues();
+        let [o1, o2] = obs.eigenvalues();
         let eigenvalues = SVector::from([c1, c2, o1, o2].map(|(re, im)| Complex::new(re, im)));
         Spectrum {
             eigenvalues,
-            decay_rate: -(self.lp.ctrl().slow().max(self.lp.obs().slow())),
+            decay_rate: -(ctrl.slow().max(obs.slow())),
         }
     }
 
     /// Slowest decay rate of the observer, the paper's `λmax` (1/s).
     #[must_use]
     pub fn observer_decay_rate(&self) -> T {
-        -self.lp.obs().slow()
+        let (_, _, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
+        -Block::new(&a3).slow()
     }
 
     /// Uniform bounds from rest for every disturbance of `class`.
@@ -403,7 +422,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     #[must_use]
     pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> T {
         let c = quantity.row(self.kp, self.ki);
-        norms(&self.lp, &[self.lp.signal(&c, initial)], None)[0].sup
+        self.evaluate(&[(c, *initial)], None)[0].sup
     }
 
     /// The `M` of eqs. 24 and 26 for a decay rate `λ`: the smallest `M` with
@@ -427,10 +446,10 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         // e^{λt} e^{Φt} = e^{(Φ + λI)t}: the same machinery on the shifted loop
         let (a1, a2, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
         let shift = Matrix2::identity() * rate;
-        let lp = Loop::new(&(a1 + shift), &a2, &(a3 + shift))
+        let (lp, twin) = loops(&(a1 + shift), &a2, &(a3 + shift))
             .ok_or(Error::new("rate", ErrorKind::NonFinite))?;
         let c = quantity.row(self.kp, self.ki);
-        Ok(norms(&lp, &[lp.signal(&c, initial)], None)[0].sup)
+        Ok(evaluate(&lp, twin.as_ref(), &[(c, *initial)], None)[0].sup)
     }
 
     /// The saturation-compatibility test of eq. 25 made precise (see
@@ -479,8 +498,8 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             Quantity::TrackingError,
             Quantity::Effort,
         ]
-        .map(|q| self.lp.signal(&q.row(self.kp, self.ki), &b));
-        norms(&self.lp, &rows, dwell.map(|tau| (tau, 3)))
+        .map(|q| (q.row(self.kp, self.ki), b));
+        self.evaluate(&rows, dwell.map(|tau| (tau, 3)))
     }
 }
 
@@ -556,7 +575,7 @@ fn matrices<T: RealField + Copy>(
 /// Whether an eigenvalue of `a1` lies within `√ε` (relative) of one of `a3`.
 fn poles_collide<T: RealField + Copy>(a1: &Matrix2<T>, a3: &Matrix2<T>) -> bool {
     let tol = T::default_epsilon().sqrt();
-    let (c, o) = (crate::modal::Block::new(a1), crate::modal::Block::new(a3));
+    let (c, o) = (Block::new(a1), Block::new(a3));
     c.eigenvalues().iter().any(|&(cr, ci)| {
         o.eigenvalues().iter().any(|&(or, oi)| {
             let dist = (cr - or).hypot(ci - oi);
@@ -564,6 +583,49 @@ fn poles_collide<T: RealField + Copy>(a1: &Matrix2<T>, a3: &Matrix2<T>) -> bool 
             dist <= tol * size
         })
     })
+}
+
+/// The modal loop, and when the blocks' poles collide the loops with `A₃`
+/// (so its eigenvalues) scaled by `1 + δ`, `1 + 2δ`, `1 + 3δ`, `δ = ε^{1/6}`:
+/// the decoupling's rounding error grows like `ε/δ³` for two coinciding
+/// double poles, the extrapolation error like `δ³`.
+fn loops<T: RealField + Copy>(
+    a1: &Matrix2<T>,
+    a2: &Matrix2<T>,
+    a3: &Matrix2<T>,
+) -> Option<(Loop<T>, Twins<T>)> {
+    if !poles_collide(a1, a3) {
+        return Some((Loop::new(a1, a2, a3)?, None));
+    }
+    let delta = T::default_epsilon().powf(convert(1.0 / 6.0));
+    // k·A₃ has the observer's eigenvalues scaled by k
+    let at = |n: f64| Loop::new(a1, a2, &(a3 * (T::one() + delta * convert::<f64, T>(n))));
+    Some((at(1.0)?, Some([at(2.0)?, at(3.0)?])))
+}
+
+/// Norms on `lp`, extrapolated with `twin` when there is one:
+/// `3·N(δ) − 3·N(2δ) + N(3δ)`.
+fn evaluate<T: RealField + Copy, const K: usize>(
+    lp: &Loop<T>,
+    twin: Option<&[Loop<T>; 2]>,
+    rows: &[(RowVector4<T>, Vector4<T>); K],
+    dwell: Option<(T, usize)>,
+) -> [Norms<T>; K] {
+    let on = |lp: &Loop<T>| norms(lp, &rows.map(|(c, s0)| lp.signal(&c, &s0)), dwell);
+    let n1 = on(lp);
+    match twin {
+        None => n1,
+        Some([l2, l3]) => {
+            let (n2, n3) = (on(l2), on(l3));
+            let three: T = convert(3.0);
+            let fit = |a: T, b: T, c: T| three * (a - b) + c;
+            core::array::from_fn(|i| Norms {
+                l1: fit(n1[i].l1, n2[i].l1, n3[i].l1),
+                sup: fit(n1[i].sup, n2[i].sup, n3[i].sup),
+                windows: fit(n1[i].windows, n2[i].windows, n3[i].windows),
+            })
+        }
+    }
 }
 
 /// The loop as it runs: sampled at the period `T`, held input (eq. 27),

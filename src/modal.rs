@@ -204,14 +204,6 @@ impl<T: RealField + Copy> Loop<T> {
         })
     }
 
-    pub(crate) fn ctrl(&self) -> &Block<T> {
-        &self.ctrl
-    }
-
-    pub(crate) fn obs(&self) -> &Block<T> {
-        &self.obs
-    }
-
     fn basis(&self, t: T) -> [T; 4] {
         let (c0, c1) = self.ctrl.basis(t);
         let (o0, o1) = self.obs.basis(t);
@@ -375,7 +367,8 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
     let omega = lp.ctrl.omega().max(lp.obs.omega());
     let t_end: T = convert::<f64, T>(50.0) / slowest;
     let first: T = convert::<f64, T>(0.02) / fastest.max(omega);
-    let ratio: T = convert(10f64.powf(1.0 / 12.0));
+    // 10^(1/12): twelve points per decade
+    let ratio: T = convert(1.211_527_658_628_588_4);
     let pi: T = convert(core::f64::consts::PI);
     // oscillating blocks: at most π/4 rad of phase per step while they last
     let osc = |b: &Block<T>, t: T| {
