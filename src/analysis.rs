@@ -680,32 +680,42 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// Invalid class constants; a dwell not longer than one period; an
     /// unstable loop ([`ErrorKind::UnstableDiscretization`]).
     pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
+        let window = self.window(class)?;
+        let e4 = Vector4::new(T::zero(), T::zero(), T::zero(), T::one());
+        let rows = self.impulse_rows();
+        let [est, trk, eff] = self.sequence_norms(&[e4], &rows, window);
+        Ok(Bounds {
+            estimation: class.bound(&est, self.period),
+            tracking: class.bound(&trk, self.period),
+            effort: class.bound(&eff, self.period),
+        })
+    }
+
+    /// Validates the class and the loop; the dwell in samples (`N`).
+    fn window(&self, class: &DisturbanceClass<T>) -> Result<Option<u64>, Error> {
         class.validate()?;
         self.stable()?;
-        let window = match class.dwell() {
+        match class.dwell() {
             Some(dwell) => {
                 // jumps ≥ dwell apart fall at least ⌈dwell/T⌉ − 1 samples apart
                 let n = (dwell / self.period).ceil() - T::one();
                 if n < T::one() {
                     return Err(Error::new("dwell", ErrorKind::NonPositive));
                 }
-                Some(to_f64(n) as u64)
+                Ok(Some(to_f64(n) as u64))
             }
-            None => None,
-        };
-        let rows = [
+            None => Ok(None),
+        }
+    }
+
+    /// `(x̃₂, e, u + d)` rows, on start 0.
+    fn impulse_rows(&self) -> [(RowVector4<T>, usize); 3] {
+        [
             Quantity::DisturbanceEstimationError,
             Quantity::TrackingError,
             Quantity::Effort,
         ]
-        .map(|q| q.row(self.kp, self.ki));
-        let e4 = Vector4::new(T::zero(), T::zero(), T::zero(), T::one());
-        let [est, trk, eff] = self.sequence_norms(&rows, &e4, window);
-        Ok(Bounds {
-            estimation: class.bound(&est, self.period),
-            tracking: class.bound(&trk, self.period),
-            effort: class.bound(&eff, self.period),
-        })
+        .map(|q| (q.row(self.kp, self.ki), 0))
     }
 
     /// `maxₖ |c Φ_dᵏ s₀|`.
@@ -715,7 +725,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
     pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> Result<T, Error> {
         self.stable()?;
         let c = quantity.row(self.kp, self.ki);
-        Ok(self.sequence_norms(&[c], initial, None)[0].sup)
+        Ok(self.sequence_norms(&[*initial], &[(c, 0)], None)[0].sup)
     }
 
     /// The compatibility test for the sampled loop: as
@@ -725,24 +735,37 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// # Errors
     /// As [`ClosedLoop::compatibility`], and an unstable loop.
     pub fn compatibility(&self, query: &SaturationQuery<T>) -> Result<Compatibility<T>, Error> {
-        let bounds = self.ultimate_bounds(&query.class)?;
+        let window = self.window(&query.class)?;
         let (z, o) = (T::zero(), T::one());
         let starts = [
+            Vector4::new(z, z, z, o),
             Vector4::new(self.period, o, z, z),
             Vector4::new(z, z, o, z),
             Vector4::new(z, z, z, o),
         ];
+        let [x2, e, u] = self.impulse_rows();
+        // one pass: the impulse responses, then |u + d| and |e| from each
+        // unit initial error
         let rows = [
-            Quantity::Effort.row(self.kp, self.ki),
-            Quantity::TrackingError.row(self.kp, self.ki),
+            x2,
+            e,
+            u,
+            (u.0, 1),
+            (u.0, 2),
+            (u.0, 3),
+            (e.0, 1),
+            (e.0, 2),
+            (e.0, 3),
         ];
-        let mut effort = [z; 3];
-        let mut error = [z; 3];
-        for (i, s0) in starts.iter().enumerate() {
-            let [u, e] = self.sequence_norms(&rows, s0, None);
-            effort[i] = u.sup;
-            error[i] = e.sup;
-        }
+        let n = self.sequence_norms(&starts, &rows, window);
+        let class = &query.class;
+        let bounds = Bounds {
+            estimation: class.bound(&n[0], self.period),
+            tracking: class.bound(&n[1], self.period),
+            effort: class.bound(&n[2], self.period),
+        };
+        let effort = [n[3].sup, n[4].sup, n[5].sup];
+        let error = [n[6].sup, n[7].sup, n[8].sup];
         compatibility(query, bounds, effort, error)
     }
 
@@ -761,23 +784,30 @@ impl<T: RealField + Copy> SampledLoop<T> {
     }
 
     /// `Σ|gₘ|`, `max|gₘ|` and the windowed sum of `max(|gₙ|, |gₙ₋₁|)` for
-    /// `gₘ = c Φ_dᵐ s₀`, each with a rigorous bound on the tail added.
-    fn sequence_norms<const K: usize>(
+    /// `gₘ = c Φ_dᵐ s₀` for each `(c, index of s₀)`, each with a rigorous
+    /// bound on the tail added. The recursion runs on plain arrays: it may
+    /// take 10⁵ steps for a slow loop, in debug builds too.
+    fn sequence_norms<const S: usize, const K: usize>(
         &self,
-        rows: &[RowVector4<T>; K],
-        s0: &Vector4<T>,
+        starts: &[Vector4<T>; S],
+        rows: &[(RowVector4<T>, usize); K],
         window: Option<u64>,
     ) -> [Norms<T>; K] {
         let zero = T::zero();
         let half: T = convert(0.5);
-        // K_sq steps with ‖Φ_d^K_sq‖∞ ≤ ½ bound everything after a block
+        // after a block of `block` steps with ‖Φ_d^block‖∞ ≤ ½, everything
+        // that follows sums to at most the block's own sum
         let mut power = self.phi;
         let mut block: u64 = 1;
         while power.abs().column_sum().max() > half && block < (1 << 40) {
             power *= power;
             block *= 2;
         }
-        let tol: T = T::default_epsilon() * convert::<f64, T>(16.0);
+        let tol = T::default_epsilon().sqrt() * convert::<f64, T>(0.1);
+        let phi: [[T; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| self.phi[(i, j)]));
+        let c: [[T; 4]; K] = core::array::from_fn(|k| core::array::from_fn(|j| rows[k].0[j]));
+        let c_norm: [T; K] = core::array::from_fn(|k| c[k].iter().fold(zero, |a, v| a + v.abs()));
+        let mut v: [[T; 4]; S] = core::array::from_fn(|s| core::array::from_fn(|j| starts[s][j]));
         let mut out = [Norms {
             l1: zero,
             sup: zero,
@@ -785,41 +815,44 @@ impl<T: RealField + Copy> SampledLoop<T> {
         }; K];
         let mut prev = [zero; K];
         let mut window_max = [zero; K];
-        let mut v = *s0;
         let mut m: u64 = 0;
         loop {
-            let mut block_norm = zero;
+            let mut block_norm = [zero; S];
             for _ in 0..block {
-                for (i, c) in rows.iter().enumerate() {
-                    let g = (c * v)[0].abs();
-                    out[i].l1 += g;
-                    out[i].sup = out[i].sup.max(g);
+                for (k, &(_, s)) in rows.iter().enumerate() {
+                    let x = &v[s];
+                    let g =
+                        (c[k][0] * x[0] + c[k][1] * x[1] + c[k][2] * x[2] + c[k][3] * x[3]).abs();
+                    let o = &mut out[k];
+                    o.l1 += g;
+                    o.sup = o.sup.max(g);
                     if let Some(n) = window {
-                        window_max[i] = window_max[i].max(g.max(prev[i]));
+                        window_max[k] = window_max[k].max(g.max(prev[k]));
                         if (m + 1).is_multiple_of(n) {
-                            out[i].windows += window_max[i];
-                            window_max[i] = zero;
+                            o.windows += window_max[k];
+                            window_max[k] = zero;
                         }
                     }
-                    prev[i] = g;
+                    prev[k] = g;
                 }
-                block_norm += v.amax();
-                v = self.phi * v;
+                for (x, norm) in v.iter_mut().zip(block_norm.iter_mut()) {
+                    *norm += x.iter().fold(zero, |a, e| a.max(e.abs()));
+                    *x = core::array::from_fn(|i| {
+                        phi[i][0] * x[0] + phi[i][1] * x[1] + phi[i][2] * x[2] + phi[i][3] * x[3]
+                    });
+                }
                 m += 1;
             }
-            // everything after this block is at most block_norm·‖c‖₁ in sum
-            let done = rows.iter().zip(out.iter()).all(|(c, n)| {
-                let tail = block_norm * c.abs().sum();
-                tail <= tol * n.l1 || tail == zero
-            });
+            let tail = |k: usize| block_norm[rows[k].1] * c_norm[k];
+            let done = (0..K).all(|k| tail(k) <= tol * out[k].l1 || tail(k) == zero);
             if done || m > (1 << 42) {
-                for (i, c) in rows.iter().enumerate() {
-                    let tail = block_norm * c.abs().sum();
-                    out[i].l1 += tail;
-                    out[i].sup = out[i].sup.max(tail);
-                    // windows: open window, the last g carried over, and the
-                    // tail counted twice (each gₙ appears in two maxima)
-                    out[i].windows += window_max[i] + prev[i] + tail + tail;
+                for k in 0..K {
+                    let t = tail(k);
+                    out[k].l1 += t;
+                    out[k].sup = out[k].sup.max(t);
+                    // windows: the open window, the last g carried over, and
+                    // the tail counted twice (each gₙ sits in two maxima)
+                    out[k].windows += window_max[k] + prev[k] + t + t;
                 }
                 return out;
             }

@@ -4,6 +4,7 @@
 mod adrc;
 mod analysis;
 mod channel;
+mod disturbance;
 mod error;
 mod eso;
 mod math;
@@ -11,6 +12,8 @@ mod mixer;
 mod modal;
 mod pi;
 mod plant;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 mod velocity;
 
 pub use crate::adrc::{Adrc, AdrcConfig};
@@ -19,6 +22,9 @@ pub use analysis::{
     SaturationQuery, Spectrum,
 };
 pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults};
+pub use disturbance::{
+    Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,
+};
 pub use error::{Error, ErrorKind};
 pub use eso::{Discretization, Eso, EsoConfig, ObserverGains};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
