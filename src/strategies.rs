@@ -138,7 +138,6 @@ fn sines(rate: f64, magnitude: f64) -> impl Strategy<Value = Vec<(f64, f64)>> {
 ///   most the variation.
 /// - Rate and jumps: sines within the rate plus levels whose jumps stay
 ///   within the jump height, at least the dwell apart.
-#[must_use]
 pub fn disturbances(class: DisturbanceClass<f64>, magnitude: f64) -> BoxedStrategy<Generated> {
     let magnitude = magnitude.max(0.0);
     match class {
