@@ -7,7 +7,11 @@ use proptest::prelude::*;
 
 /// Every constant of the generated disturbance's own profile is within
 /// the class it was drawn from.
-fn inside(p: adrc::Profile<f64>, class: DisturbanceClass<f64>, magnitude: f64) -> Result<(), TestCaseError> {
+fn inside(
+    p: adrc::Profile<f64>,
+    class: DisturbanceClass<f64>,
+    magnitude: f64,
+) -> Result<(), TestCaseError> {
     let slack = 1.0 + 1e-9;
     prop_assert!(p.magnitude.is_some_and(|m| m <= magnitude * slack), "{p:?}");
     match class {
@@ -15,7 +19,10 @@ fn inside(p: adrc::Profile<f64>, class: DisturbanceClass<f64>, magnitude: f64) -
             prop_assert!(p.rate <= rate * slack && p.jump == 0.0, "{p:?}");
         }
         DisturbanceClass::BoundedVariation { variation } => {
-            prop_assert!(p.rate == 0.0 && p.variation.is_some_and(|v| v <= variation * slack), "{p:?}");
+            prop_assert!(
+                p.rate == 0.0 && p.variation.is_some_and(|v| v <= variation * slack),
+                "{p:?}"
+            );
         }
         DisturbanceClass::RateAndJumps { rate, jump, dwell } => {
             prop_assert!(p.rate <= rate * slack && p.jump <= jump * slack, "{p:?}");
@@ -76,9 +83,25 @@ proptest! {
 fn weak_motors_are_reported() {
     let mut config = VelocityConfig::<f64>::paper_experiment();
     config.mixer.torque_limit *= 0.02; // F_max ≈ 1.7 N, τ̄max ≈ 0.5 N·m
-    let d_tau = adrc::Step { time: 1.0, height: 2.0 };
-    let d_force = adrc::Step { time: 1.0, height: 10.0 };
-    let report = check_controller(&config, Velocities { linear: 0.3, angular: 0.5 }, &d_tau, &d_force, 5.0).unwrap();
+    let d_tau = adrc::Step {
+        time: 1.0,
+        height: 2.0,
+    };
+    let d_force = adrc::Step {
+        time: 1.0,
+        height: 10.0,
+    };
+    let report = check_controller(
+        &config,
+        Velocities {
+            linear: 0.3,
+            angular: 0.5,
+        },
+        &d_tau,
+        &d_force,
+        5.0,
+    )
+    .unwrap();
     assert!(!report.compatible);
     assert!(report.saturated_samples > 0);
 }
