@@ -1,17 +1,24 @@
 #![doc = include_str!("../README.md")]
 #![no_std]
 
+// the simulator and the proptest helpers are std-only; the controller never is
+#[cfg(any(feature = "sim", feature = "proptest"))]
+extern crate std;
+
 mod adrc;
 mod analysis;
 mod channel;
 mod disturbance;
 mod error;
 mod eso;
+mod kalman;
 mod math;
 mod mixer;
 mod modal;
 mod pi;
 mod plant;
+#[cfg(feature = "sim")]
+pub mod sim;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 mod velocity;
@@ -27,6 +34,7 @@ pub use disturbance::{
 };
 pub use error::{Error, ErrorKind};
 pub use eso::{Discretization, Eso, EsoConfig, ObserverGains};
+pub use kalman::{KalmanConfig, VelocityKalman};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use pi::{Pi, PiConfig, PiGains};
 pub use plant::{Advance, PlantConfig, SaturatedScalarPlant};

@@ -27,8 +27,6 @@
 //! });
 //! ```
 
-extern crate std;
-
 use std::vec::Vec;
 
 use proptest::prelude::*;
