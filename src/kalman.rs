@@ -34,7 +34,7 @@ pub struct KalmanConfig<T> {
 /// ```
 /// use adrc::{KalmanConfig, VelocityKalman};
 ///
-/// let mut kf = VelocityKalman::new(&KalmanConfig { period: 0.01, accel_noise: 0.0098, encoder_noise: 0.01 })?;
+/// let mut kf = VelocityKalman::new(&KalmanConfig { period: 0.01_f64, accel_noise: 0.0098, encoder_noise: 0.01 })?;
 /// for _ in 0..200 {
 ///     kf.update(0.0, 0.3); // steady at 0.3 m/s
 /// }
