@@ -36,7 +36,7 @@ use nalgebra::{
 };
 
 use crate::adrc::AdrcConfig;
-use crate::error::{positive, Error, ErrorKind};
+use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
 use crate::eso::Eso;
 use crate::math::{spectral_radius as radius2, to_f64};
 use crate::modal::{norms, Block, Loop, Norms};
@@ -127,18 +127,11 @@ pub enum DisturbanceClass<T> {
 
 impl<T: RealField + Copy> DisturbanceClass<T> {
     fn validate(&self) -> Result<(), Error> {
-        let non_negative = |name, v: T| {
-            if !v.is_finite() {
-                Err(Error::new(name, ErrorKind::NonFinite))
-            } else if v < T::zero() {
-                Err(Error::new(name, ErrorKind::NonPositive))
-            } else {
-                Ok(())
-            }
-        };
         match *self {
-            Self::BoundedRate { rate } => non_negative("rate", rate),
-            Self::BoundedVariation { variation } => non_negative("variation", variation),
+            Self::BoundedRate { rate } => non_negative("rate", rate).map(|_| ()),
+            Self::BoundedVariation { variation } => {
+                non_negative("variation", variation).map(|_| ())
+            }
             Self::RateAndJumps { rate, jump, dwell } => {
                 non_negative("rate", rate)?;
                 non_negative("jump", jump)?;
@@ -309,17 +302,11 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     /// is not ([`ErrorKind::NotHurwitz`] names the gain).
     pub fn new(b: T, kp: T, ki: T, l: T, eta: T) -> Result<Self, Error> {
         let b = positive("b", b)?;
-        let gain = |name, v: T| match positive(name, v) {
-            Err(e) if e.kind == ErrorKind::NonPositive => {
-                Err(Error::new(name, ErrorKind::NotHurwitz))
-            }
-            r => r,
-        };
         let (kp, ki, l, eta) = (
-            gain("kp", kp)?,
-            gain("ki", ki)?,
-            gain("l", l)?,
-            gain("eta", eta)?,
+            stabilizing("kp", kp)?,
+            stabilizing("ki", ki)?,
+            stabilizing("l", l)?,
+            stabilizing("eta", eta)?,
         );
         let (a1, a2, a3) = matrices(b, kp, ki, l, eta);
         let (lp, twin) = loops(&a1, &a2, &a3).ok_or(Error::new("gains", ErrorKind::NonFinite))?;
@@ -512,15 +499,6 @@ fn compatibility<T: RealField + Copy>(
     error: [T; 3],
 ) -> Result<Compatibility<T>, Error> {
     let limit = positive("input_limit", query.input_limit)?;
-    let non_negative = |name, v: T| {
-        if !v.is_finite() {
-            Err(Error::new(name, ErrorKind::NonFinite))
-        } else if v < T::zero() {
-            Err(Error::new(name, ErrorKind::NonPositive))
-        } else {
-            Ok(v)
-        }
-    };
     let delta = non_negative("initial_error", query.initial_error)?;
     let [x1, x2] = query.initial_estimation_error;
     let (x1, x2) = (

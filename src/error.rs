@@ -93,3 +93,31 @@ pub(crate) fn positive<T: nalgebra::RealField + Copy>(
         Ok(value)
     }
 }
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn non_negative<T: nalgebra::RealField + Copy>(
+    parameter: &'static str,
+    value: T,
+) -> Result<T, Error> {
+    if !value.is_finite() {
+        Err(Error::new(parameter, ErrorKind::NonFinite))
+    } else if value < T::zero() {
+        Err(Error::new(parameter, ErrorKind::NonPositive))
+    } else {
+        Ok(value)
+    }
+}
+
+/// A gain that must be positive for the loop to be Hurwitz: a zero or
+/// negative value is reported as [`ErrorKind::NotHurwitz`].
+pub(crate) fn stabilizing<T: nalgebra::RealField + Copy>(
+    parameter: &'static str,
+    value: T,
+) -> Result<T, Error> {
+    match positive(parameter, value) {
+        Err(e) if e.kind == ErrorKind::NonPositive => {
+            Err(Error::new(parameter, ErrorKind::NotHurwitz))
+        }
+        r => r,
+    }
+}

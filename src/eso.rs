@@ -2,7 +2,7 @@
 
 use nalgebra::{convert, Matrix2, RealField};
 
-use crate::error::{positive, Error, ErrorKind};
+use crate::error::{positive, stabilizing, Error, ErrorKind};
 use crate::math::{sampled_poles, spectral_radius, to_f64};
 
 /// How the continuous observer of eq. 17 becomes a recursion at the sample
@@ -94,13 +94,7 @@ impl<T: RealField + Copy> EsoConfig<T> {
             }
             ObserverGains::Explicit { l, eta } => {
                 // s² + l s + η/b is Hurwitz iff both coefficients are positive
-                let hurwitz = |name, x: T| match positive(name, x) {
-                    Err(e) if e.kind == ErrorKind::NonPositive => {
-                        Err(Error::new(name, ErrorKind::NotHurwitz))
-                    }
-                    r => r,
-                };
-                Ok((hurwitz("l", l)?, hurwitz("eta", eta)?))
+                Ok((stabilizing("l", l)?, stabilizing("eta", eta)?))
             }
         }
     }

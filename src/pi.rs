@@ -4,7 +4,7 @@
 use nalgebra::{convert, Matrix2, RealField};
 
 use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults};
-use crate::error::{positive, Error, ErrorKind};
+use crate::error::{positive, stabilizing, Error, ErrorKind};
 use crate::math::{spectral_radius, to_f64};
 
 /// PI gains `kP`, `kI` of eqs. 18 and 20.
@@ -43,15 +43,7 @@ impl<T: RealField + Copy> PiGains<T> {
                 let w = positive("omega_c", omega_c)?;
                 Ok((convert::<f64, T>(2.0) * b * w, b * w * w))
             }
-            PiGains::Explicit { kp, ki } => {
-                let hurwitz = |name, x: T| match positive(name, x) {
-                    Err(e) if e.kind == ErrorKind::NonPositive => {
-                        Err(Error::new(name, ErrorKind::NotHurwitz))
-                    }
-                    r => r,
-                };
-                Ok((hurwitz("kp", kp)?, hurwitz("ki", ki)?))
-            }
+            PiGains::Explicit { kp, ki } => Ok((stabilizing("kp", kp)?, stabilizing("ki", ki)?)),
         }
     }
 }

@@ -285,25 +285,8 @@ pub fn check_controller(
     d_force: &impl Disturbance<f64>,
     horizon: f64,
 ) -> Result<Report, TestCaseError> {
-    let fail = |what: &str, e: crate::Error| TestCaseError::fail(std::format!("{what}: {e}"));
     let mut controller = VelocityController::new(config).map_err(|e| fail("configuration", e))?;
     let mixer = *controller.mixer();
-    let certify = |cfg: &AdrcConfig<f64>, d: &dyn Disturbance<f64>, r: f64, limit: f64| {
-        let profile = d.profile();
-        let class = profile
-            .class()
-            .ok_or_else(|| TestCaseError::fail("a disturbance fits no class"))?;
-        let sampled = cfg.sampled_loop().map_err(|e| fail("sampled loop", e))?;
-        sampled
-            .compatibility(&SaturationQuery {
-                class,
-                disturbance_bound: profile.magnitude,
-                input_limit: limit,
-                initial_error: r.abs(),
-                initial_estimation_error: [0.0, 0.0],
-            })
-            .map_err(|e| fail("certificate", e))
-    };
     let tau_limit = config.angular.output_limit.min(mixer.torque_limit());
     let force_limit = config.linear.output_limit.min(mixer.force_limit());
     let ang = certify(&config.angular, d_tau, reference.angular, tau_limit)?;
@@ -377,26 +360,8 @@ pub fn check_controller(
         );
     }
     if saturated_samples == 0 {
-        let within = |got: f64, bound: f64| got <= bound * (1.0 + 1e-9) + 1e-12;
-        for c in [&result.angular, &result.linear] {
-            prop_assert!(
-                within(c.worst_error, c.error_bound),
-                "|e| above its bound: {:?}",
-                result
-            );
-            prop_assert!(
-                within(c.worst_estimation, c.bounds.estimation),
-                "|d̄ − x̂₂| above its bound: {:?}",
-                result
-            );
-            if let Some(u) = c.input_bound {
-                prop_assert!(
-                    within(c.worst_input, u),
-                    "|u| above its bound: {:?}",
-                    result
-                );
-            }
-        }
+        within_bounds(&result.angular, &result)?;
+        within_bounds(&result.linear, &result)?;
     }
     Ok(result)
 }
@@ -411,23 +376,7 @@ pub fn check_channel(
     d: &impl Disturbance<f64>,
     horizon: f64,
 ) -> Result<ChannelReport, TestCaseError> {
-    let fail = |what: &str, e: crate::Error| TestCaseError::fail(std::format!("{what}: {e}"));
-    let profile = d.profile();
-    let class = profile
-        .class()
-        .ok_or_else(|| TestCaseError::fail("the disturbance fits no class"))?;
-    let verdict = config
-        .sampled_loop()
-        .and_then(|s| {
-            s.compatibility(&SaturationQuery {
-                class,
-                disturbance_bound: profile.magnitude,
-                input_limit: config.output_limit,
-                initial_error: reference.abs(),
-                initial_estimation_error: [0.0, 0.0],
-            })
-        })
-        .map_err(|e| fail("certificate", e))?;
+    let verdict = certify(config, d, reference, config.output_limit)?;
     let mut channel = crate::Adrc::new(config).map_err(|e| fail("configuration", e))?;
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
@@ -466,17 +415,61 @@ pub fn check_channel(
         );
     }
     if saturated == 0 {
-        let within = |got: f64, bound: f64| got <= bound * (1.0 + 1e-9) + 1e-12;
-        prop_assert!(
-            within(report.worst_error, report.error_bound),
-            "|e|: {:?}",
-            report
-        );
-        prop_assert!(
-            within(report.worst_estimation, report.bounds.estimation),
-            "|x̃₂|: {:?}",
-            report
-        );
+        within_bounds(&report, &report)?;
     }
     Ok(report)
+}
+
+fn fail(what: &str, e: crate::Error) -> TestCaseError {
+    TestCaseError::fail(std::format!("{what}: {e}"))
+}
+
+/// The sampled loop's compatibility verdict for `d`, from an initial
+/// tracking error `|reference|`.
+fn certify(
+    config: &AdrcConfig<f64>,
+    d: &dyn Disturbance<f64>,
+    reference: f64,
+    limit: f64,
+) -> Result<crate::Compatibility<f64>, TestCaseError> {
+    let profile = d.profile();
+    let class = profile
+        .class()
+        .ok_or_else(|| TestCaseError::fail("a disturbance fits no class"))?;
+    config
+        .sampled_loop()
+        .and_then(|s| {
+            s.compatibility(&SaturationQuery {
+                class,
+                disturbance_bound: profile.magnitude,
+                input_limit: limit,
+                initial_error: reference.abs(),
+                initial_estimation_error: [0.0, 0.0],
+            })
+        })
+        .map_err(|e| fail("certificate", e))
+}
+
+/// What a channel that stayed linear must satisfy; `context` is printed on
+/// failure.
+fn within_bounds(c: &ChannelReport, context: &dyn core::fmt::Debug) -> Result<(), TestCaseError> {
+    let within = |got: f64, bound: f64| got <= bound * (1.0 + 1e-9) + 1e-12;
+    prop_assert!(
+        within(c.worst_error, c.error_bound),
+        "|e| above its bound: {:?}",
+        context
+    );
+    prop_assert!(
+        within(c.worst_estimation, c.bounds.estimation),
+        "|d̄ − x̂₂| above its bound: {:?}",
+        context
+    );
+    if let Some(u) = c.input_bound {
+        prop_assert!(
+            within(c.worst_input, u),
+            "|u| above its bound: {:?}",
+            context
+        );
+    }
+    Ok(())
 }

@@ -5,43 +5,9 @@
 #[allow(dead_code)]
 mod sim;
 
-use adrc::{
-    ClosedLoop, Disturbance, DisturbanceClass, PulseTrain, Ramp, SaturationQuery, Sine, Sum,
-};
-use sim::{run, Setup, J};
+use adrc::{ClosedLoop, DisturbanceClass, SaturationQuery};
+use sim::{d1, d2, run, Setup, J};
 use std::f64::consts::PI;
-
-fn d1(t: f64) -> f64 {
-    Sum(
-        Sine {
-            amplitude: 1.0,
-            frequency: 10.0,
-            phase: 0.0,
-        },
-        Ramp {
-            start: 0.0,
-            slope: 1.0,
-        },
-    )
-    .value(t)
-}
-
-fn d2(t: f64) -> f64 {
-    Sum(
-        Sine {
-            amplitude: 1.0,
-            frequency: 10.0,
-            phase: 0.0,
-        },
-        PulseTrain {
-            height: 1.0,
-            period: 2.0 * PI,
-            width: PI,
-            delay: 0.0,
-        },
-    )
-    .value(t)
-}
 
 const D1: DisturbanceClass<f64> = DisturbanceClass::BoundedRate { rate: 11.0 };
 const D2: DisturbanceClass<f64> = DisturbanceClass::RateAndJumps {

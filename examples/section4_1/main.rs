@@ -13,11 +13,9 @@ mod sim;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use adrc::{
-    ClosedLoop, Disturbance, DisturbanceClass, PulseTrain, Ramp, SaturationQuery, Sine, Sum,
-};
+use adrc::{ClosedLoop, DisturbanceClass, SaturationQuery};
 use plotters::prelude::*;
-use sim::{run, Run, Setup, J};
+use sim::{d1, d2, run, Run, Setup, J};
 
 /// Simulation period: at most 10 µs, at most 0.004 over the slowest
 /// observer pole (0.8 µs for `A3,3`, whose poles are −5000 and −10⁴), so that
@@ -46,39 +44,6 @@ const OBSERVERS: [(&str, f64, f64); 3] = [
     ("A3,3", 15_000.0, 1e7),
 ];
 const FIXED: (f64, f64) = (10_500.0, 1e6);
-
-fn d1(t: f64) -> f64 {
-    Sum(
-        Sine {
-            amplitude: 1.0,
-            frequency: 10.0,
-            phase: 0.0,
-        },
-        Ramp {
-            start: 0.0,
-            slope: 1.0,
-        },
-    )
-    .value(t)
-}
-
-/// D2 with the pulse read as height 1, half duty (the paper gives neither).
-fn d2(t: f64) -> f64 {
-    Sum(
-        Sine {
-            amplitude: 1.0,
-            frequency: 10.0,
-            phase: 0.0,
-        },
-        PulseTrain {
-            height: 1.0,
-            period: 2.0 * PI,
-            width: PI,
-            delay: 0.0,
-        },
-    )
-    .value(t)
-}
 
 struct Scenario {
     figure: &'static str,

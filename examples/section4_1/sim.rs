@@ -4,9 +4,44 @@
 //! the held input. Shared by the `section4_1` example and its tests.
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, EsoConfig, ObserverGains, PiGains, PlantConfig,
-    SaturatedScalarPlant,
+    Adrc, AdrcConfig, Channel, Discretization, Disturbance, EsoConfig, ObserverGains, PiGains,
+    PlantConfig, PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
 };
+
+/// D1 = sin(10t) + t.
+pub fn d1(t: f64) -> f64 {
+    Sum(
+        Sine {
+            amplitude: 1.0,
+            frequency: 10.0,
+            phase: 0.0,
+        },
+        Ramp {
+            start: 0.0,
+            slope: 1.0,
+        },
+    )
+    .value(t)
+}
+
+/// D2 = sin(10t) + pulse(t), the pulse read as height 1, half duty, period 2π
+/// (the paper gives neither height nor width).
+pub fn d2(t: f64) -> f64 {
+    Sum(
+        Sine {
+            amplitude: 1.0,
+            frequency: 10.0,
+            phase: 0.0,
+        },
+        PulseTrain {
+            height: 1.0,
+            period: 2.0 * core::f64::consts::PI,
+            width: core::f64::consts::PI,
+            delay: 0.0,
+        },
+    )
+    .value(t)
+}
 
 /// The paper's inertia in Section 4.1 (kg·m²).
 pub const J: f64 = 0.2;
