@@ -606,6 +606,9 @@ fn evaluate<T: RealField + Copy, const K: usize>(
     }
 }
 
+/// Most samples a sampled-loop norm sums before bounding the rest.
+const MAX_SAMPLES: u64 = 1 << 26;
+
 /// The loop as it runs: sampled at the period `T`, held input (eq. 27),
 /// observer recursion as configured, integral by the backward rectangle.
 ///
@@ -656,7 +659,8 @@ impl<T: RealField + Copy> SampledLoop<T> {
     ///
     /// # Errors
     /// Invalid class constants; a dwell not longer than one period; an
-    /// unstable loop ([`ErrorKind::UnstableDiscretization`]).
+    /// unstable loop, or one whose slowest mode takes more than 2²⁶ samples
+    /// to halve ([`ErrorKind::UnstableDiscretization`]).
     pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
         let window = self.window(class)?;
         let e4 = Vector4::new(T::zero(), T::zero(), T::zero(), T::one());
@@ -747,9 +751,27 @@ impl<T: RealField + Copy> SampledLoop<T> {
         compatibility(query, bounds, effort, error)
     }
 
+    /// The smallest power of two `K ≤ MAX_SAMPLES` with `‖Φ_dᴷ‖∞ ≤ ½`.
+    fn halving_block(&self) -> Option<u64> {
+        let half: T = convert(0.5);
+        let mut power = self.phi;
+        let mut block: u64 = 1;
+        // column_sum(): the sum of the columns, a column of row sums: max is ‖·‖∞
+        while power.abs().column_sum().max() > half {
+            if block >= MAX_SAMPLES || !power.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            power *= power;
+            block *= 2;
+        }
+        Some(block)
+    }
+
     fn stable(&self) -> Result<(), Error> {
         let rho = self.spectral_radius();
-        if rho < T::one() {
+        // a loop whose powers need more than MAX_SAMPLES samples to halve in
+        // norm cannot be summed: refused like an unstable one
+        if rho < T::one() && self.halving_block().is_some() {
             Ok(())
         } else {
             Err(Error::new(
@@ -772,15 +794,10 @@ impl<T: RealField + Copy> SampledLoop<T> {
         window: Option<u64>,
     ) -> [Norms<T>; K] {
         let zero = T::zero();
-        let half: T = convert(0.5);
         // after a block of `block` steps with ‖Φ_d^block‖∞ ≤ ½, everything
-        // that follows sums to at most the block's own sum
-        let mut power = self.phi;
-        let mut block: u64 = 1;
-        while power.abs().column_sum().max() > half && block < (1 << 40) {
-            power *= power;
-            block *= 2;
-        }
+        // that follows sums to at most the block's own sum (checked by
+        // `stable`, which every caller passes first)
+        let block = self.halving_block().unwrap_or(MAX_SAMPLES);
         let tol = T::default_epsilon().sqrt() * convert::<f64, T>(0.1);
         let phi: [[T; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| self.phi[(i, j)]));
         let c: [[T; 4]; K] = core::array::from_fn(|k| core::array::from_fn(|j| rows[k].0[j]));
@@ -823,7 +840,8 @@ impl<T: RealField + Copy> SampledLoop<T> {
             }
             let tail = |k: usize| block_norm[rows[k].1] * c_norm[k];
             let done = (0..K).all(|k| tail(k) <= tol * out[k].l1 || tail(k) == zero);
-            if done || m > (1 << 42) {
+            // stopping early is safe: the tail bound holds after any block
+            if done || m >= MAX_SAMPLES {
                 for k in 0..K {
                     let t = tail(k);
                     out[k].l1 += t;

@@ -297,6 +297,9 @@ pub(crate) struct Norms<T> {
 /// `∫|f|/τ + ∫|f'|` over them.
 const MAX_WINDOWS: u32 = 4096;
 
+/// Most grid points per evaluation (a lightly damped loop needs many).
+const MAX_POINTS: u32 = 1 << 20;
+
 /// Streaming state of one signal along the grid.
 struct Track<T> {
     f: T,
@@ -365,7 +368,7 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
     let slowest = rates.iter().copied().fold(rates[0], T::min);
     let fastest = rates.iter().copied().fold(rates[0], T::max);
     let omega = lp.ctrl.omega().max(lp.obs.omega());
-    let t_end: T = convert::<f64, T>(50.0) / slowest;
+    let mut t_end: T = convert::<f64, T>(50.0) / slowest;
     let first: T = convert::<f64, T>(0.02) / fastest.max(omega);
     // 10^(1/12): twelve points per decade
     let ratio: T = convert(1.211_527_658_628_588_4);
@@ -385,7 +388,15 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
     let mut windows_open = dwell.is_some();
 
     let mut t = zero;
+    let mut points: u32 = 0;
     while t < t_end {
+        // a nearly undamped oscillation would take forever to sweep: stop,
+        // and let the envelope bound what is left
+        points += 1;
+        if points > MAX_POINTS {
+            t_end = t;
+            break;
+        }
         let mut next = if t == zero { first } else { t * ratio };
         for b in [&lp.ctrl, &lp.obs] {
             if let Some(step) = osc(b, t) {
