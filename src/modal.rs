@@ -85,15 +85,22 @@ impl<T: RealField + Copy> Block<T> {
         let one = T::one();
         let two = one + one;
         let half: T = convert(0.5);
+        // below e^{4 ln ε} a mode is gone: zero it, sparing the work and the
+        // subnormal arithmetic a long horizon would otherwise meet
+        let gone = convert::<f64, T>(4.0) * T::default_epsilon().ln();
+        let decay = |x: T| if x < gone { T::zero() } else { x.exp() };
+        if self.slow * t < gone {
+            return (T::zero(), T::zero());
+        }
         if self.q < T::zero() {
-            let e = (self.mu * t).exp();
+            let e = decay(self.mu * t);
             let (sin, cos) = (self.r * t).sin_cos();
             return (e * cos, e * sin / self.r);
         }
         let rt = self.r * t;
         if rt <= one {
             // cosh and sinh from one exp_m1, without cancellation
-            let e = (self.mu * t).exp();
+            let e = decay(self.mu * t);
             let m = rt.exp_m1();
             let cosh = one + m * m / (two * (m + one));
             let s = if self.r > T::zero() {
@@ -103,8 +110,8 @@ impl<T: RealField + Copy> Block<T> {
             };
             (e * cosh, e * s)
         } else {
-            let es = (self.slow * t).exp();
-            let ef = (self.fast * t).exp();
+            let es = decay(self.slow * t);
+            let ef = decay(self.fast * t);
             (
                 (es + ef) * half,
                 es * (-(-two * rt).exp_m1()) / (two * self.r),
