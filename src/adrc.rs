@@ -106,8 +106,8 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
 
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T) {
         if let Some(applied) = self.pi.commit_with(proposal, applied) {
-            // cannot fail: both arguments are finite and the recursion is
-            // stable; a refused update would leave the old estimate anyway
+            // both arguments are finite here; an update refused for
+            // overflow keeps the previous estimate, which is what we want
             let _ = self.eso.update(proposal.measurement, applied);
         }
     }

@@ -39,7 +39,7 @@ use crate::adrc::AdrcConfig;
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
 use crate::eso::Eso;
 use crate::math::{spectral_radius as radius2, to_f64};
-use crate::modal::{norms, Block, Loop, Norms};
+use crate::modal::{norms, upper_block, Block, Loop, Norms};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -355,11 +355,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     #[must_use]
     pub fn phi(&self) -> Matrix4<T> {
         let (a1, a2, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
-        let mut phi = Matrix4::zeros();
-        phi.fixed_view_mut::<2, 2>(0, 0).copy_from(&a1);
-        phi.fixed_view_mut::<2, 2>(0, 2).copy_from(&a2);
-        phi.fixed_view_mut::<2, 2>(2, 2).copy_from(&a3);
-        phi
+        upper_block(&a1, &a2, &a3)
     }
 
     /// `B = [0, 0, 0, 1]ᵀ`: where `D⁺d` enters.

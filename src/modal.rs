@@ -185,10 +185,7 @@ impl<T: RealField + Copy> Loop<T> {
     /// exactly that the decoupling does not exist (the caller perturbs).
     pub(crate) fn new(a1: &Matrix2<T>, a2: &Matrix2<T>, a3: &Matrix2<T>) -> Option<Self> {
         let x = sylvester(a1, a3, &(-a2))?;
-        let mut phi = Matrix4::zeros();
-        phi.fixed_view_mut::<2, 2>(0, 0).copy_from(a1);
-        phi.fixed_view_mut::<2, 2>(0, 2).copy_from(a2);
-        phi.fixed_view_mut::<2, 2>(2, 2).copy_from(a3);
+        let phi = upper_block(a1, a2, a3);
         // block inverse: [[A₁⁻¹, −A₁⁻¹A₂A₃⁻¹], [0, A₃⁻¹]]
         let i1 = a1.try_inverse()?;
         let i3 = a3.try_inverse()?;
@@ -255,6 +252,19 @@ impl<T: RealField + Copy> Loop<T> {
             k[0] * ci[0] + k[1] * ci[1] + k[2] * oi[0] + k[3] * oi[1],
         )
     }
+}
+
+/// `[[a, b], [0, c]]` from 2×2 blocks.
+pub(crate) fn upper_block<T: RealField + Copy>(
+    a: &Matrix2<T>,
+    b: &Matrix2<T>,
+    c: &Matrix2<T>,
+) -> Matrix4<T> {
+    let mut m = Matrix4::zeros();
+    m.fixed_view_mut::<2, 2>(0, 0).copy_from(a);
+    m.fixed_view_mut::<2, 2>(0, 2).copy_from(b);
+    m.fixed_view_mut::<2, 2>(2, 2).copy_from(c);
+    m
 }
 
 /// Solves `A X − X B = C` for 2×2 matrices (the 4×4 Kronecker system).

@@ -216,8 +216,8 @@ impl<T: RealField + Copy> Pi<T> {
         Some(applied)
     }
 
-    /// Bumpless start: `kI·∫e` is set to the applied input, so the first
-    /// output equals `applied` when the reference equals the measurement.
+    /// Sets the integral `∫e` and the input held on a fault (used by both
+    /// laws' bumpless resets).
     pub(crate) fn reset_to(&mut self, integral: T, applied: T) {
         self.integral = integral;
         self.last = applied;

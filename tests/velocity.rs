@@ -274,14 +274,11 @@ fn configurations_round_trip_through_json() {
     assert_eq!(back, pi);
 }
 
+#[cfg(feature = "serde")]
 #[test]
 fn the_example_tuning_file_loads() {
     // the file the load_tuning example reads must stay valid
-    #[cfg(feature = "serde")]
-    {
-        let text = include_str!("../examples/robot_tuning.json");
-        let config: VelocityConfig<f64, adrc::AdrcConfig<f64>> =
-            serde_json::from_str(text).unwrap();
-        VelocityController::new(&config).unwrap();
-    }
+    let text = include_str!("../examples/robot_tuning.json");
+    let config: VelocityConfig<f64, adrc::AdrcConfig<f64>> = serde_json::from_str(text).unwrap();
+    VelocityController::new(&config).unwrap();
 }

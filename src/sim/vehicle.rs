@@ -80,16 +80,6 @@ impl VehicleParams {
             slip_speed: 0.05,
         }
     }
-
-    /// A Runge-Kutta step small enough for the stiffest mode, the track's
-    /// speed against the traction slope: `m_t·v_s·K/(μ N L)·2`, with margin.
-    #[must_use]
-    pub fn stable_step(&self, friction: f64) -> f64 {
-        let n = self.mass * G / 2.0;
-        let slope =
-            friction * n * self.contact_length / (2.0 * self.shear_modulus * self.slip_speed);
-        (self.track_mass / slope).min(1e-3)
-    }
 }
 
 /// Full state: pose in the world, velocities in the body frame, track speeds.
