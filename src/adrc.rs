@@ -3,6 +3,7 @@
 use nalgebra::RealField;
 
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
+use crate::analysis::{ClosedLoop, SampledLoop};
 use crate::error::Error;
 use crate::eso::{Eso, EsoConfig};
 use crate::pi::{finite_pair, Pi, PiConfig, PiGains};
@@ -137,5 +138,31 @@ impl<T: RealField + Copy> ChannelConfig<T> for AdrcConfig<T> {
 
     fn build(&self) -> Result<Adrc<T>, Error> {
         Adrc::new(self)
+    }
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// The continuous closed loop (eqs. 22-23) of this channel's gains.
+    ///
+    /// # Errors
+    /// Those of the gains' resolution and of [`ClosedLoop::new`].
+    pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
+        let (l, eta) = self.eso.resolved_gains()?;
+        let (kp, ki) = self.gains.resolve(self.eso.b)?;
+        ClosedLoop::new(self.eso.b, kp, ki, l, eta)
+    }
+
+    /// The loop as implemented at this channel's period and discretization.
+    /// Its stability is reported by [`SampledLoop::spectral_radius`], not
+    /// refused here.
+    ///
+    /// # Errors
+    /// Those of [`Eso::new`] (an unstable observer recursion is refused
+    /// there) and of the gains' resolution.
+    pub fn sampled_loop(&self) -> Result<SampledLoop<T>, Error> {
+        let eso = Eso::new(&self.eso)?;
+        let (kp, ki) = self.gains.resolve(self.eso.b)?;
+        let (l1, l2) = eso.discrete_gains();
+        Ok(SampledLoop::new(self.eso.b, kp, ki, self.eso.period, l1, l2))
     }
 }

@@ -35,9 +35,7 @@ use nalgebra::{
     RowVector4, SMatrix, SVector, Schur, Vector4, U1,
 };
 
-use crate::adrc::AdrcConfig;
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
-use crate::eso::Eso;
 use crate::math::{spectral_radius as radius2, to_f64};
 use crate::modal::{norms, upper_block, Block, Loop, Norms};
 
@@ -630,6 +628,31 @@ pub struct SampledLoop<T> {
 }
 
 impl<T: RealField + Copy> SampledLoop<T> {
+    /// The sampled loop of input gain `b` (the inertia `J` or mass `m`), PI
+    /// gains `kP`, `kI`, period `T` and the observer's discrete gains
+    /// `l₁, l₂` (see [`Eso::discrete_gains`](crate::Eso::discrete_gains)).
+    /// Stability is reported by [`spectral_radius`](Self::spectral_radius),
+    /// not refused here.
+    #[must_use]
+    pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T) -> Self {
+        let t = period;
+        let tb = t / b;
+        let (z, o) = (T::zero(), T::one());
+        #[rustfmt::skip]
+        let phi = Matrix4::new(
+            o - t * tb * ki, t * (o - tb * kp), z,      -t * tb,
+            -tb * ki,        o - tb * kp,       z,      -tb,
+            z,               z,                 o - l1, tb,
+            z,               z,                 -l2,    o,
+        );
+        Self {
+            phi,
+            period: t,
+            kp,
+            ki,
+        }
+    }
+
     /// `Φ_d`.
     #[must_use]
     pub fn matrix(&self) -> Matrix4<T> {
@@ -852,43 +875,3 @@ impl<T: RealField + Copy> SampledLoop<T> {
     }
 }
 
-impl<T: RealField + Copy> AdrcConfig<T> {
-    /// The continuous closed loop (eqs. 22-23) of this channel's gains.
-    ///
-    /// # Errors
-    /// Those of the gains' resolution and of [`ClosedLoop::new`].
-    pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
-        let (l, eta) = self.eso.resolved_gains()?;
-        let (kp, ki) = self.gains.resolve(self.eso.b)?;
-        ClosedLoop::new(self.eso.b, kp, ki, l, eta)
-    }
-
-    /// The loop as implemented at this channel's period and discretization.
-    /// Its stability is reported by [`SampledLoop::spectral_radius`], not
-    /// refused here.
-    ///
-    /// # Errors
-    /// Those of [`Eso::new`] (an unstable observer recursion is refused
-    /// there) and of the gains' resolution.
-    pub fn sampled_loop(&self) -> Result<SampledLoop<T>, Error> {
-        let eso = Eso::new(&self.eso)?;
-        let (kp, ki) = self.gains.resolve(self.eso.b)?;
-        let t = self.eso.period;
-        let tb = t / self.eso.b;
-        let (l1, l2) = eso.discrete_gains();
-        let (z, o) = (T::zero(), T::one());
-        #[rustfmt::skip]
-        let phi = Matrix4::new(
-            o - t * tb * ki, t * (o - tb * kp), z,      -t * tb,
-            -tb * ki,        o - tb * kp,       z,      -tb,
-            z,               z,                 o - l1, tb,
-            z,               z,                 -l2,    o,
-        );
-        Ok(SampledLoop {
-            phi,
-            period: t,
-            kp,
-            ki,
-        })
-    }
-}
