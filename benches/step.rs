@@ -39,8 +39,8 @@ fn bench(c: &mut Criterion) {
         ("adrc_zoh", Discretization::ZeroOrderHold),
     ] {
         let mut config = VelocityConfig::<f64>::paper_experiment();
-        config.angular.eso.discretization = discretization;
-        config.linear.eso.discretization = discretization;
+        config.angular.discretization = discretization;
+        config.linear.discretization = discretization;
         let mut adrc = VelocityController::new(&config).unwrap();
         group.bench_function(name, |b| {
             b.iter(|| {

@@ -35,9 +35,9 @@ fn main() {
                 let eso = channel.eso();
                 let pi = channel.pi();
                 println!(
-                    "  {name:7}: b = {}, l = {:.3}, η = {:.3}, kP = {:.3}, kI = {:.3}, \
+                    "  {name:7}: inertia = {}, l = {:.3}, η = {:.3}, kP = {:.3}, kI = {:.3}, \
                      observer spectral radius {:.4} at T = {} s ({:?})",
-                    eso.b(),
+                    eso.inertia(),
                     eso.l(),
                     eso.eta(),
                     pi.kp(),

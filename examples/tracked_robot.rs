@@ -16,7 +16,7 @@ use adrc::sim::{
     SplitGround, TrackedVehicle, UniformGround, VehicleParams,
 };
 use adrc::{
-    AdrcConfig, Channel, Discretization, EsoConfig, MixerConfig, ObserverGains, PiConfig, PiGains,
+    AdrcConfig, Channel, Discretization, MixerConfig, ObserverGains, PiConfig, PiGains,
     Velocities, VelocityConfig, VelocityController,
 };
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -171,41 +171,42 @@ enum Follower {
 fn run_skid(kind: Follower, ground: &dyn Ground, seed: u64) -> (f64, Log) {
     let params = VehicleParams::skid_drive();
     let mixer = MixerConfig {
-        track_height: 2.0 * params.sprocket_radius,
+        sprocket_diameter: params.sprocket_diameter,
         track_spacing: params.track_spacing,
         torque_limit: params.torque_limit,
         policy: adrc::SaturationPolicy::PerTrack,
     };
     let period = 0.02;
-    let pi = |b: f64, kp: f64, ki: f64, limit: f64| PiConfig {
-        b,
-        gains: PiGains::Explicit { kp, ki },
-        period,
-        output_limit: limit,
+    let pi = |inertia: f64, kp: f64, ki: f64| PiConfig {
+        inertia,
+        controller: PiGains::Explicit { kp, ki },
+        output_limit: None,
     };
-    let adrc = |b: f64, kp: f64, ki: f64, limit: f64| AdrcConfig {
-        eso: EsoConfig {
-            b,
-            gains: ObserverGains::Explicit {
-                l: 60.0,
-                eta: 900.0,
-            },
-            period,
-            discretization: Discretization::ForwardEuler,
+    let adrc = |inertia: f64, kp: f64, ki: f64| AdrcConfig {
+        inertia,
+        controller: PiGains::Explicit { kp, ki },
+        observer: ObserverGains::Explicit {
+            l: 60.0,
+            eta: 900.0,
         },
-        gains: PiGains::Explicit { kp, ki },
-        output_limit: limit,
+        discretization: Discretization::ForwardEuler,
+        output_limit: None,
     };
-    // 240 N·m and 800 N: the mixer's own limits (eqs. 13-14)
+    // the channels are bounded by the mixer's own limits, 240 N·m and 800 N
+    // (eqs. 13-14)
     let pi_cfg = VelocityConfig {
-        angular: pi(10.0, 100.0, 3.0, 240.0),
-        linear: pi(150.0, 1000.0, 10.0, 800.0),
+        period,
+        angular: pi(10.0, 100.0, 3.0),
+        linear: pi(150.0, 1000.0, 10.0),
         mixer,
+        conditioning: Default::default(),
     };
     let adrc_cfg = VelocityConfig {
-        angular: adrc(10.0, 100.0, 3.0, 240.0),
-        linear: adrc(150.0, 1000.0, 10.0, 800.0),
+        period,
+        angular: adrc(10.0, 100.0, 3.0),
+        linear: adrc(150.0, 1000.0, 10.0),
         mixer,
+        conditioning: Default::default(),
     };
     enum Ctrl {
         Pi(VelocityController<f64, adrc::Pi<f64>>),

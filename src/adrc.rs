@@ -5,31 +5,56 @@ use nalgebra::RealField;
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
 use crate::analysis::{ClosedLoop, SampledLoop};
 use crate::error::Error;
-use crate::eso::{Eso, EsoConfig};
+use crate::eso::{Discretization, Eso, EsoConfig, ObserverGains};
 use crate::pi::{finite_pair, Pi, PiConfig, PiGains};
 
-/// Plain-data configuration of one [`Adrc`] channel.
+/// Plain-data configuration of one [`Adrc`] channel. The sample period is
+/// given to [`Adrc::new`] (in a
+/// [`VelocityController`](crate::VelocityController) it is the controller's
+/// one period).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct AdrcConfig<T> {
-    /// The observer, which also carries the channel's `b` and period.
-    pub eso: EsoConfig<T>,
-    /// PI gains of the feedback part.
-    pub gains: PiGains<T>,
-    /// Symmetric bound on the channel's command (N·m or N). In a
-    /// [`VelocityController`](crate::VelocityController) the mixer's own
-    /// limits (eqs. 13-14) apply on top of it.
-    pub output_limit: T,
+    /// Inertia of the channel `inertia·ẏ = u + d`: the mass `m` (kg) of the
+    /// linear channel, the yaw moment of inertia `J` (kg·m²) of the angular
+    /// one (the paper's `b`). Peers that take `b₀ = 1/m` (ladrc-no-std,
+    /// pyadrc, MATLAB's ADRC block) map as `inertia = 1/b₀`.
+    pub inertia: T,
+    /// Gains of the PI feedback part (eqs. 18, 20).
+    pub controller: PiGains<T>,
+    /// Gains of the extended state observer (eq. 17).
+    pub observer: ObserverGains<T>,
+    /// How the observer is sampled; default
+    /// [`Discretization::ZeroOrderHold`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub discretization: Discretization,
+    /// Symmetric bound on the channel's command (N·m or N). `None` (the
+    /// default): in a [`VelocityController`](crate::VelocityController) the
+    /// mixer's limit for this channel (`τ̄max` or `F_max`, eqs. 13-14), and a
+    /// configured bound above it is refused; for a channel used alone, no
+    /// bound.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub output_limit: Option<T>,
 }
 
 impl<T: RealField + Copy> AdrcConfig<T> {
-    /// The PI part as a stand-alone configuration (same `b`, period, bound).
+    /// The observer part as a stand-alone configuration.
+    #[must_use]
+    pub fn eso(&self) -> EsoConfig<T> {
+        EsoConfig {
+            inertia: self.inertia,
+            observer: self.observer,
+            discretization: self.discretization,
+        }
+    }
+
+    /// The PI part as a stand-alone configuration (same inertia and bound).
     #[must_use]
     pub fn pi(&self) -> PiConfig<T> {
         PiConfig {
-            b: self.eso.b,
-            gains: self.gains,
-            period: self.eso.period,
+            inertia: self.inertia,
+            controller: self.controller,
             output_limit: self.output_limit,
         }
     }
@@ -51,19 +76,17 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 ///
 /// # Example
 /// ```
-/// use adrc::{Adrc, AdrcConfig, Channel, Discretization, EsoConfig, ObserverGains, PiGains};
+/// use adrc::{Adrc, AdrcConfig, Channel, Discretization, ObserverGains, PiGains};
 ///
 /// // the paper's angular channel at 100 Hz (Section 5)
-/// let mut channel = Adrc::new(&AdrcConfig {
-///     eso: EsoConfig {
-///         b: 0.2,
-///         gains: ObserverGains::Explicit { l: 71.34, eta: 254.47 },
-///         period: 0.01,
-///         discretization: Discretization::ForwardEuler,
-///     },
-///     gains: PiGains::Explicit { kp: 0.85, ki: 0.1 },
-///     output_limit: 24.17,
-/// })?;
+/// let config = AdrcConfig {
+///     inertia: 0.2, // J, kg·m²
+///     controller: PiGains::Explicit { kp: 0.85, ki: 0.1 },
+///     observer: ObserverGains::Explicit { l: 71.34, eta: 254.47 },
+///     discretization: Discretization::ForwardEuler,
+///     output_limit: Some(24.17), // N·m
+/// };
+/// let mut channel = Adrc::new(&config, 0.01)?;
 /// let out = channel.step(0.5, 0.0);
 /// assert!(out.output > 0.0 && !out.faults.any());
 /// # Ok::<(), adrc::Error>(())
@@ -75,14 +98,19 @@ pub struct Adrc<T> {
 }
 
 impl<T: RealField + Copy> Adrc<T> {
-    /// Validates `config` and builds the channel at rest.
+    /// Validates `config` and builds the channel at rest for the sample
+    /// period `period` (s).
     ///
     /// # Errors
     /// Those of [`Eso::new`] and [`Pi::new`].
-    pub fn new(config: &AdrcConfig<T>) -> Result<Self, Error> {
+    pub fn new(config: &AdrcConfig<T>, period: T) -> Result<Self, Error> {
+        Self::build(config, period, None)
+    }
+
+    fn build(config: &AdrcConfig<T>, period: T, outer: Option<T>) -> Result<Self, Error> {
         Ok(Self {
-            eso: Eso::new(&config.eso)?,
-            pi: Pi::new(&config.pi())?,
+            pi: Pi::build(&config.pi(), period, outer)?,
+            eso: Eso::new(&config.eso(), period)?,
         })
     }
 
@@ -136,8 +164,12 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
 impl<T: RealField + Copy> ChannelConfig<T> for AdrcConfig<T> {
     type Channel = Adrc<T>;
 
-    fn build(&self) -> Result<Adrc<T>, Error> {
-        Adrc::new(self)
+    fn build(&self, period: T, limit: T) -> Result<Adrc<T>, Error> {
+        Adrc::build(self, period, Some(limit))
+    }
+
+    fn inertia(&self) -> T {
+        self.inertia
     }
 }
 
@@ -147,22 +179,22 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// # Errors
     /// Those of the gains' resolution and of [`ClosedLoop::new`].
     pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
-        let (l, eta) = self.eso.resolved_gains()?;
-        let (kp, ki) = self.gains.resolve(self.eso.b)?;
-        ClosedLoop::new(self.eso.b, kp, ki, l, eta)
+        let (l, eta) = self.eso().resolved_gains()?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        ClosedLoop::new(self.inertia, kp, ki, l, eta)
     }
 
-    /// The loop as implemented at this channel's period and discretization.
-    /// Its stability is reported by [`SampledLoop::spectral_radius`], not
-    /// refused here.
+    /// The loop as implemented at the sample period `period` (s) with this
+    /// channel's discretization. Its stability is reported by
+    /// [`SampledLoop::spectral_radius`], not refused here.
     ///
     /// # Errors
     /// Those of [`Eso::new`] (an unstable observer recursion is refused
     /// there) and of the gains' resolution.
-    pub fn sampled_loop(&self) -> Result<SampledLoop<T>, Error> {
-        let eso = Eso::new(&self.eso)?;
-        let (kp, ki) = self.gains.resolve(self.eso.b)?;
+    pub fn sampled_loop(&self, period: T) -> Result<SampledLoop<T>, Error> {
+        let eso = Eso::new(&self.eso(), period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l1, l2) = eso.discrete_gains();
-        Ok(SampledLoop::new(self.eso.b, kp, ki, self.eso.period, l1, l2))
+        Ok(SampledLoop::new(self.inertia, kp, ki, period, l1, l2))
     }
 }

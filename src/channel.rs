@@ -29,10 +29,20 @@ impl Faults {
 ///
 /// Units are the channel's: input units N·m (angular) or N (linear), output
 /// units rad/s or m/s.
+///
+/// # Faulted samples
+/// When [`faults`](Self::faults) has a flag set, `reference` and
+/// `measurement` are what arrived (possibly NaN), `error` is their
+/// difference, `integral_state` and `disturbance` are the held state, and
+/// `output` and `applied` the held input. The terms that were not computed,
+/// `proportional`, `integral` and `command`, are NaN, so a log can never
+/// mistake the sample for a real one at rest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ChannelOutput<T> {
-    /// Measured output `y` used this sample.
+    /// Reference `r` of this sample (after any conditioning).
+    pub reference: T,
+    /// Measured output `y` of this sample.
     pub measurement: T,
     /// Tracking error `e = reference − y` (eqs. 19, 21).
     pub error: T,
@@ -58,17 +68,26 @@ pub struct ChannelOutput<T> {
 }
 
 impl<T: nalgebra::RealField + Copy> ChannelOutput<T> {
-    /// The output of a faulted sample: hold `last`, every other term zero.
-    pub(crate) fn hold(last: T, faults: Faults) -> Self {
+    /// The output of a faulted sample: what arrived, the held state and
+    /// input `last`, NaN for the terms not computed.
+    pub(crate) fn hold(
+        reference: T,
+        measurement: T,
+        held: (T, T),
+        last: T,
+        faults: Faults,
+    ) -> Self {
         let z = T::zero();
+        let nan = z / z;
         Self {
-            measurement: z,
-            error: z,
-            proportional: z,
-            integral: z,
-            integral_state: z,
-            disturbance: z,
-            command: last,
+            reference,
+            measurement,
+            error: reference - measurement,
+            proportional: nan,
+            integral: nan,
+            integral_state: held.0,
+            disturbance: held.1,
+            command: nan,
             output: last,
             applied: last,
             saturated: false,
@@ -125,9 +144,14 @@ pub trait ChannelConfig<T: nalgebra::RealField + Copy> {
     /// The runtime channel.
     type Channel: Channel<T>;
 
-    /// Validates and builds.
+    /// Validates and builds for the sample period `period` (s), inside a
+    /// controller whose mixer bounds this channel's input by `limit`: the
+    /// default bound, and one a configured bound may not exceed.
     ///
     /// # Errors
     /// See the implementing configuration.
-    fn build(&self) -> Result<Self::Channel, Error>;
+    fn build(&self, period: T, limit: T) -> Result<Self::Channel, Error>;
+
+    /// The channel's inertia (`J` or `m`).
+    fn inertia(&self) -> T;
 }

@@ -18,10 +18,29 @@ pub enum ErrorKind {
         /// Spectral radius of the discrete error dynamics.
         spectral_radius: f64,
     },
-    /// Two parts that must agree do not (for example the two channels of a
-    /// [`VelocityController`](crate::VelocityController) run at different
-    /// sample periods).
+    /// Two parts that must agree do not.
     Mismatch,
+    /// The value lies outside the range the crate accepts (a physically
+    /// meaningful range, or one that keeps the arithmetic from overflowing).
+    OutOfRange {
+        /// The value given.
+        value: f64,
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+    },
+    /// The gain makes the recursion that actually runs at the sample period
+    /// unstable, though the continuous loop may be stable: it must stay
+    /// below `max` at this period (with the other gains as configured).
+    TooFastForPeriod {
+        /// The value given.
+        value: f64,
+        /// The bound it must stay below at this period.
+        max: f64,
+        /// The sample period (s).
+        period: f64,
+    },
 }
 
 /// A refused configuration or run-time argument: which parameter, and why.
@@ -74,6 +93,15 @@ impl fmt::Display for Error {
                  (spectral radius {spectral_radius:.6} >= 1)"
             ),
             ErrorKind::Mismatch => write!(f, "`{p}` differs between parts that must agree"),
+            ErrorKind::OutOfRange { value, min, max } => write!(
+                f,
+                "`{p}` = {value} is outside the accepted range [{min}, {max}]"
+            ),
+            ErrorKind::TooFastForPeriod { value, max, period } => write!(
+                f,
+                "`{p}` = {value} makes the loop unstable at the sample period {period} s: \
+                 at this period it must be below {max}"
+            ),
         }
     }
 }
@@ -89,6 +117,31 @@ pub(crate) fn positive<T: nalgebra::RealField + Copy>(
         Err(Error::new(parameter, ErrorKind::NonFinite))
     } else if value <= T::zero() {
         Err(Error::new(parameter, ErrorKind::NonPositive))
+    } else {
+        Ok(value)
+    }
+}
+
+/// Checks that `value` is finite and within `[min, max]`.
+pub(crate) fn within<T: nalgebra::RealField + Copy>(
+    parameter: &'static str,
+    value: T,
+    min: f64,
+    max: f64,
+) -> Result<T, Error> {
+    if !value.is_finite() {
+        return Err(Error::new(parameter, ErrorKind::NonFinite));
+    }
+    let v = crate::math::to_f64(value);
+    if v < min || v > max {
+        Err(Error::new(
+            parameter,
+            ErrorKind::OutOfRange {
+                value: v,
+                min,
+                max,
+            },
+        ))
     } else {
         Ok(value)
     }

@@ -62,32 +62,36 @@ pub enum ObserverGains<T> {
     },
 }
 
-/// Plain-data configuration of one [`Eso`].
+/// Plain-data configuration of one [`Eso`]. The sample period is given to
+/// [`Eso::new`] (in a [`VelocityController`](crate::VelocityController) it is
+/// the controller's one period).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct EsoConfig<T> {
-    /// Input gain `b` of the channel `ẏ = (u + d)/b`: the yaw inertia `J`
-    /// (kg·m²) for the angular channel, the mass `m` (kg) for the linear one.
-    pub b: T,
+    /// Inertia of the channel `inertia·ẏ = u + d`: the mass `m` (kg) of the
+    /// linear channel, the yaw moment of inertia `J` (kg·m²) of the angular
+    /// one (the paper's `b`). Peers that take `b₀ = 1/m` (ladrc-no-std,
+    /// pyadrc, MATLAB's ADRC block) map as `inertia = 1/b₀`.
+    pub inertia: T,
     /// Observer gains.
-    pub gains: ObserverGains<T>,
-    /// Sample period `T` (s).
-    pub period: T,
-    /// Discretization of eq. 17 at `period`.
+    pub observer: ObserverGains<T>,
+    /// Discretization of eq. 17 at the sample period; default
+    /// [`Discretization::ZeroOrderHold`].
     #[cfg_attr(feature = "serde", serde(default))]
     pub discretization: Discretization,
 }
 
 impl<T: RealField + Copy> EsoConfig<T> {
-    /// Resolves the gains to `(l, η)`, validating `b` and the gains.
+    /// Resolves the gains to `(l, η)`, validating the inertia and the gains.
     ///
     /// # Errors
-    /// Non-finite or non-positive `b`, `omega_o`, `l` or `eta`. A negative or
-    /// zero `l` or `eta` makes the continuous observer unstable and is
-    /// reported as [`ErrorKind::NotHurwitz`].
+    /// Non-finite or non-positive `inertia`, `omega_o`, `l` or `eta`. A
+    /// negative or zero `l` or `eta` makes the continuous observer unstable
+    /// and is reported as [`ErrorKind::NotHurwitz`].
     pub fn resolved_gains(&self) -> Result<(T, T), Error> {
-        let b = positive("b", self.b)?;
-        match self.gains {
+        let b = positive("inertia", self.inertia)?;
+        match self.observer {
             ObserverGains::Bandwidth { omega_o } => {
                 let w = positive("omega_o", omega_o)?;
                 Ok((convert::<f64, T>(2.0) * w, b * w * w))
@@ -97,6 +101,31 @@ impl<T: RealField + Copy> EsoConfig<T> {
                 Ok((stabilizing("l", l)?, stabilizing("eta", eta)?))
             }
         }
+    }
+
+    /// Which gain to name, and the bound it must stay below, when forward
+    /// Euler at `period` is unstable. With `l₁ = lT` and `g = ηT²/b` the
+    /// recursion is stable exactly when `g < l₁ < 2 + g/2` (Jury's test on
+    /// `z² − (2 − l₁)z + 1 − l₁ + g`); for bandwidth gains that is
+    /// `ω_o T < 2`.
+    fn euler_limit(&self, l: T, eta: T, period: T) -> Option<Error> {
+        let (t, b) = (to_f64(period), to_f64(self.inertia));
+        let (l, eta) = (to_f64(l), to_f64(eta));
+        let (l1, g) = (l * t, eta * t * t / b);
+        let (parameter, value, max) = match self.observer {
+            ObserverGains::Bandwidth { omega_o } => ("omega_o", to_f64(omega_o), 2.0 / t),
+            ObserverGains::Explicit { .. } if l1 >= 2.0 + 0.5 * g => ("l", l, (2.0 + 0.5 * g) / t),
+            ObserverGains::Explicit { .. } if g >= l1 => ("eta", eta, l * b / t),
+            ObserverGains::Explicit { .. } => return None,
+        };
+        (value >= max).then_some(Error::new(
+            parameter,
+            ErrorKind::TooFastForPeriod {
+                value,
+                max,
+                period: t,
+            },
+        ))
     }
 }
 
@@ -128,12 +157,11 @@ impl<T: RealField + Copy> EsoConfig<T> {
 /// use adrc::{Discretization, Eso, EsoConfig, ObserverGains};
 ///
 /// let config = EsoConfig {
-///     b: 0.2_f64, // yaw inertia J, kg·m²
-///     gains: ObserverGains::Bandwidth { omega_o: 35.67 },
-///     period: 0.01,
+///     inertia: 0.2_f64, // yaw inertia J, kg·m²
+///     observer: ObserverGains::Bandwidth { omega_o: 35.67 },
 ///     discretization: Discretization::ZeroOrderHold,
 /// };
-/// let mut eso = Eso::new(&config)?;
+/// let mut eso = Eso::new(&config, 0.01)?; // 100 Hz
 /// // the plant holds still at ω = 0 against a constant 1 N·m disturbance
 /// // because the applied torque is −1 N·m
 /// for _ in 0..300 {
@@ -159,18 +187,25 @@ pub struct Eso<T> {
 }
 
 impl<T: RealField + Copy> Eso<T> {
-    /// Validates `config` and builds the observer at rest (`x̂ = 0`).
+    /// Validates `config` and builds the observer at rest (`x̂ = 0`) for the
+    /// sample period `period` (s).
     ///
     /// # Errors
     /// Those of [`EsoConfig::resolved_gains`]; a non-finite or non-positive
-    /// `period`; [`ErrorKind::UnstableDiscretization`] (parameter `gains`)
-    /// when the recursion at `period` has spectral radius ≥ 1, which happens
-    /// for forward Euler once `l T` or `η T²/b` is too large (and, for the
-    /// zero-order hold, only when rounding makes `e^{λT}` equal to one).
-    pub fn new(config: &EsoConfig<T>) -> Result<Self, Error> {
+    /// `period`; for forward Euler, [`ErrorKind::TooFastForPeriod`] naming
+    /// the gain the user set (`omega_o`, `l` or `eta`) and the bound it must
+    /// stay below at this period; [`ErrorKind::UnstableDiscretization`]
+    /// (parameter `observer`) when rounding alone leaves the recursion
+    /// without a spectral radius below one.
+    pub fn new(config: &EsoConfig<T>, period: T) -> Result<Self, Error> {
         let (l, eta) = config.resolved_gains()?;
-        let period = positive("period", config.period)?;
-        let b = config.b;
+        let period = positive("period", period)?;
+        if config.discretization == Discretization::ForwardEuler {
+            if let Some(e) = config.euler_limit(l, eta, period) {
+                return Err(e);
+            }
+        }
+        let b = config.inertia;
         let t_over_b = period / b;
         let (l1, l2) = match config.discretization {
             Discretization::ForwardEuler => (l * period, eta * period),
@@ -194,12 +229,12 @@ impl<T: RealField + Copy> Eso<T> {
             x2: T::zero(),
         };
         if !(l1.is_finite() && l2.is_finite() && t_over_b.is_finite()) {
-            return Err(Error::new("gains", ErrorKind::NonFinite));
+            return Err(Error::new("observer", ErrorKind::NonFinite));
         }
         let rho = eso.spectral_radius();
         if rho >= T::one() {
             return Err(Error::new(
-                "gains",
+                "observer",
                 ErrorKind::UnstableDiscretization {
                     spectral_radius: to_f64(rho),
                 },
@@ -264,9 +299,9 @@ impl<T: RealField + Copy> Eso<T> {
         self.eta
     }
 
-    /// Input gain `b` (`J` or `m`).
+    /// The channel's inertia (`J` or `m`, the paper's `b`).
     #[must_use]
-    pub fn b(&self) -> T {
+    pub fn inertia(&self) -> T {
         self.b
     }
 

@@ -8,6 +8,7 @@ extern crate std;
 mod adrc;
 mod analysis;
 mod channel;
+mod conditioning;
 mod disturbance;
 mod error;
 mod eso;
@@ -29,6 +30,7 @@ pub use analysis::{
     SaturationQuery, Spectrum,
 };
 pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults};
+pub use conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};
 pub use disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,
 };

@@ -2,7 +2,7 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::error::{positive, Error};
+use crate::error::{positive, within, Error};
 
 /// What to give up when a track's motor cannot deliver its share.
 ///
@@ -35,33 +35,40 @@ pub enum SaturationPolicy {
 }
 
 /// Plain-data geometry and limits of a [`TrackMixer`].
+///
+/// The accepted ranges keep every product in the mixer far from overflow
+/// in f32 and f64 and cover any tracked robot: sprocket diameter 1 mm to
+/// 10 m, track spacing 1 cm to 100 m, motor torque up to 10⁶ N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct MixerConfig<T> {
-    /// Track (sprocket) height `d` (m): a track torque `τᵢ` pushes with
-    /// `Fᵢ = 2τᵢ/d` (eq. 9).
-    pub track_height: T,
-    /// Distance `D` between the two tracks (m).
+    /// Diameter `d` (m) of the sprocket that drives each track (the paper's
+    /// "track height"): a track torque `τᵢ` pushes with `Fᵢ = 2τᵢ/d`
+    /// (eq. 9). Not the radius: entering the radius doubles every force the
+    /// mixer assumes.
+    pub sprocket_diameter: T,
+    /// Distance `D` between the two tracks' centre lines (m).
     pub track_spacing: T,
-    /// Torque limit `τ_max` of each track motor (N·m).
+    /// Torque limit `τ_max` of each track motor, at the sprocket (N·m).
     pub torque_limit: T,
-    /// Saturation policy.
+    /// Saturation policy; default [`SaturationPolicy::PerTrack`] (eq. 12).
     #[cfg_attr(feature = "serde", serde(default))]
     pub policy: SaturationPolicy,
 }
 
 impl<T: RealField + Copy> MixerConfig<T> {
     /// Geometry that yields the given channel limits `F_max = 4τ_max/d` and
-    /// `τ̄max = 2Dτ_max/d` (eqs. 13-14) for a chosen track height `d`: the
-    /// paper reports only the two limits for its robot.
+    /// `τ̄max = 2Dτ_max/d` (eqs. 13-14) for a chosen sprocket diameter `d`:
+    /// the paper reports only the two limits for its robot.
     #[must_use]
-    pub fn from_limits(force_limit: T, torque_limit: T, track_height: T) -> Self {
+    pub fn from_limits(force_limit: T, torque_limit: T, sprocket_diameter: T) -> Self {
         let two: T = convert(2.0);
         let four: T = convert(4.0);
         Self {
-            track_height,
+            sprocket_diameter,
             track_spacing: two * torque_limit / force_limit,
-            torque_limit: force_limit * track_height / four,
+            torque_limit: force_limit * sprocket_diameter / four,
             policy: SaturationPolicy::PerTrack,
         }
     }
@@ -106,7 +113,7 @@ pub struct MixOutput<T> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackMixer<T> {
-    height: T,
+    diameter: T,
     spacing: T,
     limit: T,
     policy: SaturationPolicy,
@@ -116,13 +123,19 @@ impl<T: RealField + Copy> TrackMixer<T> {
     /// Validates the geometry.
     ///
     /// # Errors
-    /// Non-finite or non-positive `track_height`, `track_spacing` or
-    /// `torque_limit`.
+    /// A non-finite `sprocket_diameter`, `track_spacing` or `torque_limit`
+    /// ([`ErrorKind::NonFinite`](crate::ErrorKind::NonFinite)), a zero or
+    /// negative one ([`ErrorKind::NonPositive`](crate::ErrorKind::NonPositive)),
+    /// or one outside the ranges of [`MixerConfig`]
+    /// ([`ErrorKind::OutOfRange`](crate::ErrorKind::OutOfRange)).
     pub fn new(config: &MixerConfig<T>) -> Result<Self, Error> {
+        let ranged = |name, value, min, max| {
+            positive(name, value).and_then(|v| within(name, v, min, max))
+        };
         Ok(Self {
-            height: positive("track_height", config.track_height)?,
-            spacing: positive("track_spacing", config.track_spacing)?,
-            limit: positive("torque_limit", config.torque_limit)?,
+            diameter: ranged("sprocket_diameter", config.sprocket_diameter, 1e-3, 10.0)?,
+            spacing: ranged("track_spacing", config.track_spacing, 1e-2, 100.0)?,
+            limit: ranged("torque_limit", config.torque_limit, 0.0, 1e6)?,
             policy: config.policy,
         })
     }
@@ -130,13 +143,13 @@ impl<T: RealField + Copy> TrackMixer<T> {
     /// Largest force the tracks can apply, `F_max = 4τ_max/d` (eq. 13), N.
     #[must_use]
     pub fn force_limit(&self) -> T {
-        convert::<f64, T>(4.0) * self.limit / self.height
+        convert::<f64, T>(4.0) * self.limit / self.diameter
     }
 
     /// Largest yaw torque, `τ̄max = 2Dτ_max/d` (eq. 14), N·m.
     #[must_use]
     pub fn torque_limit(&self) -> T {
-        convert::<f64, T>(2.0) * self.spacing * self.limit / self.height
+        convert::<f64, T>(2.0) * self.spacing * self.limit / self.diameter
     }
 
     /// Per-motor torque limit `τ_max`, N·m.
@@ -163,8 +176,8 @@ impl<T: RealField + Copy> TrackMixer<T> {
     pub fn applied(&self, left: T, right: T) -> (T, T) {
         let two: T = convert(2.0);
         (
-            two * (right + left) / self.height,
-            self.spacing * (right - left) / self.height,
+            two * (right + left) / self.diameter,
+            self.spacing * (right - left) / self.diameter,
         )
     }
 
@@ -219,8 +232,8 @@ impl<T: RealField + Copy> TrackMixer<T> {
         let four: T = convert(4.0);
         let two: T = convert(2.0);
         (
-            force * self.height / four,
-            torque * self.height / (two * self.spacing),
+            force * self.diameter / four,
+            torque * self.diameter / (two * self.spacing),
         )
     }
 }

@@ -1,11 +1,11 @@
 //! Proportional-integral law: the paper's baseline, and the feedback part of
 //! the ADRC law.
 
-use nalgebra::{convert, Matrix2, RealField};
+use nalgebra::{convert, RealField};
 
 use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults};
 use crate::error::{positive, stabilizing, Error, ErrorKind};
-use crate::math::{spectral_radius, to_f64};
+use crate::math::to_f64;
 
 /// PI gains `kP`, `kI` of eqs. 18 and 20.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,14 +30,14 @@ pub enum PiGains<T> {
 }
 
 impl<T: RealField + Copy> PiGains<T> {
-    /// Resolves to `(kP, kI)` for input gain `b`.
+    /// Resolves to `(kP, kI)` for the channel's inertia `b` (`J` or `m`).
     ///
     /// # Errors
     /// Non-finite values; `omega_c ≤ 0`; `kP ≤ 0` or `kI ≤ 0`, which leave
     /// the tracking-error dynamics `s² + (kP/b)s + kI/b` without asymptotic
     /// stability ([`ErrorKind::NotHurwitz`]).
     pub fn resolve(&self, b: T) -> Result<(T, T), Error> {
-        let b = positive("b", b)?;
+        let b = positive("inertia", b)?;
         match *self {
             PiGains::Bandwidth { omega_c } => {
                 let w = positive("omega_c", omega_c)?;
@@ -48,19 +48,56 @@ impl<T: RealField + Copy> PiGains<T> {
     }
 }
 
-/// Plain-data configuration of a [`Pi`] channel.
+/// Plain-data configuration of a [`Pi`] channel. The sample period is given
+/// to [`Pi::new`] (in a [`VelocityController`](crate::VelocityController) it
+/// is the controller's one period).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PiConfig<T> {
-    /// Input gain `b` of `ẏ = (u + d)/b`: `J` (kg·m²) or `m` (kg). Used to
-    /// resolve bandwidth gains and by the closed-loop analysis.
-    pub b: T,
-    /// Gains.
-    pub gains: PiGains<T>,
-    /// Sample period `T` (s).
-    pub period: T,
-    /// Symmetric output bound (N·m or N).
-    pub output_limit: T,
+    /// Inertia of the channel `inertia·ẏ = u + d`: the mass `m` (kg) or the
+    /// yaw moment of inertia `J` (kg·m²) (the paper's `b`; peers' `b₀` is
+    /// `1/inertia`). Used to resolve bandwidth gains, to check the sampled
+    /// loop and by the closed-loop analysis.
+    pub inertia: T,
+    /// Gains of the PI law.
+    pub controller: PiGains<T>,
+    /// Symmetric output bound (N·m or N). `None` (the default): in a
+    /// [`VelocityController`](crate::VelocityController) the mixer's limit
+    /// for this channel (`τ̄max` or `F_max`, eqs. 13-14); for a channel used
+    /// alone, no bound.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub output_limit: Option<T>,
+}
+
+impl<T: RealField + Copy> PiConfig<T> {
+    /// Which gain to name, and the bound it must stay below, when the PI
+    /// loop sampled at `period` is unstable on the nominal plant. With
+    /// `p = TkP/b`, `q = T²kI/b` its characteristic polynomial is
+    /// `z² − (2 − p − q)z + 1 − p`, stable exactly when `2p + q < 4` (with
+    /// `p, q > 0`, Jury's test); for bandwidth gains `ω_c T < 2(√2 − 1)`.
+    pub(crate) fn sampling_limit(&self, kp: T, ki: T, period: T) -> Option<Error> {
+        let (t, b) = (to_f64(period), to_f64(self.inertia));
+        let (kp, ki) = (to_f64(kp), to_f64(ki));
+        let (p, q) = (t * kp / b, t * t * ki / b);
+        let (parameter, value, max) = match self.controller {
+            PiGains::Bandwidth { omega_c } => (
+                "omega_c",
+                to_f64(omega_c),
+                2.0 * (core::f64::consts::SQRT_2 - 1.0) / t,
+            ),
+            PiGains::Explicit { .. } if q >= 4.0 => ("ki", ki, 4.0 * b / (t * t)),
+            PiGains::Explicit { .. } => ("kp", kp, (4.0 - q) * b / (2.0 * t)),
+        };
+        (2.0 * p + q >= 4.0).then_some(Error::new(
+            parameter,
+            ErrorKind::TooFastForPeriod {
+                value,
+                max,
+                period: t,
+            },
+        ))
+    }
 }
 
 /// PI law `u = kP·e + kI·∫e` with conditional-integration anti-windup.
@@ -80,12 +117,14 @@ pub struct PiConfig<T> {
 /// ```
 /// use adrc::{Channel, Pi, PiConfig, PiGains};
 ///
-/// let mut pi = Pi::new(&PiConfig::<f64> {
-///     b: 0.2,
-///     gains: PiGains::Explicit { kp: 12.0, ki: 6.0 },
-///     period: 0.01,
-///     output_limit: 24.17,
-/// })?;
+/// let mut pi = Pi::new(
+///     &PiConfig::<f64> {
+///         inertia: 0.2, // J, kg·m²
+///         controller: PiGains::Explicit { kp: 12.0, ki: 6.0 },
+///         output_limit: Some(24.17), // N·m
+///     },
+///     0.01, // s
+/// )?;
 /// let out = pi.step(1.0, 0.0);
 /// assert!((out.output - (12.0 + 6.0 * 0.01)).abs() < 1e-12);
 /// # Ok::<(), adrc::Error>(())
@@ -101,34 +140,29 @@ pub struct Pi<T> {
 }
 
 impl<T: RealField + Copy> Pi<T> {
-    /// Validates `config` and builds the law at rest.
+    /// Validates `config` and builds the law at rest for the sample period
+    /// `period` (s).
     ///
     /// # Errors
-    /// Those of [`PiGains::resolve`]; non-finite or non-positive `period` or
-    /// `output_limit`; [`ErrorKind::UnstableDiscretization`] (parameter
-    /// `gains`) when the sampled tracking-error dynamics on the nominal
+    /// Those of [`PiGains::resolve`]; a non-finite or non-positive `period`
+    /// or `output_limit`; [`ErrorKind::TooFastForPeriod`] naming `omega_c`,
+    /// `kp` or `ki` when the sampled tracking-error dynamics on the nominal
     /// plant, `[[1 − T²kI/b, T(1 − TkP/b)], [−TkI/b, 1 − TkP/b]]` in
-    /// `[∫e, e]`, have spectral radius ≥ 1 (gains too high for the period).
-    pub fn new(config: &PiConfig<T>) -> Result<Self, Error> {
-        let (kp, ki) = config.gains.resolve(config.b)?;
-        let period = positive("period", config.period)?;
-        let limit = positive("output_limit", config.output_limit)?;
-        let tb = period / config.b;
-        let one = T::one();
-        let sampled = Matrix2::new(
-            one - period * tb * ki,
-            period * (one - tb * kp),
-            -tb * ki,
-            one - tb * kp,
-        );
-        let rho = spectral_radius(&sampled);
-        if rho >= one || !rho.is_finite() {
-            return Err(Error::new(
-                "gains",
-                ErrorKind::UnstableDiscretization {
-                    spectral_radius: to_f64(rho),
-                },
-            ));
+    /// `[∫e, e]`, are unstable (gains too high for the period), with the
+    /// bound that would be accepted.
+    pub fn new(config: &PiConfig<T>, period: T) -> Result<Self, Error> {
+        Self::build(config, period, None)
+    }
+
+    /// [`new`](Self::new) inside a composed controller whose mixer bounds
+    /// this channel by `outer`: the default bound, and one a configured bound
+    /// may not exceed.
+    pub(crate) fn build(config: &PiConfig<T>, period: T, outer: Option<T>) -> Result<Self, Error> {
+        let (kp, ki) = config.controller.resolve(config.inertia)?;
+        let period = positive("period", period)?;
+        let limit = output_limit(config.output_limit, outer)?;
+        if let Some(e) = config.sampling_limit(kp, ki, period) {
+            return Err(e);
         }
         Ok(Self {
             kp,
@@ -175,6 +209,7 @@ impl<T: RealField + Copy> Pi<T> {
             if command.is_finite() && integral_state.is_finite() {
                 let output = command.clamp(-self.limit, self.limit);
                 return ChannelOutput {
+                    reference: r,
                     measurement: y,
                     error,
                     proportional,
@@ -190,7 +225,7 @@ impl<T: RealField + Copy> Pi<T> {
             }
             faults.numeric = true;
         }
-        ChannelOutput::hold(self.last, faults)
+        ChannelOutput::hold(r, y, (self.integral, disturbance), self.last, faults)
     }
 
     /// Records `applied` into `out` and advances the integral; returns the
@@ -253,8 +288,39 @@ impl<T: RealField + Copy> Channel<T> for Pi<T> {
 impl<T: RealField + Copy> ChannelConfig<T> for PiConfig<T> {
     type Channel = Pi<T>;
 
-    fn build(&self) -> Result<Pi<T>, Error> {
-        Pi::new(self)
+    fn build(&self, period: T, limit: T) -> Result<Pi<T>, Error> {
+        Pi::build(self, period, Some(limit))
+    }
+
+    fn inertia(&self) -> T {
+        self.inertia
+    }
+}
+
+/// The channel bound: the configured one, else the mixer's (`outer`), else
+/// none; a configured bound above the mixer's is refused.
+pub(crate) fn output_limit<T: RealField + Copy>(
+    configured: Option<T>,
+    outer: Option<T>,
+) -> Result<T, Error> {
+    match (configured, outer) {
+        (Some(l), Some(outer)) => {
+            positive("output_limit", l)?;
+            if l > outer {
+                return Err(Error::new(
+                    "output_limit",
+                    ErrorKind::OutOfRange {
+                        value: to_f64(l),
+                        min: 0.0,
+                        max: to_f64(outer),
+                    },
+                ));
+            }
+            Ok(l)
+        }
+        (Some(l), None) => positive("output_limit", l),
+        (None, Some(outer)) => Ok(outer),
+        (None, None) => Ok(T::max_value().unwrap_or(T::one())),
     }
 }
 

@@ -287,10 +287,11 @@ pub fn check_controller(
 ) -> Result<Report, TestCaseError> {
     let mut controller = VelocityController::new(config).map_err(|e| fail("configuration", e))?;
     let mixer = *controller.mixer();
-    let tau_limit = config.angular.output_limit.min(mixer.torque_limit());
-    let force_limit = config.linear.output_limit.min(mixer.force_limit());
-    let ang = certify(&config.angular, d_tau, reference.angular, tau_limit)?;
-    let lin = certify(&config.linear, d_force, reference.linear, force_limit)?;
+    let tau_limit = controller.angular().output_limit();
+    let force_limit = controller.linear().output_limit();
+    let period = config.period;
+    let ang = certify(&config.angular, period, d_tau, reference.angular, tau_limit)?;
+    let lin = certify(&config.linear, period, d_force, reference.linear, force_limit)?;
     let compatible = match (ang.worst_input, lin.worst_input) {
         (Some(t), Some(f)) => {
             ang.compatible
@@ -310,9 +311,8 @@ pub fn check_controller(
             0.0,
         )
     };
-    let mut yaw = plant(config.angular.eso.b).map_err(|e| fail("plant", e))?;
-    let mut surge = plant(config.linear.eso.b).map_err(|e| fail("plant", e))?;
-    let period = controller.period();
+    let mut yaw = plant(config.angular.inertia).map_err(|e| fail("plant", e))?;
+    let mut surge = plant(config.linear.inertia).map_err(|e| fail("plant", e))?;
     let steps = (horizon / period).ceil() as usize;
     let mut seen = [[0.0_f64; 3]; 2];
     let mut saturated_samples = 0;
@@ -366,28 +366,29 @@ pub fn check_controller(
     Ok(result)
 }
 
-/// The same check for one channel alone, against its own output bound.
+/// The same check for one channel alone at the sample period `period` (s),
+/// against its own output bound (none when `output_limit` is `None`).
 ///
 /// # Errors
 /// As [`check_controller`].
 pub fn check_channel(
     config: &AdrcConfig<f64>,
+    period: f64,
     reference: f64,
     d: &impl Disturbance<f64>,
     horizon: f64,
 ) -> Result<ChannelReport, TestCaseError> {
-    let verdict = certify(config, d, reference, config.output_limit)?;
-    let mut channel = crate::Adrc::new(config).map_err(|e| fail("configuration", e))?;
+    let mut channel = crate::Adrc::new(config, period).map_err(|e| fail("configuration", e))?;
+    let verdict = certify(config, period, d, reference, channel.output_limit())?;
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b: config.eso.b,
-            input_limit: Some(config.output_limit),
+            b: config.inertia,
+            input_limit: config.output_limit,
             panels: 8,
         },
         0.0,
     )
     .map_err(|e| fail("plant", e))?;
-    let period = config.eso.period;
     let (mut seen, mut saturated) = ([0.0_f64; 3], 0usize);
     for k in 0..(horizon / period).ceil() as usize {
         let t = period * k as f64;
@@ -428,6 +429,7 @@ fn fail(what: &str, e: crate::Error) -> TestCaseError {
 /// tracking error `|reference|`.
 fn certify(
     config: &AdrcConfig<f64>,
+    period: f64,
     d: &dyn Disturbance<f64>,
     reference: f64,
     limit: f64,
@@ -437,7 +439,7 @@ fn certify(
         .class()
         .ok_or_else(|| TestCaseError::fail("a disturbance fits no class"))?;
     config
-        .sampled_loop()
+        .sampled_loop(period)
         .and_then(|s| {
             s.compatibility(&SaturationQuery {
                 class,

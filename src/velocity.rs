@@ -4,8 +4,10 @@ use nalgebra::{convert, RealField};
 
 use crate::adrc::{Adrc, AdrcConfig};
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
-use crate::error::{Error, ErrorKind};
-use crate::eso::{Discretization, EsoConfig, ObserverGains};
+use crate::conditioning::{Conditioned, Conditioner, ConditioningConfig};
+use crate::error::{positive, Error, ErrorKind};
+use crate::eso::{Discretization, ObserverGains};
+use crate::math::to_f64;
 use crate::mixer::{MixOutput, MixerConfig, TrackMixer};
 use crate::pi::{finite_pair, PiConfig, PiGains};
 
@@ -19,21 +21,33 @@ pub struct Velocities<T> {
     pub angular: T,
 }
 
-/// Plain-data configuration of a [`VelocityController`]: one channel
-/// configuration per loop ([`AdrcConfig`] or [`PiConfig`]) and the mixer.
+/// Plain-data configuration of a [`VelocityController`]: the one sample
+/// period, one channel configuration per loop ([`AdrcConfig`] or
+/// [`PiConfig`]), the mixer, and the optional conditioning.
+///
+/// With the `serde` feature every configuration type refuses unknown fields
+/// (a misspelled field is an error naming it), and the fields marked
+/// "default" may be left out.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct VelocityConfig<T, C = AdrcConfig<T>> {
-    /// Angular channel: `b = J`, input τ (N·m), output ω (rad/s).
+    /// Sample period `T` (s) of both channels: call
+    /// [`step`](VelocityController::step) once per period.
+    pub period: T,
+    /// Angular channel: inertia `J`, input τ (N·m), output ω (rad/s).
     pub angular: C,
-    /// Linear channel: `b = m`, input F (N), output v (m/s).
+    /// Linear channel: inertia `m`, input F (N), output v (m/s).
     pub linear: C,
     /// Track geometry, motor limit and saturation policy.
     pub mixer: MixerConfig<T>,
+    /// Reference limits, command timeout and track slew limit; default off.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub conditioning: ConditioningConfig<T>,
 }
 
 /// The paper's robot (Section 5): `F_max = 83.33 N`, `τ̄max = 24.17 N·m`.
-/// The paper does not give the track height; 6 cm is assumed, which only
+/// The paper does not give the sprocket diameter; 6 cm is assumed, which only
 /// scales the track torques (the channel limits are what the paper gives).
 fn paper_mixer<T: RealField + Copy>() -> MixerConfig<T> {
     MixerConfig::from_limits(convert(83.33), convert(24.17), convert(0.06))
@@ -43,30 +57,29 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
     /// The ADRC tuning of the paper's experiments (Section 5): `J = 0.2`,
     /// `m = 7.7`, `T = 0.01 s`, angular `kP = 0.85, kI = 0.1, l = 71.34,
     /// η = 254.47`, linear `kP = 30.09, kI = 0.24, l = 71.34, η = 254.47`,
-    /// bounded by `τ̄max` and `F_max`, observers discretized by forward Euler
-    /// as on the robot.
+    /// bounded by the mixer's `τ̄max` and `F_max`, observers discretized by
+    /// forward Euler as on the robot.
     #[must_use]
     pub fn paper_experiment() -> Self {
-        let channel = |b: f64, kp: f64, ki: f64, limit: f64| AdrcConfig {
-            eso: EsoConfig {
-                b: convert(b),
-                gains: ObserverGains::Explicit {
-                    l: convert(71.34),
-                    eta: convert(254.47),
-                },
-                period: convert(0.01),
-                discretization: Discretization::ForwardEuler,
-            },
-            gains: PiGains::Explicit {
+        let channel = |inertia: f64, kp: f64, ki: f64| AdrcConfig {
+            inertia: convert(inertia),
+            controller: PiGains::Explicit {
                 kp: convert(kp),
                 ki: convert(ki),
             },
-            output_limit: convert(limit),
+            observer: ObserverGains::Explicit {
+                l: convert(71.34),
+                eta: convert(254.47),
+            },
+            discretization: Discretization::ForwardEuler,
+            output_limit: None,
         };
         Self {
-            angular: channel(0.2, 0.85, 0.1, 24.17),
-            linear: channel(7.7, 30.09, 0.24, 83.33),
+            period: convert(0.01),
+            angular: channel(0.2, 0.85, 0.1),
+            linear: channel(7.7, 30.09, 0.24),
             mixer: paper_mixer(),
+            conditioning: ConditioningConfig::default(),
         }
     }
 }
@@ -77,19 +90,20 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
     /// as [`VelocityConfig::paper_experiment`].
     #[must_use]
     pub fn paper_pi_baseline() -> Self {
-        let channel = |b: f64, kp: f64, ki: f64, limit: f64| PiConfig {
-            b: convert(b),
-            gains: PiGains::Explicit {
+        let channel = |inertia: f64, kp: f64, ki: f64| PiConfig {
+            inertia: convert(inertia),
+            controller: PiGains::Explicit {
                 kp: convert(kp),
                 ki: convert(ki),
             },
-            period: convert(0.01),
-            output_limit: convert(limit),
+            output_limit: None,
         };
         Self {
-            angular: channel(0.2, 12.0, 6.0, 24.17),
-            linear: channel(7.7, 200.0, 100.0, 83.33),
+            period: convert(0.01),
+            angular: channel(0.2, 12.0, 6.0),
+            linear: channel(7.7, 200.0, 100.0),
             mixer: paper_mixer(),
+            conditioning: ConditioningConfig::default(),
         }
     }
 }
@@ -100,12 +114,14 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
 pub struct ControllerOutput<T> {
     /// Track torques to send, with the force and torque they apply.
     pub tracks: MixOutput<T>,
-    /// Angular channel terms: `output` is the commanded τ, `applied` the τ
-    /// the tracks deliver.
+    /// Angular channel terms: `reference` is the conditioned ω reference,
+    /// `output` the commanded τ, `applied` the τ the tracks deliver.
     pub angular: ChannelOutput<T>,
-    /// Linear channel terms: `output` is the commanded F, `applied` the F
-    /// the tracks deliver.
+    /// Linear channel terms: `reference` is the conditioned v reference,
+    /// `output` the commanded F, `applied` the F the tracks deliver.
     pub linear: ChannelOutput<T>,
+    /// Which conditioning acted (all false when it is off).
+    pub conditioning: Conditioned,
 }
 
 impl<T> ControllerOutput<T> {
@@ -127,60 +143,120 @@ impl<T> ControllerOutput<T> {
 /// `L` is [`Adrc`] for the paper's controller or [`Pi`](crate::Pi) for its
 /// baseline. The crate is `no_std` without `alloc`, so no step can allocate.
 ///
+/// # Commands and the timeout
+/// [`step`](Self::step) takes a fresh reference every sample. A planner that
+/// publishes at its own rate calls [`command`](Self::command) when a new
+/// reference arrives and [`update`](Self::update) every sample; with
+/// [`ConditioningConfig::command_timeout`] set, a command older than the
+/// timeout is replaced by standstill.
+///
 /// # Faults
 /// A non-finite reference or measurement (or an overflowing command) never
 /// enters a channel's state: that channel holds its last applied input, its
 /// state is left as it was, and its [`Faults`](crate::Faults) say why. The
 /// torques stay finite and within the motor limits, and the channel resumes
 /// from its held state when valid data returns.
+///
+/// # Timing
+/// The controller is a fixed-period recursion: every call advances it by
+/// exactly [`period`](Self::period). A call that comes late (the loop
+/// jittered or stalled) sees a plant that moved for longer under the held
+/// input; the observer books the difference as disturbance for a sample
+/// and corrects it, so jitter acts like a small extra disturbance, not an
+/// instability. `tests/conditioning.rs` measures it in closed loop on the
+/// crate's plant (a 45 kg robot at 50 Hz, bandwidths 3 and 15 rad/s,
+/// tracking slowly varying references): call times jittered by σ = 5 ms
+/// raise the largest tracking error by 0.4 % after a 50 N drag step and by
+/// 2.5 % while tracking; a 100 ms stall 40 ms into the drag step's
+/// transient raises its peak from 0.074 to 0.117 m/s and leaves no trace
+/// once the transient has passed. Call it at a steady rate; a loop that can
+/// stall for long should [`reset`](Self::reset) it on resuming.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VelocityController<T, L = Adrc<T>> {
     angular: L,
     linear: L,
     mixer: TrackMixer<T>,
+    period: T,
+    conditioner: Conditioner<T>,
+    /// the last command `(linear, angular)`
+    command: (T, T),
 }
 
 impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// Validates `config` and builds the controller at rest.
     ///
     /// # Errors
-    /// The channels' and mixer's errors (with the channel named), and
-    /// [`ErrorKind::Mismatch`] on `period` when the two channels do not run at
-    /// the same period.
+    /// A non-finite or non-positive `period`; the mixer's errors; the
+    /// channels' errors with the channel named (a channel's `output_limit`
+    /// above the mixer's `τ̄max` or `F_max` is
+    /// [`ErrorKind::OutOfRange`]); a non-positive conditioning limit.
     pub fn new<C>(config: &VelocityConfig<T, C>) -> Result<Self, Error>
     where
         C: ChannelConfig<T, Channel = L>,
     {
+        let period = positive("period", config.period)?;
+        let mixer = TrackMixer::new(&config.mixer)?;
         let angular = config
             .angular
-            .build()
+            .build(period, mixer.torque_limit())
             .map_err(|e| e.in_channel("angular"))?;
-        let linear = config.linear.build().map_err(|e| e.in_channel("linear"))?;
-        let mixer = TrackMixer::new(&config.mixer)?;
-        if angular.period() != linear.period() {
-            return Err(Error::new("period", ErrorKind::Mismatch));
-        }
+        let linear = config
+            .linear
+            .build(period, mixer.force_limit())
+            .map_err(|e| e.in_channel("linear"))?;
         Ok(Self {
             angular,
             linear,
             mixer,
+            period,
+            conditioner: Conditioner::new(&config.conditioning, period)?,
+            command: (T::zero(), T::zero()),
         })
     }
 
-    /// One control sample: references `(v_ref, ω_ref)` and measured
-    /// `(v, ω)` in, track torques and every term out. Call once per period.
+    /// One control sample with a fresh reference: [`command`](Self::command)
+    /// then [`update`](Self::update). References `(v_ref, ω_ref)` and
+    /// measured `(v, ω)` in, track torques and every term out. Call once per
+    /// period.
     pub fn step(
         &mut self,
         reference: Velocities<T>,
         measurement: Velocities<T>,
     ) -> ControllerOutput<T> {
-        let mut angular = self.angular.propose(reference.angular, measurement.angular);
-        let mut linear = self.linear.propose(reference.linear, measurement.linear);
-        let tracks = self.mixer.mix(linear.output, angular.output);
+        self.command(reference);
+        self.update(measurement)
+    }
+
+    /// Records a new reference (restarting the command timeout). A
+    /// non-finite one is flagged by the next [`update`](Self::update).
+    pub fn command(&mut self, reference: Velocities<T>) {
+        self.command = (reference.linear, reference.angular);
+        self.conditioner.fresh();
+    }
+
+    /// One control sample towards the last [`command`](Self::command).
+    pub fn update(&mut self, measurement: Velocities<T>) -> ControllerOutput<T> {
+        let mut conditioning = Conditioned::default();
+        let (v_ref, w_ref) = if self.conditioner.off {
+            self.command
+        } else {
+            let (v, w) = self.command;
+            self.conditioner.references(v, w, &mut conditioning)
+        };
+        let mut angular = self.angular.propose(w_ref, measurement.angular);
+        let mut linear = self.linear.propose(v_ref, measurement.linear);
+        let mut tracks = self.mixer.mix(linear.output, angular.output);
+        if !self.conditioner.off
+            && self.conditioner.slew(&mut tracks.left, &mut tracks.right)
+        {
+            conditioning.slew_limited = true;
+            (tracks.force, tracks.torque) = self.mixer.applied(tracks.left, tracks.right);
+        }
         // Unless a track was limited, what acts is exactly what was asked
         // for; passing the round-tripped values instead would let rounding
         // look like saturation to the anti-windup.
-        let (force, torque) = if tracks.left_saturated || tracks.right_saturated {
+        let limited = tracks.left_saturated || tracks.right_saturated;
+        let (force, torque) = if limited || conditioning.slew_limited {
             (tracks.force, tracks.torque)
         } else {
             (linear.output, angular.output)
@@ -191,22 +267,50 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             tracks,
             angular,
             linear,
+            conditioning,
         }
     }
 
     /// Bumpless switch from manual control: `measurement` now, and the track
-    /// torques the operator's remote is applying. The first step afterwards
-    /// sends the same track torques when its references equal `measurement`.
+    /// torques `left`, `right` (N·m) the operator's remote is applying. The
+    /// first step afterwards sends the same track torques when its
+    /// references equal `measurement`; the command becomes `measurement`
+    /// and the reference shapers restart there.
     ///
     /// # Errors
-    /// A non-finite argument (nothing is changed then).
+    /// A non-finite argument, or a track torque beyond the motor limit
+    /// ([`ErrorKind::OutOfRange`], parameter `left` or `right`); nothing is
+    /// changed then.
     pub fn reset(&mut self, measurement: Velocities<T>, left: T, right: T) -> Result<(), Error> {
+        let lim = self.mixer.motor_limit();
+        for (name, tau) in [("left", left), ("right", right)] {
+            if !tau.is_finite() {
+                return Err(Error::new(name, ErrorKind::NonFinite));
+            }
+            if tau.abs() > lim {
+                let l = to_f64(lim);
+                return Err(Error::new(
+                    name,
+                    ErrorKind::OutOfRange {
+                        value: to_f64(tau),
+                        min: -l,
+                        max: l,
+                    },
+                ));
+            }
+        }
         let (force, torque) = self.mixer.applied(left, right);
         // validate everything first so that an error changes nothing
         finite_pair(measurement.angular, torque).map_err(|e| e.in_channel("angular"))?;
         finite_pair(measurement.linear, force).map_err(|e| e.in_channel("linear"))?;
         self.angular.reset(measurement.angular, torque)?;
-        self.linear.reset(measurement.linear, force)
+        self.linear.reset(measurement.linear, force)?;
+        self.command = (measurement.linear, measurement.angular);
+        self.conditioner.fresh();
+        self.conditioner.linear.reset(measurement.linear);
+        self.conditioner.angular.reset(measurement.angular);
+        self.conditioner.last = (left, right);
+        Ok(())
     }
 
     /// The angular channel.
@@ -230,6 +334,6 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// Sample period `T` (s).
     #[must_use]
     pub fn period(&self) -> T {
-        self.angular.period()
+        self.period
     }
 }

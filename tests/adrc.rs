@@ -4,11 +4,14 @@
 mod common;
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, EsoConfig, ObserverGains, Pi, PiConfig, PiGains,
+    Adrc, AdrcConfig, Channel, Discretization, ObserverGains, Pi, PiConfig, PiGains,
     VelocityConfig,
 };
 use common::{c, closed_loop, f, Sample};
 use nalgebra::RealField;
+
+/// The sample period of every channel here (s).
+const PERIOD: f64 = 0.01;
 
 /// The paper's angular and linear channels, in `T`, with a chosen
 /// discretization: `(config, b, limit)`.
@@ -16,14 +19,12 @@ fn paper_channels<T: RealField + Copy>(
     discretization: Discretization,
 ) -> [(AdrcConfig<T>, f64, f64); 2] {
     let paper = VelocityConfig::<T>::paper_experiment();
-    let with = |mut cfg: AdrcConfig<T>| {
-        cfg.eso.discretization = discretization;
-        cfg
+    let with = |mut cfg: AdrcConfig<T>, limit: f64| {
+        cfg.discretization = discretization;
+        cfg.output_limit = Some(c(limit));
+        (cfg, f(cfg.inertia), limit)
     };
-    [
-        (with(paper.angular), 0.2, 24.17),
-        (with(paper.linear), 7.7, 83.33),
-    ]
+    [with(paper.angular, 24.17), with(paper.linear, 83.33)]
 }
 
 fn last(log: &[Sample], seconds: f64) -> impl Iterator<Item = &Sample> {
@@ -40,7 +41,7 @@ fn tracks_step_under_step_disturbance<T: RealField + Copy>(
     for (cfg, b, limit) in paper_channels::<T>(discretization) {
         let r = 0.3;
         let d_step = -0.1 * limit; // a friction jump of 10 % of the actuator bound
-        let mut channel = Adrc::new(&cfg).unwrap();
+        let mut channel = Adrc::new(&cfg, c(PERIOD)).unwrap();
         // the linear channel's slowest closed-loop pole is about −0.008 rad/s
         // (s² + (kP/m)s + kI/m): give it time
         let log = closed_loop(
@@ -97,14 +98,11 @@ fn paper_gains_track_with_zero_steady_state_error_f32() {
 /// A tuning that saturates: a large step against a small bound.
 fn saturating_config() -> AdrcConfig<f64> {
     AdrcConfig {
-        eso: EsoConfig {
-            b: 0.2,
-            gains: ObserverGains::Bandwidth { omega_o: 40.0 },
-            period: 0.01,
-            discretization: Discretization::ZeroOrderHold,
-        },
-        gains: PiGains::Bandwidth { omega_c: 4.0 },
-        output_limit: 1.0,
+        inertia: 0.2,
+        controller: PiGains::Bandwidth { omega_c: 4.0 },
+        observer: ObserverGains::Bandwidth { omega_o: 40.0 },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: Some(1.0),
     }
 }
 
@@ -113,7 +111,7 @@ fn observer_fed_the_applied_input_does_not_wind_up() {
     // 0.5 N·m of the 1 N·m bound goes to a constant disturbance; a 2 rad/s
     // step then keeps the actuator at its bound for a while
     let d = -0.5;
-    let mut channel = Adrc::new(&saturating_config()).unwrap();
+    let mut channel = Adrc::new(&saturating_config(), PERIOD).unwrap();
     let log = closed_loop(&mut channel, 0.2, Some(1.0), 3_000, |_| 2.0, |_| d);
     let saturated: Vec<_> = log.iter().filter(|s| s.out.saturated).collect();
     assert!(saturated.len() > 20, "the scenario must saturate");
@@ -142,8 +140,8 @@ fn observer_fed_the_applied_input_does_not_wind_up() {
 #[test]
 fn observer_fed_the_command_winds_up() {
     let cfg = saturating_config();
-    let mut eso = adrc::Eso::new(&cfg.eso).unwrap();
-    let mut pi = Pi::new(&cfg.pi()).unwrap();
+    let mut eso = adrc::Eso::new(&cfg.eso(), PERIOD).unwrap();
+    let mut pi = Pi::new(&cfg.pi(), PERIOD).unwrap();
     let (d, mut y, period) = (-0.5, 0.0, 0.01);
     let mut worst = 0.0_f64;
     for _ in 0..300 {
@@ -174,24 +172,24 @@ fn bumpless<T: RealField + Copy, C: Channel<T>>(channel: &mut C, y: f64, manual:
 #[test]
 fn reset_is_bumpless() {
     for (cfg, _, _) in paper_channels::<f64>(Discretization::ForwardEuler) {
-        let mut channel = Adrc::new(&cfg).unwrap();
+        let mut channel = Adrc::new(&cfg, PERIOD).unwrap();
         // some history first, so the reset really replaces state
         for k in 0..100 {
             channel.step(0.3, f64::from(k) * 1e-3);
         }
         bumpless(&mut channel, 0.25, 3.7);
-        let mut pi = Pi::new(&cfg.pi()).unwrap();
+        let mut pi = Pi::new(&cfg.pi(), PERIOD).unwrap();
         bumpless(&mut pi, 0.25, -3.7);
     }
     for (cfg, _, _) in paper_channels::<f32>(Discretization::ZeroOrderHold) {
-        bumpless(&mut Adrc::new(&cfg).unwrap(), 0.1, 1.5);
+        bumpless(&mut Adrc::new(&cfg, c(PERIOD)).unwrap(), 0.1, 1.5);
     }
 }
 
 #[test]
 fn reset_refuses_non_finite_and_changes_nothing() {
     let [(cfg, _, _), _] = paper_channels::<f64>(Discretization::ZeroOrderHold);
-    let mut channel = Adrc::new(&cfg).unwrap();
+    let mut channel = Adrc::new(&cfg, PERIOD).unwrap();
     channel.step(0.3, 0.1);
     let before = channel;
     assert!(channel.reset(f64::NAN, 1.0).is_err());
@@ -202,7 +200,7 @@ fn reset_refuses_non_finite_and_changes_nothing() {
 #[test]
 fn non_finite_inputs_hold_the_last_applied_input() {
     let [(cfg, _, _), _] = paper_channels::<f64>(Discretization::ZeroOrderHold);
-    let mut channel = Adrc::new(&cfg).unwrap();
+    let mut channel = Adrc::new(&cfg, PERIOD).unwrap();
     let mut last = 0.0;
     for k in 0..50 {
         last = channel.step(0.3, 0.002 * f64::from(k)).applied;
@@ -233,33 +231,38 @@ fn non_finite_inputs_hold_the_last_applied_input() {
 #[test]
 fn pi_baseline_config_is_refused_when_unstable() {
     let bad = PiConfig::<f64> {
-        b: 0.2,
-        gains: PiGains::Explicit { kp: 1.0, ki: -0.1 },
-        period: 0.01,
-        output_limit: 1.0,
+        inertia: 0.2,
+        controller: PiGains::Explicit { kp: 1.0, ki: -0.1 },
+        output_limit: Some(1.0),
     };
-    let err = Pi::new(&bad).unwrap_err();
+    let err = Pi::new(&bad, PERIOD).unwrap_err();
     assert_eq!(err.parameter, "ki");
     assert_eq!(err.kind, adrc::ErrorKind::NotHurwitz);
-    let err = Pi::new(&PiConfig {
-        output_limit: 0.0,
-        ..bad
-    })
+    let err = Pi::new(
+        &PiConfig {
+            output_limit: Some(0.0),
+            ..bad
+        },
+        PERIOD,
+    )
     .unwrap_err();
     assert_eq!(err.parameter, "ki", "gains are checked first");
     let ok = PiConfig {
-        gains: PiGains::Bandwidth { omega_c: 2.0 },
+        controller: PiGains::Bandwidth { omega_c: 2.0 },
         ..bad
     };
-    let err = Pi::new(&PiConfig {
-        output_limit: -1.0,
-        ..ok
-    })
+    let err = Pi::new(
+        &PiConfig {
+            output_limit: Some(-1.0),
+            ..ok
+        },
+        PERIOD,
+    )
     .unwrap_err();
     assert_eq!(
         (err.parameter, err.kind),
         ("output_limit", adrc::ErrorKind::NonPositive)
     );
-    let pi = Pi::new(&ok).unwrap();
+    let pi = Pi::new(&ok, PERIOD).unwrap();
     assert!((pi.kp() - 0.8).abs() < 1e-12 && (pi.ki() - 0.8).abs() < 1e-12);
 }

@@ -7,7 +7,7 @@ mod common;
 
 use adrc::{
     spectrum, AdrcConfig, Channel, ClosedLoop, Discretization, DisturbanceClass, ErrorKind,
-    EsoConfig, ObserverGains, PiGains, PlantConfig, Quantity, SaturatedScalarPlant,
+    ObserverGains, PiGains, PlantConfig, Quantity, SaturatedScalarPlant,
     SaturationQuery, VelocityConfig,
 };
 use nalgebra::{Complex, Matrix4, Vector4};
@@ -448,20 +448,17 @@ fn transient_gain_is_the_smallest_envelope() {
 fn phi_matches_the_running_controller() {
     let b = 0.2;
     let cfg = AdrcConfig {
-        eso: EsoConfig {
-            b,
-            gains: ObserverGains::Bandwidth { omega_o: 20.0 },
-            period: 1e-4,
-            discretization: Discretization::ZeroOrderHold,
-        },
-        gains: PiGains::Bandwidth { omega_c: 3.0 },
-        output_limit: 1e6,
+        inertia: b,
+        controller: PiGains::Bandwidth { omega_c: 3.0 },
+        observer: ObserverGains::Bandwidth { omega_o: 20.0 },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
     };
     let lp = cfg.closed_loop().unwrap();
     let phi = lp.phi();
     let d = |t: f64| 0.3 * (2.0 * t).sin() + 0.1 * t;
     let dd = |t: f64| 0.6 * (2.0 * t).cos() + 0.1;
-    let mut channel = adrc::Adrc::new(&cfg).unwrap();
+    let mut channel = adrc::Adrc::new(&cfg, 1e-4).unwrap();
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
             b,
@@ -509,12 +506,12 @@ fn phi_matches_the_running_controller() {
 fn sampled_matrix_matches_the_running_controller() {
     for discretization in [Discretization::ForwardEuler, Discretization::ZeroOrderHold] {
         let mut cfg = VelocityConfig::<f64>::paper_experiment().angular;
-        cfg.eso.discretization = discretization;
-        let sampled = cfg.sampled_loop().unwrap();
+        cfg.discretization = discretization;
+        let sampled = cfg.sampled_loop(0.01).unwrap();
         let phi = sampled.matrix();
         let t = sampled.period();
         let d = |k: usize| [0.0, 0.4, 0.4, -0.3, 0.1][k % 5] * (1.0 + 0.01 * k as f64);
-        let mut channel = adrc::Adrc::new(&cfg).unwrap();
+        let mut channel = adrc::Adrc::new(&cfg, 0.01).unwrap();
         let mut plant = SaturatedScalarPlant::new(
             &PlantConfig {
                 b: 0.2,
@@ -607,18 +604,18 @@ fn sampled_bounds_converge_to_continuous_ones() {
     };
     let at = |period: f64| {
         let cfg = AdrcConfig {
-            eso: EsoConfig {
-                b: 0.2,
-                gains: ObserverGains::Bandwidth { omega_o: 40.0 },
-                period,
-                discretization: Discretization::ZeroOrderHold,
-            },
-            gains: PiGains::Bandwidth { omega_c: 4.0 },
-            output_limit: 10.0,
+            inertia: 0.2,
+            controller: PiGains::Bandwidth { omega_c: 4.0 },
+            observer: ObserverGains::Bandwidth { omega_o: 40.0 },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: None,
         };
         (
             cfg.closed_loop().unwrap().ultimate_bounds(&class).unwrap(),
-            cfg.sampled_loop().unwrap().ultimate_bounds(&class).unwrap(),
+            cfg.sampled_loop(period)
+                .unwrap()
+                .ultimate_bounds(&class)
+                .unwrap(),
         )
     };
     let (c, coarse) = at(1e-3);

@@ -4,7 +4,7 @@
 //! a bug in the certificate, not noise: the only slack allowed is rounding.
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, EsoConfig, ObserverGains, PiGains,
+    Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, ObserverGains, PiGains,
     PlantConfig, SaturatedScalarPlant, SaturationQuery, VelocityConfig,
 };
 use proptest::prelude::*;
@@ -113,33 +113,29 @@ fn rate_and_jumps(rate: f64, jump: f64, dwell: f64) -> impl Strategy<Value = Dis
 
 /// Channels to certify: the paper's robot (angular, forward Euler, 100 Hz)
 /// and a bandwidth tuning with an exact observer at 200 Hz.
-fn channels() -> [AdrcConfig<f64>; 2] {
-    let mut robot = VelocityConfig::<f64>::paper_experiment().angular;
-    robot.output_limit = 1e9;
+/// Each with its sample period (s).
+fn channels() -> [(AdrcConfig<f64>, f64); 2] {
+    let robot = VelocityConfig::<f64>::paper_experiment().angular;
     let tuned = AdrcConfig {
-        eso: EsoConfig {
-            b: 0.2,
-            gains: ObserverGains::Bandwidth { omega_o: 40.0 },
-            period: 0.005,
-            discretization: Discretization::ZeroOrderHold,
-        },
-        gains: PiGains::Bandwidth { omega_c: 4.0 },
-        output_limit: 1e9,
+        inertia: 0.2,
+        controller: PiGains::Bandwidth { omega_c: 4.0 },
+        observer: ObserverGains::Bandwidth { omega_o: 40.0 },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
     };
-    [robot, tuned]
+    [(robot, 0.01), (tuned, 0.005)]
 }
 
 /// Largest values seen: `(|e|, |d̄ − x̂₂|, |u + d̄|, saturated samples)`.
 fn simulate(
-    cfg: &AdrcConfig<f64>,
+    (cfg, period): &(AdrcConfig<f64>, f64),
     d: &Disturbance,
     e0: f64,
     limit: Option<f64>,
     horizon: f64,
 ) -> (f64, f64, f64, usize) {
-    let period = cfg.eso.period;
-    let b = cfg.eso.b;
-    let mut channel = Adrc::new(cfg).unwrap();
+    let (period, b) = (*period, cfg.inertia);
+    let mut channel = Adrc::new(cfg, period).unwrap();
     let r = 0.5;
     let y0 = r - e0;
     // the observer starts on the output, the disturbance zero before t = 0
@@ -175,11 +171,11 @@ fn within(got: f64, bound: f64) -> bool {
 }
 
 fn check_class(
-    cfg: &AdrcConfig<f64>,
+    cfg: &(AdrcConfig<f64>, f64),
     class: DisturbanceClass<f64>,
     d: &Disturbance,
 ) -> Result<(), TestCaseError> {
-    let bounds = cfg.sampled_loop().unwrap().ultimate_bounds(&class).unwrap();
+    let bounds = cfg.0.sampled_loop(cfg.1).unwrap().ultimate_bounds(&class).unwrap();
     let (e, est, eff, _) = simulate(cfg, d, 0.0, None, 8.0);
     prop_assert!(within(e, bounds.tracking), "|e| {e} > {}", bounds.tracking);
     prop_assert!(
@@ -227,7 +223,7 @@ proptest! {
         let class = DisturbanceClass::RateAndJumps { rate: 1.0, jump: 0.8, dwell: 0.7 };
         let horizon = 8.0;
         let magnitude = d.magnitude(horizon);
-        let sampled = cfg.sampled_loop().unwrap();
+        let sampled = cfg.0.sampled_loop(cfg.1).unwrap();
         let probe = SaturationQuery {
             class,
             disturbance_bound: Some(magnitude),
@@ -255,7 +251,8 @@ proptest! {
 fn the_variation_bound_is_reached() {
     for cfg in channels() {
         let bounds = cfg
-            .sampled_loop()
+            .0
+            .sampled_loop(cfg.1)
             .unwrap()
             .ultimate_bounds(&DisturbanceClass::BoundedVariation { variation: 1.0 })
             .unwrap();
@@ -307,16 +304,16 @@ fn certificates_work_in_f32() {
         }
     }
     let mut cfg = VelocityConfig::<f32>::paper_experiment().angular;
-    cfg.eso.discretization = Discretization::ZeroOrderHold;
-    let s32 = cfg.sampled_loop().unwrap();
+    cfg.discretization = Discretization::ZeroOrderHold;
+    let s32 = cfg.sampled_loop(0.01).unwrap();
     assert!(s32.spectral_radius() < 1.0);
     let b32 = s32
         .ultimate_bounds(&DisturbanceClass::BoundedVariation { variation: 1.0 })
         .unwrap();
     let mut cfg64 = VelocityConfig::<f64>::paper_experiment().angular;
-    cfg64.eso.discretization = Discretization::ZeroOrderHold;
+    cfg64.discretization = Discretization::ZeroOrderHold;
     let b64 = cfg64
-        .sampled_loop()
+        .sampled_loop(0.01)
         .unwrap()
         .ultimate_bounds(&DisturbanceClass::BoundedVariation { variation: 1.0 })
         .unwrap();
@@ -374,7 +371,7 @@ fn bad_classes_and_queries_are_refused() {
     // a dwell within one sample period is refused by the sampled loop
     let sampled = VelocityConfig::<f64>::paper_experiment()
         .angular
-        .sampled_loop()
+        .sampled_loop(0.01)
         .unwrap();
     let class = DisturbanceClass::RateAndJumps {
         rate: 1.0,
@@ -390,12 +387,12 @@ fn bad_classes_and_queries_are_refused() {
 #[test]
 fn an_unstable_sampled_loop_is_reported_and_refused() {
     let mut cfg = VelocityConfig::<f64>::paper_experiment().angular;
-    cfg.gains = PiGains::Explicit { kp: 100.0, ki: 1.0 }; // T·kP/J = 5
+    cfg.controller = PiGains::Explicit { kp: 100.0, ki: 1.0 }; // T·kP/J = 5
                                                           // the continuous loop is fine ...
     assert!(cfg.closed_loop().unwrap().spectrum().is_hurwitz());
     // ... the loop at 100 Hz is not: reported, refused by the bounds and by
     // the controller itself
-    let sampled = cfg.sampled_loop().unwrap();
+    let sampled = cfg.sampled_loop(0.01).unwrap();
     assert!(sampled.spectral_radius() > 1.0);
     let err = sampled
         .ultimate_bounds(&DisturbanceClass::BoundedRate { rate: 1.0 })
@@ -403,8 +400,11 @@ fn an_unstable_sampled_loop_is_reported_and_refused() {
     assert!(
         matches!(err.kind, adrc::ErrorKind::UnstableDiscretization { spectral_radius } if spectral_radius > 1.0)
     );
+    let err = Adrc::new(&cfg, 0.01).unwrap_err();
+    assert_eq!(err.parameter, "kp");
     assert!(matches!(
-        Adrc::new(&cfg).unwrap_err().kind,
-        adrc::ErrorKind::UnstableDiscretization { .. }
+        err.kind,
+        adrc::ErrorKind::TooFastForPeriod { value, max, period }
+            if value == 100.0 && period == 0.01 && max < 100.0
     ));
 }

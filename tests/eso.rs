@@ -7,18 +7,31 @@ use adrc::{Discretization, Error, ErrorKind, Eso, EsoConfig, ObserverGains};
 use common::{c, f};
 use nalgebra::RealField;
 
+/// An observer configuration with the period it is built for.
+#[derive(Debug, Clone, Copy)]
+struct Cfg<T> {
+    eso: EsoConfig<T>,
+    period: T,
+}
+
 fn config<T: RealField + Copy>(
     b: f64,
-    gains: ObserverGains<T>,
+    observer: ObserverGains<T>,
     period: f64,
     discretization: Discretization,
-) -> EsoConfig<T> {
-    EsoConfig {
-        b: c(b),
-        gains,
+) -> Cfg<T> {
+    Cfg {
+        eso: EsoConfig {
+            inertia: c(b),
+            observer,
+            discretization,
+        },
         period: c(period),
-        discretization,
     }
+}
+
+fn new<T: RealField + Copy>(cfg: &Cfg<T>) -> Result<Eso<T>, Error> {
+    Eso::new(&cfg.eso, cfg.period)
 }
 
 fn bandwidth<T: RealField + Copy>(omega_o: f64) -> ObserverGains<T> {
@@ -44,7 +57,7 @@ fn estimate_error<T: RealField + Copy>(
     d: impl Fn(f64) -> f64,
 ) -> f64 {
     let period = f(eso.period());
-    let b = f(eso.b());
+    let b = f(eso.inertia());
     let steps = (seconds / period).round() as usize;
     let mut y = 0.0_f64;
     let mut worst = 0.0_f64;
@@ -63,11 +76,11 @@ fn estimate_error<T: RealField + Copy>(
 
 fn converges_on_constant_and_step<T: RealField + Copy>(discretization: Discretization) {
     for (b, omega_o) in [(0.2, 35.67), (7.7, 20.0)] {
-        let mut eso = Eso::new(&config::<T>(b, bandwidth(omega_o), 0.01, discretization)).unwrap();
+        let mut eso = new(&config::<T>(b, bandwidth(omega_o), 0.01, discretization)).unwrap();
         let err = estimate_error(&mut eso, 5.0, 1.0, |_| 1.5);
         assert!(err < 1e-3, "constant: b={b} err={err}");
 
-        let mut eso = Eso::new(&config::<T>(b, bandwidth(omega_o), 0.01, discretization)).unwrap();
+        let mut eso = new(&config::<T>(b, bandwidth(omega_o), 0.01, discretization)).unwrap();
         let step = |t: f64| if t < 2.0 { 0.5 } else { -2.0 };
         let err = estimate_error(&mut eso, 6.0, 1.0, step);
         assert!(err < 1e-3, "step: b={b} err={err}");
@@ -88,7 +101,7 @@ fn converges_f32() {
 
 #[test]
 fn bandwidth_gains_place_a_double_pole() {
-    let eso = Eso::new(&config::<f64>(
+    let eso = new(&config::<f64>(
         0.2,
         bandwidth(35.67),
         0.01,
@@ -110,14 +123,14 @@ fn euler_and_zoh_agree_at_small_periods() {
     // with O(T) error, so their estimates must agree closely
     let period = 1e-4;
     let d = |t: f64| (3.0 * t).sin() + if t > 0.5 { 1.0 } else { 0.0 };
-    let mut euler = Eso::new(&config::<f64>(
+    let mut euler = new(&config::<f64>(
         0.2,
         bandwidth(60.0),
         period,
         Discretization::ForwardEuler,
     ))
     .unwrap();
-    let mut zoh = Eso::new(&config::<f64>(
+    let mut zoh = new(&config::<f64>(
         0.2,
         bandwidth(60.0),
         period,
@@ -147,7 +160,7 @@ fn zoh_keeps_the_continuous_fixed_point() {
         (explicit(15_000.0, 1e7), 0.01),
         (bandwidth(35.67), 0.01),
     ] {
-        let mut eso = Eso::new(&config(0.2, gains, period, Discretization::ZeroOrderHold)).unwrap();
+        let mut eso = new(&config(0.2, gains, period, Discretization::ZeroOrderHold)).unwrap();
         // slowest pole of A3,1 is −0.3: 20 000 samples are 200 s
         for _ in 0..20_000 {
             eso.update(0.7, -1.25);
@@ -165,6 +178,17 @@ fn zoh_keeps_the_continuous_fixed_point() {
     }
 }
 
+/// Spectral radius of forward Euler's error recursion `I + T·A₃`, by
+/// nalgebra's general eigensolver (independent of the crate's closed forms).
+fn euler_radius(b: f64, l: f64, eta: f64, period: f64) -> f64 {
+    let a = nalgebra::Matrix2::new(-l, 1.0 / b, -eta, 0.0);
+    (nalgebra::Matrix2::identity() + a * period)
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re.hypot(z.im))
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn euler_refused_where_unstable_and_zoh_accepted() {
     // Section 4.1's observers at the robot's 10 ms period
@@ -174,7 +198,7 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
         (15_000.0, 1e7),
         (10_500.0, 1e6),
     ] {
-        let euler = Eso::new(&config::<f64>(
+        let euler = new(&config::<f64>(
             0.2,
             explicit(l, eta),
             0.01,
@@ -182,24 +206,33 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
         ));
         match euler {
             Err(Error {
-                parameter: "gains",
-                kind: ErrorKind::UnstableDiscretization { spectral_radius },
+                parameter,
+                kind: ErrorKind::TooFastForPeriod { value, max, period },
                 ..
             }) => {
-                // Euler's error matrix is I + T·A3; nalgebra's eigensolver
-                // gives the expected radius independently
-                let a = nalgebra::Matrix2::new(-l, 5.0, -eta, 0.0);
-                let expected = (nalgebra::Matrix2::identity() + a * 0.01)
-                    .complex_eigenvalues()
-                    .iter()
-                    .map(|z| z.re.hypot(z.im))
-                    .fold(0.0, f64::max);
-                assert!(spectral_radius > 1.0, "{spectral_radius}");
-                assert!((spectral_radius - expected).abs() < 1e-9 * expected);
+                assert!(euler_radius(0.2, l, eta, 0.01) > 1.0);
+                assert_eq!(period, 0.01);
+                assert!(value >= max, "{parameter} = {value} < {max}");
+                // the named gain just inside its bound is stable again
+                let inside = 0.999 * max;
+                let (l2, eta2) = match parameter {
+                    "l" => (inside, eta),
+                    "eta" => (l, inside),
+                    other => panic!("unexpected parameter {other}"),
+                };
+                if euler_radius(0.2, l2, eta2, 0.01) < 1.0 {
+                    assert!(new(&config::<f64>(
+                        0.2,
+                        explicit(l2, eta2),
+                        0.01,
+                        Discretization::ForwardEuler
+                    ))
+                    .is_ok());
+                }
             }
             other => panic!("Euler must be refused for l = {l}: {other:?}"),
         }
-        let zoh = Eso::new(&config::<f64>(
+        let zoh = new(&config::<f64>(
             0.2,
             explicit(l, eta),
             0.01,
@@ -207,7 +240,7 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
         ))
         .unwrap();
         assert!(zoh.spectral_radius() < 1.0);
-        let zoh32 = Eso::new(&config::<f32>(
+        let zoh32 = new(&config::<f32>(
             0.2,
             explicit(l, eta),
             0.01,
@@ -217,7 +250,7 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
         assert!(zoh32.spectral_radius() < 1.0);
     }
     // and Euler is accepted once the period is small enough (l·T < 2)
-    assert!(Eso::new(&config::<f64>(
+    assert!(new(&config::<f64>(
         0.2,
         explicit(10_000.0, 600.0),
         1e-4,
@@ -226,36 +259,83 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
     .is_ok());
 }
 
+/// The accepted range reported for forward Euler is exactly the stable one:
+/// checked against the eigenvalues of `I + T·A₃` on both sides of the bound.
 #[test]
-fn unstable_message_names_the_spectral_radius() {
-    let err = Eso::new(&config::<f64>(
+fn euler_bounds_are_the_stability_boundary() {
+    let (b, t) = (0.2, 0.02);
+    for omega_o in [10.0, 60.0, 99.0, 100.5, 150.0, 400.0] {
+        let result = new(&config::<f64>(b, bandwidth(omega_o), t, Discretization::ForwardEuler));
+        let stable = euler_radius(b, 2.0 * omega_o, b * omega_o * omega_o, t) < 1.0;
+        assert_eq!(result.is_ok(), stable, "omega_o = {omega_o}");
+        if let Err(e) = result {
+            assert_eq!(e.parameter, "omega_o");
+            let ErrorKind::TooFastForPeriod { max, .. } = e.kind else {
+                panic!("{e:?}")
+            };
+            assert!((max - 2.0 / t).abs() < 1e-9, "{max}");
+        }
+    }
+    for (l, eta) in [(50.0, 100.0), (120.0, 100.0), (20.0, 300.0), (101.0, 1.0)] {
+        let result = new(&config::<f64>(b, explicit(l, eta), t, Discretization::ForwardEuler));
+        let stable = euler_radius(b, l, eta, t) < 1.0;
+        assert_eq!(result.is_ok(), stable, "l = {l}, eta = {eta}: {result:?}");
+        if let Err(e) = result {
+            let ErrorKind::TooFastForPeriod { value, max, .. } = e.kind else {
+                panic!("{e:?}")
+            };
+            // moving the named gain just inside its bound restores stability
+            let (l2, eta2) = match e.parameter {
+                "l" => (0.999 * max, eta),
+                "eta" => (l, 0.999 * max),
+                other => panic!("{other}"),
+            };
+            assert!(value >= max);
+            assert!(euler_radius(b, l2, eta2, t) < 1.0, "{e}");
+        }
+    }
+}
+
+#[test]
+fn unstable_message_names_the_gain_and_its_bound() {
+    let err = new(&config::<f64>(
         0.2,
         explicit(10_000.0, 600.0),
         0.01,
         Discretization::ForwardEuler,
     ))
     .unwrap_err();
-    let text = err.to_string();
-    assert!(text.contains("spectral radius 98.997"), "{text}");
-    assert!(text.contains("gains"), "{text}");
+    assert_eq!(
+        err.to_string(),
+        "`l` = 10000 makes the loop unstable at the sample period 0.01 s: \
+         at this period it must be below 215"
+    );
 }
 
 #[test]
 fn bad_configurations_are_refused() {
     let ok = config::<f64>(0.2, bandwidth(30.0), 0.01, Discretization::ZeroOrderHold);
-    let cases: [(EsoConfig<f64>, &str, ErrorKind); 8] = [
-        (EsoConfig { b: 0.0, ..ok }, "b", ErrorKind::NonPositive),
-        (EsoConfig { b: f64::NAN, ..ok }, "b", ErrorKind::NonFinite),
+    let with = |eso: EsoConfig<f64>| Cfg { eso, ..ok };
+    let cases: [(Cfg<f64>, &str, ErrorKind); 8] = [
         (
-            EsoConfig {
-                period: -0.01,
-                ..ok
-            },
-            "period",
+            with(EsoConfig {
+                inertia: 0.0,
+                ..ok.eso
+            }),
+            "inertia",
             ErrorKind::NonPositive,
         ),
         (
-            EsoConfig {
+            with(EsoConfig {
+                inertia: f64::NAN,
+                ..ok.eso
+            }),
+            "inertia",
+            ErrorKind::NonFinite,
+        ),
+        (Cfg { period: -0.01, ..ok }, "period", ErrorKind::NonPositive),
+        (
+            Cfg {
                 period: f64::INFINITY,
                 ..ok
             },
@@ -263,47 +343,47 @@ fn bad_configurations_are_refused() {
             ErrorKind::NonFinite,
         ),
         (
-            EsoConfig {
-                gains: bandwidth(0.0),
-                ..ok
-            },
+            with(EsoConfig {
+                observer: bandwidth(0.0),
+                ..ok.eso
+            }),
             "omega_o",
             ErrorKind::NonPositive,
         ),
         (
-            EsoConfig {
-                gains: explicit(-1.0, 10.0),
-                ..ok
-            },
+            with(EsoConfig {
+                observer: explicit(-1.0, 10.0),
+                ..ok.eso
+            }),
             "l",
             ErrorKind::NotHurwitz,
         ),
         (
-            EsoConfig {
-                gains: explicit(10.0, 0.0),
-                ..ok
-            },
+            with(EsoConfig {
+                observer: explicit(10.0, 0.0),
+                ..ok.eso
+            }),
             "eta",
             ErrorKind::NotHurwitz,
         ),
         (
-            EsoConfig {
-                gains: explicit(10.0, f64::NAN),
-                ..ok
-            },
+            with(EsoConfig {
+                observer: explicit(10.0, f64::NAN),
+                ..ok.eso
+            }),
             "eta",
             ErrorKind::NonFinite,
         ),
     ];
     for (cfg, parameter, kind) in cases {
-        let err = Eso::new(&cfg).unwrap_err();
+        let err = new(&cfg).unwrap_err();
         assert_eq!((err.parameter, err.kind), (parameter, kind), "{cfg:?}");
     }
 }
 
 #[test]
 fn non_finite_updates_leave_the_estimate_alone() {
-    let mut eso = Eso::new(&config::<f32>(
+    let mut eso = new(&config::<f32>(
         0.2,
         bandwidth(30.0),
         0.01,

@@ -6,7 +6,7 @@ use proptest::prelude::*;
 
 fn mixer(policy: SaturationPolicy) -> TrackMixer<f64> {
     TrackMixer::new(&MixerConfig {
-        track_height: 0.06,
+        sprocket_diameter: 0.06,
         track_spacing: 0.58,
         torque_limit: 1.25,
         policy,
@@ -90,7 +90,7 @@ fn invalid_input_is_zeroed_and_flagged() {
 #[test]
 fn bad_geometry_is_refused() {
     let ok = MixerConfig {
-        track_height: 0.06,
+        sprocket_diameter: 0.06,
         track_spacing: 0.58,
         torque_limit: 1.25,
         policy: SaturationPolicy::PerTrack,
@@ -98,10 +98,10 @@ fn bad_geometry_is_refused() {
     for (cfg, parameter, kind) in [
         (
             MixerConfig {
-                track_height: 0.0,
+                sprocket_diameter: 0.0,
                 ..ok
             },
-            "track_height",
+            "sprocket_diameter",
             ErrorKind::NonPositive,
         ),
         (

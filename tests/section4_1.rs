@@ -70,8 +70,8 @@ fn sampled_certificate_covers_the_simulation() {
         let mut s0 = s;
         s0.x0 = [0.0, 0.0]; // the certificate is from rest
         let bounds = s0
-            .config(period)
-            .sampled_loop()
+            .config()
+            .sampled_loop(period)
             .unwrap()
             .ultimate_bounds(&class)
             .unwrap();

@@ -70,8 +70,9 @@ proptest! {
 
     #[test]
     fn one_channel_alone(d in disturbances(DisturbanceClass::BoundedVariation { variation: 2.0 }, 2.0)) {
-        let config = VelocityConfig::<f64>::paper_experiment().angular;
-        let report = check_channel(&config, 0.2, &d, 10.0)?;
+        let mut config = VelocityConfig::<f64>::paper_experiment().angular;
+        config.output_limit = Some(24.17);
+        let report = check_channel(&config, 0.01, 0.2, &d, 10.0)?;
         prop_assert!(report.worst_error <= report.error_bound);
     }
 }

@@ -195,21 +195,16 @@ fn a_bad_sensor_value_is_held_flagged_and_recovered_from() {
 #[test]
 fn configuration_errors_name_the_channel() {
     let mut config = VelocityConfig::<f64>::paper_experiment();
-    config.linear.eso.b = -7.7;
+    config.linear.inertia = -7.7;
     let err = VelocityController::new(&config).unwrap_err();
     assert_eq!(
         (err.channel, err.parameter, err.kind),
-        (Some("linear"), "b", ErrorKind::NonPositive)
+        (Some("linear"), "inertia", ErrorKind::NonPositive)
     );
     assert_eq!(
         err.to_string(),
-        "linear channel: `b` must be strictly positive"
+        "linear channel: `inertia` must be strictly positive"
     );
-
-    let mut config = VelocityConfig::<f64>::paper_experiment();
-    config.angular.eso.period = 0.02;
-    let err = VelocityController::new(&config).unwrap_err();
-    assert_eq!((err.parameter, err.kind), ("period", ErrorKind::Mismatch));
 
     let mut config = VelocityConfig::<f64>::paper_experiment();
     config.mixer.torque_limit = f64::NAN;

@@ -4,7 +4,7 @@
 //! the held input. Shared by the `section4_1` example and its tests.
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, Disturbance, EsoConfig, ObserverGains, PiGains,
+    Adrc, AdrcConfig, Channel, Discretization, Disturbance, ObserverGains, PiGains,
     PlantConfig, PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
 };
 
@@ -84,22 +84,19 @@ pub struct Setup {
 }
 
 impl Setup {
-    pub fn config(&self, period: f64) -> AdrcConfig<f64> {
+    pub fn config(&self) -> AdrcConfig<f64> {
         AdrcConfig {
-            eso: EsoConfig {
-                b: J,
-                gains: ObserverGains::Explicit {
-                    l: self.l,
-                    eta: self.eta,
-                },
-                period,
-                discretization: Discretization::ZeroOrderHold,
-            },
-            gains: PiGains::Explicit {
+            inertia: J,
+            controller: PiGains::Explicit {
                 kp: self.kp,
                 ki: self.ki,
             },
-            output_limit: self.limit.unwrap_or(1e12),
+            observer: ObserverGains::Explicit {
+                l: self.l,
+                eta: self.eta,
+            },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: self.limit,
         }
     }
 }
@@ -107,7 +104,7 @@ impl Setup {
 /// Runs `setup` against `d` for `horizon` s at `period`, recording every
 /// `record` s.
 pub fn run(setup: &Setup, d: &dyn Fn(f64) -> f64, horizon: f64, period: f64, record: f64) -> Run {
-    let mut channel = Adrc::new(&setup.config(period)).expect("valid Section 4.1 tuning");
+    let mut channel = Adrc::new(&setup.config(), period).expect("valid Section 4.1 tuning");
     // reference 0; start at ω = −e(0) with x̂₁ = ω − x̃₁(0), x̂₂ = d(0) − x̃₂(0)
     let y0 = -setup.e0;
     channel

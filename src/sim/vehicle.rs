@@ -15,8 +15,9 @@ pub struct VehicleParams {
     pub inertia: f64,
     /// Distance `D` between the tracks (m).
     pub track_spacing: f64,
-    /// Sprocket radius `d/2` (m).
-    pub sprocket_radius: f64,
+    /// Sprocket diameter `d` (m), as in [`MixerConfig`](crate::MixerConfig):
+    /// a track torque `τᵢ` pushes with `Fᵢ = 2τᵢ/d`.
+    pub sprocket_diameter: f64,
     /// Track contact length `L` (m).
     pub contact_length: f64,
     /// Shear deformation modulus `K` of the ground (m).
@@ -37,8 +38,8 @@ pub struct VehicleParams {
 
 impl VehicleParams {
     /// The paper's lab robot (Section 5): `m = 7.7 kg`, `J = 0.2 kg·m²`,
-    /// `F_max = 83.33 N` and `τ̄max = 24.17 N·m`, which with a 3 cm sprocket
-    /// radius (assumed) give `τ_max = 1.25 N·m` and `D = 0.58 m`. Track and
+    /// `F_max = 83.33 N` and `τ̄max = 24.17 N·m`, which with a 6 cm sprocket
+    /// diameter (assumed) give `τ_max = 1.25 N·m` and `D = 0.58 m`. Track and
     /// ground constants are typical values for rubber-like tracks on a
     /// smooth floor (Wong, ch. 2): `L = 0.30 m`, `K = 1.5 cm`.
     #[must_use]
@@ -47,7 +48,7 @@ impl VehicleParams {
             mass: 7.7,
             inertia: 0.2,
             track_spacing: 2.0 * 24.17 / 83.33,
-            sprocket_radius: 0.03,
+            sprocket_diameter: 0.06,
             contact_length: 0.30,
             shear_modulus: 0.015,
             lateral_ratio: 0.5,
@@ -61,15 +62,15 @@ impl VehicleParams {
 
     /// The six-wheel skid-drive robot of Section 4.2: `m = 150 kg`,
     /// `J = 10 kg·m²`; the wheels modelled as two contact strips. Not given
-    /// by the paper, and assumed: 0.6 m track width, 0.7 m wheelbase, 0.1 m
-    /// wheel radius, 40 N·m per side, tyre shear modulus 2 cm.
+    /// by the paper, and assumed: 0.6 m track width, 0.7 m wheelbase, 0.2 m
+    /// wheel diameter, 40 N·m per side, tyre shear modulus 2 cm.
     #[must_use]
     pub fn skid_drive() -> Self {
         Self {
             mass: 150.0,
             inertia: 10.0,
             track_spacing: 0.6,
-            sprocket_radius: 0.1,
+            sprocket_diameter: 0.2,
             contact_length: 0.7,
             shear_modulus: 0.02,
             lateral_ratio: 0.6,
@@ -270,7 +271,7 @@ impl TrackedVehicle {
             force[i] = self.traction(mu * n, track, ground_speed);
             resist[i] = (p.rolling + extra) * n * (ground_speed / p.slip_speed).tanh();
             track_rate[i] =
-                (tau[i] / p.sprocket_radius - force[i] - p.track_damping * track) / p.track_mass;
+                (2.0 * tau[i] / p.sprocket_diameter - force[i] - p.track_damping * track) / p.track_mass;
         }
         let lat_n = p.lateral_ratio * mu_mean * 2.0 * n;
         let f_lat = -lat_n * (vy / p.slip_speed).tanh();

@@ -57,6 +57,7 @@ pub fn closed_loop<T: RealField + Copy, C: Channel<T>>(
             reference: reference(t),
             disturbance: disturbance(t),
             out: ChannelOutput {
+                reference: f(out.reference),
                 measurement: f(out.measurement),
                 error: f(out.error),
                 proportional: f(out.proportional),
