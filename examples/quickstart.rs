@@ -9,7 +9,7 @@ use adrc::{PlantConfig, SaturatedScalarPlant, Velocities, VelocityConfig, Veloci
 fn main() -> Result<(), adrc::Error> {
     let mut controller = VelocityController::new(&VelocityConfig::<f64>::paper_experiment())?;
     let plant = |b, limit| PlantConfig {
-        b,
+        inertia: b,
         input_limit: Some(limit),
         panels: 2,
     };

@@ -16,8 +16,8 @@ use adrc::sim::{
     SplitGround, TrackedVehicle, UniformGround, VehicleParams,
 };
 use adrc::{
-    AdrcConfig, Channel, Discretization, MixerConfig, ObserverGains, PiConfig, PiGains,
-    Velocities, VelocityConfig, VelocityController,
+    AdrcConfig, Channel, Discretization, MixerConfig, ObserverGains, PiConfig, PiGains, Velocities,
+    VelocityConfig, VelocityController,
 };
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use plotters::prelude::*;

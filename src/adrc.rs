@@ -2,8 +2,8 @@
 
 use nalgebra::RealField;
 
-use crate::channel::{Channel, ChannelConfig, ChannelOutput};
 use crate::analysis::{ClosedLoop, SampledLoop};
+use crate::channel::{Channel, ChannelConfig, ChannelOutput};
 use crate::error::Error;
 use crate::eso::{Discretization, Eso, EsoConfig, ObserverGains};
 use crate::pi::{finite_pair, Pi, PiConfig, PiGains};

@@ -96,7 +96,10 @@ where
 /// their upper Dini derivative `D⁺d` (input units per second).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum DisturbanceClass<T> {
     /// `|D⁺d(t)| ≤ rate` for all `t` (the `L∞` case): continuous, rate
     /// limited disturbances such as ramps and sines. `d(0) = 0`.
@@ -874,4 +877,3 @@ impl<T: RealField + Copy> SampledLoop<T> {
         }
     }
 }
-

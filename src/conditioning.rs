@@ -265,7 +265,10 @@ impl<T: RealField + Copy> Conditioner<T> {
         let mut acted = false;
         if let Some(step) = self.slew_step {
             let (l0, r0) = self.last;
-            let (l, r) = (left.clamp(l0 - step, l0 + step), right.clamp(r0 - step, r0 + step));
+            let (l, r) = (
+                left.clamp(l0 - step, l0 + step),
+                right.clamp(r0 - step, r0 + step),
+            );
             acted = l != *left || r != *right;
             (*left, *right) = (l, r);
         }

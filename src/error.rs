@@ -100,13 +100,25 @@ impl fmt::Display for Error {
             ErrorKind::TooFastForPeriod { value, max, period } => write!(
                 f,
                 "`{p}` = {value} makes the loop unstable at the sample period {period} s: \
-                 at this period it must be below {max}"
+                 at this period it must be below {}",
+                round_down(max)
             ),
         }
     }
 }
 
 impl core::error::Error for Error {}
+
+/// `x > 0` rounded down to four significant digits, for a bound a user
+/// reads: every value below the printed number is below `x`.
+fn round_down(x: f64) -> f64 {
+    use nalgebra::ComplexField;
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let scale = 10f64.powi(3 - ComplexField::floor(ComplexField::log10(x)) as i32);
+    ComplexField::floor(x * scale) / scale
+}
 
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive<T: nalgebra::RealField + Copy>(
@@ -136,11 +148,7 @@ pub(crate) fn within<T: nalgebra::RealField + Copy>(
     if v < min || v > max {
         Err(Error::new(
             parameter,
-            ErrorKind::OutOfRange {
-                value: v,
-                min,
-                max,
-            },
+            ErrorKind::OutOfRange { value: v, min, max },
         ))
     } else {
         Ok(value)

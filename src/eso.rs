@@ -20,7 +20,10 @@ use crate::math::{sampled_poles, spectral_radius, to_f64};
 /// and differ only in the discrete gains `l₁, l₂` they derive from `l, η`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum Discretization {
     /// Forward Euler of eq. 17: `l₁ = l T`, `l₂ = η T`. What the paper ran on
     /// its robot and in its Unity simulation. Unstable once `l T` or
@@ -44,7 +47,10 @@ pub enum Discretization {
 /// Observer gains `l` and `η` of eq. 17.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum ObserverGains<T> {
     /// The paper's gains as printed: `l` in 1/s and `η` in input units per
     /// output unit per second (N·m·s⁻¹ per rad/s for the angular channel).

@@ -8,6 +8,7 @@ use crate::error::{positive, Error};
 /// Plain-data configuration of a [`VelocityKalman`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct KalmanConfig<T> {
     /// Sample period `T` (s).
     pub period: T,

@@ -23,7 +23,10 @@ use crate::error::{positive, within, Error};
 /// slowing both loops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum SaturationPolicy {
     /// Clip each track to `±τ_max` independently (eq. 12).
     #[default]
@@ -129,9 +132,8 @@ impl<T: RealField + Copy> TrackMixer<T> {
     /// or one outside the ranges of [`MixerConfig`]
     /// ([`ErrorKind::OutOfRange`](crate::ErrorKind::OutOfRange)).
     pub fn new(config: &MixerConfig<T>) -> Result<Self, Error> {
-        let ranged = |name, value, min, max| {
-            positive(name, value).and_then(|v| within(name, v, min, max))
-        };
+        let ranged =
+            |name, value, min, max| positive(name, value).and_then(|v| within(name, v, min, max));
         Ok(Self {
             diameter: ranged("sprocket_diameter", config.sprocket_diameter, 1e-3, 10.0)?,
             spacing: ranged("track_spacing", config.track_spacing, 1e-2, 100.0)?,

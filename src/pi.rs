@@ -10,7 +10,10 @@ use crate::math::to_f64;
 /// PI gains `kP`, `kI` of eqs. 18 and 20.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum PiGains<T> {
     /// Gains as the paper prints them: `kP` in input units per output unit
     /// (N·m per rad/s, N per m/s) and `kI` in the same per second.
@@ -86,7 +89,12 @@ impl<T: RealField + Copy> PiConfig<T> {
                 to_f64(omega_c),
                 2.0 * (core::f64::consts::SQRT_2 - 1.0) / t,
             ),
-            PiGains::Explicit { .. } if q >= 4.0 => ("ki", ki, 4.0 * b / (t * t)),
+            // kP alone cannot fix it: the bound on kI with kP as it is
+            // (or, if kP is too large as well, the bound at kP → 0)
+            PiGains::Explicit { .. } if q >= 4.0 => {
+                let room = if p < 2.0 { 4.0 - 2.0 * p } else { 4.0 };
+                ("ki", ki, room * b / (t * t))
+            }
             PiGains::Explicit { .. } => ("kp", kp, (4.0 - q) * b / (2.0 * t)),
         };
         (2.0 * p + q >= 4.0).then_some(Error::new(

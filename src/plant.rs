@@ -7,9 +7,10 @@ use crate::error::{positive, Error, ErrorKind};
 /// Plain-data configuration of a [`SaturatedScalarPlant`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct PlantConfig<T> {
-    /// Input gain `b`: `J` (kg·m²) or `m` (kg).
-    pub b: T,
+    /// Inertia of the channel (the paper's `b`): `J` (kg·m²) or `m` (kg).
+    pub inertia: T,
     /// Actuator bound `τ̄max` or `F_max` (N·m or N); `None` for no
     /// saturation (the paper's `τ̄max = +∞`).
     pub input_limit: Option<T>,
@@ -46,7 +47,7 @@ pub struct Advance<T> {
 /// use adrc::{PlantConfig, SaturatedScalarPlant};
 ///
 /// let mut plant = SaturatedScalarPlant::new(
-///     &PlantConfig { b: 0.2_f64, input_limit: Some(5.0), panels: 4 },
+///     &PlantConfig { inertia: 0.2_f64, input_limit: Some(5.0), panels: 4 },
 ///     0.0,
 /// )?;
 /// // 10 N·m is clipped to 5 N·m; the disturbance adds 1 N·m: ω̇ = 30 rad/s²
@@ -67,7 +68,7 @@ impl<T: RealField + Copy> SaturatedScalarPlant<T> {
     /// Validates `config` and starts at output `y0`.
     ///
     /// # Errors
-    /// Non-finite or non-positive `b` or `input_limit`, `panels == 0`, or a
+    /// Non-finite or non-positive `inertia` or `input_limit`, `panels == 0`, or a
     /// non-finite `y0`.
     pub fn new(config: &PlantConfig<T>, y0: T) -> Result<Self, Error> {
         let limit = match config.input_limit {
@@ -81,7 +82,7 @@ impl<T: RealField + Copy> SaturatedScalarPlant<T> {
             return Err(Error::new("y0", ErrorKind::NonFinite));
         }
         Ok(Self {
-            b: positive("b", config.b)?,
+            b: positive("inertia", config.inertia)?,
             limit,
             panels: config.panels,
             y: y0,

@@ -291,7 +291,13 @@ pub fn check_controller(
     let force_limit = controller.linear().output_limit();
     let period = config.period;
     let ang = certify(&config.angular, period, d_tau, reference.angular, tau_limit)?;
-    let lin = certify(&config.linear, period, d_force, reference.linear, force_limit)?;
+    let lin = certify(
+        &config.linear,
+        period,
+        d_force,
+        reference.linear,
+        force_limit,
+    )?;
     let compatible = match (ang.worst_input, lin.worst_input) {
         (Some(t), Some(f)) => {
             ang.compatible
@@ -304,7 +310,7 @@ pub fn check_controller(
     let plant = |b| {
         SaturatedScalarPlant::new(
             &PlantConfig {
-                b,
+                inertia: b,
                 input_limit: None,
                 panels: 8,
             },
@@ -382,7 +388,7 @@ pub fn check_channel(
     let verdict = certify(config, period, d, reference, channel.output_limit())?;
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b: config.inertia,
+            inertia: config.inertia,
             input_limit: config.output_limit,
             panels: 8,
         },

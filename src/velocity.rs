@@ -246,9 +246,7 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         let mut angular = self.angular.propose(w_ref, measurement.angular);
         let mut linear = self.linear.propose(v_ref, measurement.linear);
         let mut tracks = self.mixer.mix(linear.output, angular.output);
-        if !self.conditioner.off
-            && self.conditioner.slew(&mut tracks.left, &mut tracks.right)
-        {
+        if !self.conditioner.off && self.conditioner.slew(&mut tracks.left, &mut tracks.right) {
             conditioning.slew_limited = true;
             (tracks.force, tracks.torque) = self.mixer.applied(tracks.left, tracks.right);
         }

@@ -4,8 +4,7 @@
 mod common;
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, ObserverGains, Pi, PiConfig, PiGains,
-    VelocityConfig,
+    Adrc, AdrcConfig, Channel, Discretization, ObserverGains, Pi, PiConfig, PiGains, VelocityConfig,
 };
 use common::{c, closed_loop, f, Sample};
 use nalgebra::RealField;

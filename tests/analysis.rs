@@ -7,8 +7,8 @@ mod common;
 
 use adrc::{
     spectrum, AdrcConfig, Channel, ClosedLoop, Discretization, DisturbanceClass, ErrorKind,
-    ObserverGains, PiGains, PlantConfig, Quantity, SaturatedScalarPlant,
-    SaturationQuery, VelocityConfig,
+    ObserverGains, PiGains, PlantConfig, Quantity, SaturatedScalarPlant, SaturationQuery,
+    VelocityConfig,
 };
 use nalgebra::{Complex, Matrix4, Vector4};
 
@@ -461,7 +461,7 @@ fn phi_matches_the_running_controller() {
     let mut channel = adrc::Adrc::new(&cfg, 1e-4).unwrap();
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b,
+            inertia: b,
             input_limit: None,
             panels: 4,
         },
@@ -514,7 +514,7 @@ fn sampled_matrix_matches_the_running_controller() {
         let mut channel = adrc::Adrc::new(&cfg, 0.01).unwrap();
         let mut plant = SaturatedScalarPlant::new(
             &PlantConfig {
-                b: 0.2,
+                inertia: 0.2,
                 input_limit: None,
                 panels: 1,
             },

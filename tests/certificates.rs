@@ -142,7 +142,7 @@ fn simulate(
     channel.reset(y0, 0.0).unwrap();
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b,
+            inertia: b,
             input_limit: limit,
             panels: 8,
         },
@@ -175,7 +175,12 @@ fn check_class(
     class: DisturbanceClass<f64>,
     d: &Disturbance,
 ) -> Result<(), TestCaseError> {
-    let bounds = cfg.0.sampled_loop(cfg.1).unwrap().ultimate_bounds(&class).unwrap();
+    let bounds = cfg
+        .0
+        .sampled_loop(cfg.1)
+        .unwrap()
+        .ultimate_bounds(&class)
+        .unwrap();
     let (e, est, eff, _) = simulate(cfg, d, 0.0, None, 8.0);
     prop_assert!(within(e, bounds.tracking), "|e| {e} > {}", bounds.tracking);
     prop_assert!(
@@ -388,7 +393,7 @@ fn bad_classes_and_queries_are_refused() {
 fn an_unstable_sampled_loop_is_reported_and_refused() {
     let mut cfg = VelocityConfig::<f64>::paper_experiment().angular;
     cfg.controller = PiGains::Explicit { kp: 100.0, ki: 1.0 }; // T·kP/J = 5
-                                                          // the continuous loop is fine ...
+                                                               // the continuous loop is fine ...
     assert!(cfg.closed_loop().unwrap().spectrum().is_hurwitz());
     // ... the loop at 100 Hz is not: reported, refused by the bounds and by
     // the controller itself

@@ -51,7 +51,7 @@ impl<T: RealField + Copy> Robot<T> {
     fn new() -> Self {
         let plant = |b: f64| {
             let cfg = PlantConfig {
-                b: c(b),
+                inertia: c(b),
                 input_limit: None,
                 panels: 1,
             };
@@ -72,7 +72,8 @@ impl<T: RealField + Copy> Robot<T> {
 
     fn apply(&mut self, force: T, torque: T, dt: f64, d_force: f64, d_torque: f64) {
         self.linear.advance(force, T::zero(), c(dt), |_| c(d_force));
-        self.angular.advance(torque, T::zero(), c(dt), |_| c(d_torque));
+        self.angular
+            .advance(torque, T::zero(), c(dt), |_| c(d_torque));
     }
 }
 
@@ -112,7 +113,11 @@ fn reference_limits_hold<T: RealField + Copy>(slack: f64) {
         let r = (f(out.linear.reference), f(out.angular.reference));
         limited_v += usize::from(out.conditioning.linear_limited);
         limited_w += usize::from(out.conditioning.angular_limited);
-        assert_eq!(out.conditioning.linear_limited, r.0 != f(c::<T>(v)), "k = {k}");
+        assert_eq!(
+            out.conditioning.linear_limited,
+            r.0 != f(c::<T>(v)),
+            "k = {k}"
+        );
         let [prev2, prev] = [history[history.len() - 2], history[history.len() - 1]];
         for (i, (x, x1, x2, max, a, j)) in [
             (r.0, prev.0, prev2.0, vmax, amax, jmax),
@@ -124,7 +129,10 @@ fn reference_limits_hold<T: RealField + Copy>(slack: f64) {
             let tol = slack * (1.0 + x.abs());
             assert!(x.abs() <= max + tol, "k={k} channel {i}: |r| = {x}");
             let rate = (x - x1) / PERIOD;
-            assert!(rate.abs() <= a + tol / PERIOD, "k={k} channel {i}: ṙ = {rate}");
+            assert!(
+                rate.abs() <= a + tol / PERIOD,
+                "k={k} channel {i}: ṙ = {rate}"
+            );
             let jerk = (x - 2.0 * x1 + x2) / (PERIOD * PERIOD);
             assert!(
                 jerk.abs() <= j * (1.0 + 1e-6) + 2.0 * tol / (PERIOD * PERIOD),
@@ -133,10 +141,19 @@ fn reference_limits_hold<T: RealField + Copy>(slack: f64) {
         }
         // jerk-limited braking never carries the reference past its target
         if k < 750 {
-            assert!(r.0 <= target.0 + slack && r.1 >= target.1 - slack, "k={k}: {r:?}");
+            assert!(
+                r.0 <= target.0 + slack && r.1 >= target.1 - slack,
+                "k={k}: {r:?}"
+            );
         }
         history.push(r);
-        robot.apply(out.tracks.force, out.tracks.torque, PERIOD, d_force, d_torque);
+        robot.apply(
+            out.tracks.force,
+            out.tracks.torque,
+            PERIOD,
+            d_force,
+            d_torque,
+        );
     }
     assert!(limited_v > 100 && limited_w > 100);
     // settled on the last targets, and the observers hold the true
@@ -148,8 +165,14 @@ fn reference_limits_hold<T: RealField + Copy>(slack: f64) {
         f(controller.linear().eso().disturbance()),
         f(controller.angular().eso().disturbance()),
     );
-    assert!((d_hat.0 - d_force).abs() < 0.01 * d_force.abs(), "{d_hat:?}");
-    assert!((d_hat.1 - d_torque).abs() < 0.01 * d_torque.abs(), "{d_hat:?}");
+    assert!(
+        (d_hat.0 - d_force).abs() < 0.01 * d_force.abs(),
+        "{d_hat:?}"
+    );
+    assert!(
+        (d_hat.1 - d_torque).abs() < 0.01 * d_torque.abs(),
+        "{d_hat:?}"
+    );
 }
 
 #[test]
@@ -190,7 +213,10 @@ fn timeout_brakes_to_standstill<T: RealField + Copy>(slack: f64) {
         if out.conditioning.timed_out {
             first_timeout.get_or_insert(k);
         } else {
-            assert!(first_timeout.is_none(), "the timeout latches until a command");
+            assert!(
+                first_timeout.is_none(),
+                "the timeout latches until a command"
+            );
         }
         assert!(((r.0 - prev.0) / PERIOD).abs() <= amax + slack / PERIOD);
         assert!(((r.1 - prev.1) / PERIOD).abs() <= alpha + slack / PERIOD);
@@ -200,7 +226,10 @@ fn timeout_brakes_to_standstill<T: RealField + Copy>(slack: f64) {
     // 1 s at 50 Hz: the 51st update is the first without a fresh command
     assert_eq!(first_timeout, Some(50));
     let m = robot.measure();
-    assert!(f(m.linear).abs() < 1e-3 && f(m.angular).abs() < 1e-3, "{m:?}");
+    assert!(
+        f(m.linear).abs() < 1e-3 && f(m.angular).abs() < 1e-3,
+        "{m:?}"
+    );
     // a new command clears it
     controller.command(Velocities {
         linear: c(0.1),
@@ -288,7 +317,10 @@ fn conditioning_that_does_not_bind_is_transparent() {
             linear: 0.5 * f64::from(k / 50),
             angular: 0.1,
         };
-        let (a, b) = (plain.step(r, robot.measure()), shaped.step(r, robot.measure()));
+        let (a, b) = (
+            plain.step(r, robot.measure()),
+            shaped.step(r, robot.measure()),
+        );
         assert_eq!(b.conditioning, Default::default(), "k = {k}");
         assert_eq!(a.tracks, b.tracks, "k = {k}");
         robot.apply(a.tracks.force, a.tracks.torque, PERIOD, -20.0, 1.0);
@@ -336,7 +368,10 @@ impl Lcg {
 /// Largest `|e|` of both channels over `[from, to)` s of a run whose calls
 /// come `dt(k)` apart, tracking slowly varying references with a step of
 /// the ground's drag at 3 s.
-fn tracking_error<T: RealField + Copy>(mut dt: impl FnMut(usize) -> f64, window: (f64, f64)) -> f64 {
+fn tracking_error<T: RealField + Copy>(
+    mut dt: impl FnMut(usize) -> f64,
+    window: (f64, f64),
+) -> f64 {
     let mut controller = VelocityController::new(&config::<T>(Default::default())).unwrap();
     let mut robot = Robot::<T>::new();
     let (mut t, mut worst) = (0.0, 0.0_f64);
@@ -350,7 +385,9 @@ fn tracking_error<T: RealField + Copy>(mut dt: impl FnMut(usize) -> f64, window:
         };
         let out = controller.step(reference, robot.measure());
         if t >= window.0 {
-            worst = worst.max(f(out.linear.error).abs()).max(f(out.angular.error).abs());
+            worst = worst
+                .max(f(out.linear.error).abs())
+                .max(f(out.angular.error).abs());
         }
         let h = dt(k);
         let d_force = if t < 3.0 { -40.0 } else { -90.0 };

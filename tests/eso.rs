@@ -265,7 +265,12 @@ fn euler_refused_where_unstable_and_zoh_accepted() {
 fn euler_bounds_are_the_stability_boundary() {
     let (b, t) = (0.2, 0.02);
     for omega_o in [10.0, 60.0, 99.0, 100.5, 150.0, 400.0] {
-        let result = new(&config::<f64>(b, bandwidth(omega_o), t, Discretization::ForwardEuler));
+        let result = new(&config::<f64>(
+            b,
+            bandwidth(omega_o),
+            t,
+            Discretization::ForwardEuler,
+        ));
         let stable = euler_radius(b, 2.0 * omega_o, b * omega_o * omega_o, t) < 1.0;
         assert_eq!(result.is_ok(), stable, "omega_o = {omega_o}");
         if let Err(e) = result {
@@ -277,7 +282,12 @@ fn euler_bounds_are_the_stability_boundary() {
         }
     }
     for (l, eta) in [(50.0, 100.0), (120.0, 100.0), (20.0, 300.0), (101.0, 1.0)] {
-        let result = new(&config::<f64>(b, explicit(l, eta), t, Discretization::ForwardEuler));
+        let result = new(&config::<f64>(
+            b,
+            explicit(l, eta),
+            t,
+            Discretization::ForwardEuler,
+        ));
         let stable = euler_radius(b, l, eta, t) < 1.0;
         assert_eq!(result.is_ok(), stable, "l = {l}, eta = {eta}: {result:?}");
         if let Err(e) = result {
@@ -333,7 +343,14 @@ fn bad_configurations_are_refused() {
             "inertia",
             ErrorKind::NonFinite,
         ),
-        (Cfg { period: -0.01, ..ok }, "period", ErrorKind::NonPositive),
+        (
+            Cfg {
+                period: -0.01,
+                ..ok
+            },
+            "period",
+            ErrorKind::NonPositive,
+        ),
         (
             Cfg {
                 period: f64::INFINITY,

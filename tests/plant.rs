@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 fn plant(limit: Option<f64>, panels: u32) -> SaturatedScalarPlant<f64> {
     SaturatedScalarPlant::new(
         &PlantConfig {
-            b: 0.2,
+            inertia: 0.2,
             input_limit: limit,
             panels,
         },
@@ -58,13 +58,16 @@ fn saturates_the_input() {
 #[test]
 fn bad_configurations_are_refused() {
     let ok = PlantConfig {
-        b: 0.2,
+        inertia: 0.2,
         input_limit: Some(1.0),
         panels: 2,
     };
     for (cfg, y0, parameter, kind) in [
         (
-            PlantConfig { b: -1.0, ..ok },
+            PlantConfig {
+                inertia: -1.0,
+                ..ok
+            },
             0.0,
             "b",
             ErrorKind::NonPositive,
@@ -104,7 +107,7 @@ fn bad_configurations_are_refused() {
 fn works_in_f32() {
     let mut p = SaturatedScalarPlant::new(
         &PlantConfig {
-            b: 7.7_f32,
+            inertia: 7.7_f32,
             input_limit: Some(83.33),
             panels: 2,
         },

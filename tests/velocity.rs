@@ -20,7 +20,7 @@ impl<T: RealField + Copy> Robot<T> {
         let plant = |b: f64, limit: f64| {
             SaturatedScalarPlant::new(
                 &PlantConfig {
-                    b: c(b),
+                    inertia: c(b),
                     input_limit: Some(c(limit)),
                     panels: 2,
                 },

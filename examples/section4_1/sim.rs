@@ -4,8 +4,8 @@
 //! the held input. Shared by the `section4_1` example and its tests.
 
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, Disturbance, ObserverGains, PiGains,
-    PlantConfig, PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
+    Adrc, AdrcConfig, Channel, Discretization, Disturbance, ObserverGains, PiGains, PlantConfig,
+    PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
 };
 
 /// D1 = sin(10t) + t.
@@ -112,7 +112,7 @@ pub fn run(setup: &Setup, d: &dyn Fn(f64) -> f64, horizon: f64, period: f64, rec
         .expect("finite start");
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b: J,
+            inertia: J,
             input_limit: setup.limit,
             panels: 1,
         },

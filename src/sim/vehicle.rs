@@ -271,7 +271,8 @@ impl TrackedVehicle {
             force[i] = self.traction(mu * n, track, ground_speed);
             resist[i] = (p.rolling + extra) * n * (ground_speed / p.slip_speed).tanh();
             track_rate[i] =
-                (2.0 * tau[i] / p.sprocket_diameter - force[i] - p.track_damping * track) / p.track_mass;
+                (2.0 * tau[i] / p.sprocket_diameter - force[i] - p.track_damping * track)
+                    / p.track_mass;
         }
         let lat_n = p.lateral_ratio * mu_mean * 2.0 * n;
         let f_lat = -lat_n * (vy / p.slip_speed).tanh();

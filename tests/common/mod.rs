@@ -38,7 +38,7 @@ pub fn closed_loop<T: RealField + Copy, C: Channel<T>>(
     let period = f(channel.period());
     let mut plant = SaturatedScalarPlant::new(
         &PlantConfig {
-            b: c::<T>(b),
+            inertia: c::<T>(b),
             input_limit: input_limit.map(c::<T>),
             panels: 4,
         },

@@ -30,7 +30,7 @@ fn run() -> bool {
         return false;
     };
     let plant = |b, limit| PlantConfig {
-        b,
+        inertia: b,
         input_limit: Some(limit),
         panels: 2,
     };
