@@ -77,8 +77,9 @@ impl<T: nalgebra::RealField + Copy> ChannelOutput<T> {
         last: T,
         faults: Faults,
     ) -> Self {
-        let z = T::zero();
-        let nan = z / z;
+        // RealField has no NaN constant; 0/0 is one
+        #[allow(clippy::eq_op)]
+        let nan = T::zero() / T::zero();
         Self {
             reference,
             measurement,

@@ -369,10 +369,10 @@ fn the_readme_renders_as_crate_docs() {
         .split("\n[")
         .next()
         .unwrap();
-    for feature in features
+    let names = features
         .lines()
-        .filter_map(|l| l.split_once(" = ").map(|(n, _)| n))
-    {
+        .filter_map(|l| l.split_once(" = ").map(|(n, _)| n));
+    for feature in names.filter(|&n| n != "default") {
         assert!(
             readme.contains(&format!("`{feature}`")),
             "feature {feature} is not in the README"

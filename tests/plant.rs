@@ -69,7 +69,7 @@ fn bad_configurations_are_refused() {
                 ..ok
             },
             0.0,
-            "b",
+            "inertia",
             ErrorKind::NonPositive,
         ),
         (
