@@ -181,6 +181,7 @@ fn run_skid(kind: Follower, ground: &dyn Ground, seed: u64) -> (f64, Log) {
         inertia,
         controller: PiGains::Explicit { kp, ki },
         output_limit: None,
+        plausibility: Default::default(),
     };
     let adrc = |inertia: f64, kp: f64, ki: f64| AdrcConfig {
         inertia,
@@ -191,6 +192,7 @@ fn run_skid(kind: Follower, ground: &dyn Ground, seed: u64) -> (f64, Log) {
         },
         discretization: Discretization::ForwardEuler,
         output_limit: None,
+        plausibility: Default::default(),
     };
     // the channels are bounded by the mixer's own limits, 240 N·m and 800 N
     // (eqs. 13-14)

@@ -1,12 +1,12 @@
 //! One ADRC channel: observer, disturbance cancellation and PI (eqs. 17-21).
 
-use nalgebra::RealField;
+use nalgebra::{convert, RealField};
 
 use crate::analysis::{ClosedLoop, SampledLoop};
-use crate::channel::{Channel, ChannelConfig, ChannelOutput};
+use crate::channel::{Channel, ChannelConfig, ChannelOutput, Plausibility};
 use crate::error::Error;
 use crate::eso::{Discretization, Eso, EsoConfig, ObserverGains};
-use crate::pi::{finite_pair, Pi, PiConfig, PiGains};
+use crate::pi::{Pi, PiConfig, PiGains};
 
 /// Plain-data configuration of one [`Adrc`] channel. The sample period is
 /// given to [`Adrc::new`] (in a
@@ -36,6 +36,10 @@ pub struct AdrcConfig<T> {
     /// bound.
     #[cfg_attr(feature = "serde", serde(default))]
     pub output_limit: Option<T>,
+    /// Which measurements to believe; default derived from the bound (see
+    /// [`Plausibility`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub plausibility: Plausibility<T>,
 }
 
 impl<T: RealField + Copy> AdrcConfig<T> {
@@ -56,6 +60,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             inertia: self.inertia,
             controller: self.controller,
             output_limit: self.output_limit,
+            plausibility: self.plausibility,
         }
     }
 }
@@ -72,7 +77,12 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 /// observer. [`commit`](Channel::commit) therefore advances the observer with
 /// the input that actually acted (after the channel bound and the mixer).
 ///
-/// The integral uses conditional integration (see [`Pi`]).
+/// The integral uses conditional integration (see [`Pi`]), and the
+/// disturbance estimate is kept within `|x̂₂| ≤ 4·limit`: a disturbance
+/// beyond that cannot be cancelled by any input the channel may give, and
+/// the bound keeps a corrupted estimate from winding the loop up. With both
+/// bounds and the plausibility check of [`Pi`] in place, no finite
+/// measurement sequence can drive the state beyond them.
 ///
 /// # Example
 /// ```
@@ -85,6 +95,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 ///     observer: ObserverGains::Explicit { l: 71.34, eta: 254.47 },
 ///     discretization: Discretization::ForwardEuler,
 ///     output_limit: Some(24.17), // N·m
+///     plausibility: Default::default(),
 /// };
 /// let mut channel = Adrc::new(&config, 0.01)?;
 /// let out = channel.step(0.5, 0.0);
@@ -95,6 +106,8 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 pub struct Adrc<T> {
     eso: Eso<T>,
     pi: Pi<T>,
+    /// bound on `|x̂₂|`: `4·limit`
+    disturbance_max: T,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -108,9 +121,13 @@ impl<T: RealField + Copy> Adrc<T> {
     }
 
     fn build(config: &AdrcConfig<T>, period: T, outer: Option<T>) -> Result<Self, Error> {
+        let pi = Pi::build(&config.pi(), period, outer)?;
+        let huge = T::max_value().unwrap_or(T::one());
+        let bound = convert::<f64, T>(4.0) * pi.output_limit();
         Ok(Self {
-            pi: Pi::build(&config.pi(), period, outer)?,
+            pi,
             eso: Eso::new(&config.eso(), period)?,
+            disturbance_max: if bound.is_finite() { bound } else { huge },
         })
     }
 
@@ -138,6 +155,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
             // both arguments are finite here; an update refused for
             // overflow keeps the previous estimate, which is what we want
             let _ = self.eso.update(proposal.measurement, applied);
+            self.eso.bound_disturbance(self.disturbance_max);
         }
     }
 
@@ -154,9 +172,9 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
     /// reference equal to the measurement the first command equals
     /// `applied`.
     fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error> {
-        finite_pair(measurement, applied)?;
+        self.pi.check_reset(measurement, applied)?;
         self.eso.reset(measurement, -applied);
-        self.pi.reset_to(T::zero(), applied);
+        self.pi.reset_to(T::zero(), applied, measurement);
         Ok(())
     }
 }

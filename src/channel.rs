@@ -2,6 +2,38 @@
 
 use crate::error::Error;
 
+/// Which measurements a channel believes; a measurement outside them is a
+/// fault, flagged ([`Faults::implausible`]) and held like a NaN.
+///
+/// The step check compares the measurement with the last one accepted, and
+/// widens by `max_step` for every sample rejected since, so a real motion
+/// (which moves at most `max_step` per sample) is never locked out, while a
+/// spike is refused for as long as it stands out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Plausibility<T> {
+    /// Largest change of the measurement from one sample to the next (rad/s
+    /// or m/s). Default: what four times the channel's full input can do in
+    /// one period, `4·output_limit·T/inertia` (the motors plus a
+    /// disturbance three times as strong); none for a channel without a
+    /// bound.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub max_step: Option<T>,
+    /// Largest `|measurement|` (rad/s or m/s); default none.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub max_abs: Option<T>,
+}
+
+impl<T> Default for Plausibility<T> {
+    fn default() -> Self {
+        Self {
+            max_step: None,
+            max_abs: None,
+        }
+    }
+}
+
 /// Run-time problems seen in one sample of one channel.
 ///
 /// Whenever any flag is set the channel's state (observer, integral) was left
@@ -13,6 +45,8 @@ pub struct Faults {
     pub reference: bool,
     /// The measurement was NaN or infinite.
     pub measurement: bool,
+    /// The measurement was finite but implausible (see [`Plausibility`]).
+    pub implausible: bool,
     /// Finite inputs produced a non-finite command (overflow).
     pub numeric: bool,
 }
@@ -21,7 +55,7 @@ impl Faults {
     /// True when any flag is set.
     #[must_use]
     pub fn any(&self) -> bool {
-        self.reference || self.measurement || self.numeric
+        self.reference || self.measurement || self.implausible || self.numeric
     }
 }
 
@@ -127,7 +161,9 @@ pub trait Channel<T: nalgebra::RealField + Copy> {
     /// a switch from manual to automatic control).
     ///
     /// # Errors
-    /// A non-finite argument; nothing is changed then.
+    /// A non-finite argument, or `applied` beyond the channel's bound
+    /// ([`ErrorKind::OutOfRange`](crate::ErrorKind::OutOfRange)); nothing is
+    /// changed then.
     fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error>;
 
     /// One sample of the channel alone: propose, apply the bounded output,

@@ -281,6 +281,11 @@ impl<T: RealField + Copy> Eso<T> {
         }
     }
 
+    /// Keeps `|x̂₂| ≤ bound`.
+    pub(crate) fn bound_disturbance(&mut self, bound: T) {
+        self.x2 = self.x2.clamp(-bound, bound);
+    }
+
     /// Estimated output `x̂₁` (rad/s or m/s).
     #[must_use]
     pub fn output(&self) -> T {

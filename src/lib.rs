@@ -29,7 +29,7 @@ pub use analysis::{
     spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, Quantity, SampledLoop,
     SaturationQuery, Spectrum,
 };
-pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults};
+pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 pub use conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};
 pub use disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,

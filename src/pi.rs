@@ -3,7 +3,7 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults};
+use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 use crate::error::{positive, stabilizing, Error, ErrorKind};
 use crate::math::to_f64;
 
@@ -71,6 +71,9 @@ pub struct PiConfig<T> {
     /// alone, no bound.
     #[cfg_attr(feature = "serde", serde(default))]
     pub output_limit: Option<T>,
+    /// Which measurements to believe; default derived from the bound.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub plausibility: Plausibility<T>,
 }
 
 impl<T: RealField + Copy> PiConfig<T> {
@@ -120,6 +123,12 @@ impl<T: RealField + Copy> PiConfig<T> {
 /// differs from the command and the error pushes the command further the same
 /// way, the sample's increment is dropped, so the integral stops growing
 /// while the actuator is saturated and unwinds as soon as the error turns.
+/// Whatever the data, the integral term stays within `|kI·∫e| ≤ 2·limit`.
+///
+/// # Implausible measurements
+/// A measurement outside the channel's [`Plausibility`] is a fault like a
+/// NaN one: the state holds, the last applied input is repeated, and
+/// [`Faults::implausible`] is set.
 ///
 /// # Example
 /// ```
@@ -130,6 +139,7 @@ impl<T: RealField + Copy> PiConfig<T> {
 ///         inertia: 0.2, // J, kg·m²
 ///         controller: PiGains::Explicit { kp: 12.0, ki: 6.0 },
 ///         output_limit: Some(24.17), // N·m
+///         plausibility: Default::default(),
 ///     },
 ///     0.01, // s
 /// )?;
@@ -143,8 +153,16 @@ pub struct Pi<T> {
     ki: T,
     period: T,
     limit: T,
+    /// largest `|∫e|`: `2·limit/kI`
+    integral_max: T,
+    /// largest plausible change per sample, and `|y|`
+    max_step: T,
+    max_abs: T,
     integral: T,
     last: T,
+    /// last accepted measurement, and the samples rejected since
+    last_y: Option<T>,
+    rejected: u32,
 }
 
 impl<T: RealField + Copy> Pi<T> {
@@ -172,13 +190,30 @@ impl<T: RealField + Copy> Pi<T> {
         if let Some(e) = config.sampling_limit(kp, ki, period) {
             return Err(e);
         }
+        let huge = T::max_value().unwrap_or(T::one());
+        let finite_or = |x: T| if x.is_finite() { x } else { huge };
+        let four: T = convert(4.0);
+        let derived = if limit < huge {
+            finite_or(four * limit * period / config.inertia)
+        } else {
+            huge
+        };
+        let check = |name, v: Option<T>, default: T| match v {
+            Some(v) => positive(name, v),
+            None => Ok(default),
+        };
         Ok(Self {
             kp,
             ki,
             period,
             limit,
+            integral_max: finite_or(convert::<f64, T>(2.0) * limit / ki),
+            max_step: check("max_step", config.plausibility.max_step, derived)?,
+            max_abs: check("max_abs", config.plausibility.max_abs, huge)?,
             integral: T::zero(),
             last: T::zero(),
+            last_y: None,
+            rejected: 0,
         })
     }
 
@@ -203,14 +238,17 @@ impl<T: RealField + Copy> Pi<T> {
     /// The PI terms plus `offset`, for this law and for ADRC (which passes
     /// `offset = −x̂₂`).
     pub(crate) fn propose_with(&self, r: T, y: T, offset: T, disturbance: T) -> ChannelOutput<T> {
+        let measurement = !y.is_finite();
         let mut faults = Faults {
             reference: !r.is_finite(),
-            measurement: !y.is_finite(),
+            measurement,
+            implausible: !measurement && !self.plausible(y),
             numeric: false,
         };
         if !faults.any() {
             let error = r - y;
-            let integral_state = self.integral + self.period * error;
+            let integral_state =
+                (self.integral + self.period * error).clamp(-self.integral_max, self.integral_max);
             let proportional = self.kp * error;
             let integral = self.ki * integral_state;
             let command = offset + proportional + integral;
@@ -240,8 +278,13 @@ impl<T: RealField + Copy> Pi<T> {
     /// sanitized applied input, or `None` for a faulted sample.
     pub(crate) fn commit_with(&mut self, out: &mut ChannelOutput<T>, applied: T) -> Option<T> {
         if out.faults.any() {
+            if out.faults.measurement || out.faults.implausible {
+                self.rejected = self.rejected.saturating_add(1);
+            }
             return None;
         }
+        self.last_y = Some(out.measurement);
+        self.rejected = 0;
         let applied = if applied.is_finite() {
             applied
         } else {
@@ -259,11 +302,47 @@ impl<T: RealField + Copy> Pi<T> {
         Some(applied)
     }
 
-    /// Sets the integral `∫e` and the input held on a fault (used by both
-    /// laws' bumpless resets).
-    pub(crate) fn reset_to(&mut self, integral: T, applied: T) {
-        self.integral = integral;
+    /// Whether a finite `y` lies within the plausibility limits: `|y|` within
+    /// range, and within `(1 + rejected)·max_step` of the last accepted one.
+    fn plausible(&self, y: T) -> bool {
+        if y.abs() > self.max_abs {
+            return false;
+        }
+        match self.last_y {
+            None => true,
+            Some(last) => {
+                let widen = convert::<f64, T>(f64::from(self.rejected) + 1.0);
+                (y - last).abs() <= self.max_step * widen
+            }
+        }
+    }
+
+    /// Checks a bumpless reset's arguments against this law: finite, and
+    /// `applied` within the bound.
+    pub(crate) fn check_reset(&self, measurement: T, applied: T) -> Result<(), Error> {
+        finite_pair(measurement, applied)?;
+        if applied.abs() > self.limit {
+            let l = to_f64(self.limit);
+            return Err(Error::new(
+                "applied",
+                ErrorKind::OutOfRange {
+                    value: to_f64(applied),
+                    min: -l,
+                    max: l,
+                },
+            ));
+        }
+        Ok(())
+    }
+
+    /// Sets the integral `∫e`, the input held on a fault and the last
+    /// accepted measurement (used by both laws' bumpless resets, after
+    /// [`check_reset`](Self::check_reset)).
+    pub(crate) fn reset_to(&mut self, integral: T, applied: T, measurement: T) {
+        self.integral = integral.clamp(-self.integral_max, self.integral_max);
         self.last = applied;
+        self.last_y = Some(measurement);
+        self.rejected = 0;
     }
 }
 
@@ -287,8 +366,8 @@ impl<T: RealField + Copy> Channel<T> for Pi<T> {
     /// Sets `∫e = applied / kI`, so that with a reference equal to the
     /// measurement the first output equals `applied`.
     fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error> {
-        finite_pair(measurement, applied)?;
-        self.reset_to(applied / self.ki, applied);
+        self.check_reset(measurement, applied)?;
+        self.reset_to(applied / self.ki, applied, measurement);
         Ok(())
     }
 }

@@ -73,6 +73,7 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
             },
             discretization: Discretization::ForwardEuler,
             output_limit: None,
+            plausibility: Default::default(),
         };
         Self {
             period: convert(0.01),
@@ -97,6 +98,7 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
                 ki: convert(ki),
             },
             output_limit: None,
+            plausibility: Default::default(),
         };
         Self {
             period: convert(0.01),
@@ -276,9 +278,10 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// and the reference shapers restart there.
     ///
     /// # Errors
-    /// A non-finite argument, or a track torque beyond the motor limit
-    /// ([`ErrorKind::OutOfRange`], parameter `left` or `right`); nothing is
-    /// changed then.
+    /// A non-finite argument, a track torque beyond the motor limit
+    /// ([`ErrorKind::OutOfRange`], parameter `left` or `right`), or a force
+    /// or torque beyond a channel bound set below the mixer's (parameter
+    /// `applied`, with the channel); nothing is changed then.
     pub fn reset(&mut self, measurement: Velocities<T>, left: T, right: T) -> Result<(), Error> {
         let lim = self.mixer.motor_limit();
         for (name, tau) in [("left", left), ("right", right)] {
@@ -298,9 +301,36 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             }
         }
         let (force, torque) = self.mixer.applied(left, right);
-        // validate everything first so that an error changes nothing
-        finite_pair(measurement.angular, torque).map_err(|e| e.in_channel("angular"))?;
-        finite_pair(measurement.linear, force).map_err(|e| e.in_channel("linear"))?;
+        // validate everything first so that an error changes nothing; the
+        // round trip through the tracks may leave a value an ulp past a
+        // channel bound, which is clamped, while a channel bound set below
+        // the mixer's is a real refusal
+        let within = |name, y: T, u: T, limit: T| {
+            finite_pair(y, u).map_err(|e| e.in_channel(name))?;
+            let slack = T::one() + convert::<f64, T>(4.0) * T::default_epsilon();
+            if u.abs() > limit * slack {
+                let l = to_f64(limit);
+                let kind = ErrorKind::OutOfRange {
+                    value: to_f64(u),
+                    min: -l,
+                    max: l,
+                };
+                return Err(Error::new("applied", kind).in_channel(name));
+            }
+            Ok(u.clamp(-limit, limit))
+        };
+        let torque = within(
+            "angular",
+            measurement.angular,
+            torque,
+            self.angular.output_limit(),
+        )?;
+        let force = within(
+            "linear",
+            measurement.linear,
+            force,
+            self.linear.output_limit(),
+        )?;
         self.angular.reset(measurement.angular, torque)?;
         self.linear.reset(measurement.linear, force)?;
         self.command = (measurement.linear, measurement.angular);

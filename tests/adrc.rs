@@ -102,6 +102,7 @@ fn saturating_config() -> AdrcConfig<f64> {
         observer: ObserverGains::Bandwidth { omega_o: 40.0 },
         discretization: Discretization::ZeroOrderHold,
         output_limit: Some(1.0),
+        plausibility: Default::default(),
     }
 }
 
@@ -216,15 +217,23 @@ fn non_finite_inputs_hold_the_last_applied_input() {
         assert_eq!(out.faults.reference, !r.is_finite());
         assert_eq!(out.faults.measurement, !y.is_finite());
         assert_eq!(out.applied, last);
-        assert_eq!(channel, frozen, "state must not change on a fault");
+        assert_eq!(channel.eso(), frozen.eso(), "the observer must not change");
+        assert_eq!(channel.pi().integral(), frozen.pi().integral());
     }
-    // huge but finite values overflow the command: flagged, held
-    let out = channel.step(f64::MAX, -f64::MAX);
-    assert!(out.faults.numeric && out.applied == last);
+    // a finite but impossible jump of the measurement: flagged, held
+    let out = channel.step(0.3, -f64::MAX);
+    assert!(out.faults.implausible && !out.faults.measurement && out.applied == last);
+    assert_eq!(channel.eso(), frozen.eso());
     // valid data again: the channel resumes from where it was
     let out = channel.step(0.3, 0.1);
     assert!(!out.faults.any() && out.applied.is_finite());
     assert_ne!(channel, frozen);
+
+    // a huge but finite reference overflows the command (kP = 30): flagged
+    let [_, (cfg, _, _)] = paper_channels::<f64>(Discretization::ZeroOrderHold);
+    let mut channel = Adrc::new(&cfg, PERIOD).unwrap();
+    let out = channel.step(f64::MAX, 0.0);
+    assert!(out.faults.numeric && out.applied == 0.0);
 }
 
 #[test]
@@ -233,6 +242,7 @@ fn pi_baseline_config_is_refused_when_unstable() {
         inertia: 0.2,
         controller: PiGains::Explicit { kp: 1.0, ki: -0.1 },
         output_limit: Some(1.0),
+        plausibility: Default::default(),
     };
     let err = Pi::new(&bad, PERIOD).unwrap_err();
     assert_eq!(err.parameter, "ki");
@@ -240,6 +250,7 @@ fn pi_baseline_config_is_refused_when_unstable() {
     let err = Pi::new(
         &PiConfig {
             output_limit: Some(0.0),
+            plausibility: Default::default(),
             ..bad
         },
         PERIOD,
@@ -253,6 +264,7 @@ fn pi_baseline_config_is_refused_when_unstable() {
     let err = Pi::new(
         &PiConfig {
             output_limit: Some(-1.0),
+            plausibility: Default::default(),
             ..ok
         },
         PERIOD,

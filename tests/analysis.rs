@@ -453,6 +453,7 @@ fn phi_matches_the_running_controller() {
         observer: ObserverGains::Bandwidth { omega_o: 20.0 },
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
+        plausibility: Default::default(),
     };
     let lp = cfg.closed_loop().unwrap();
     let phi = lp.phi();
@@ -609,6 +610,7 @@ fn sampled_bounds_converge_to_continuous_ones() {
             observer: ObserverGains::Bandwidth { omega_o: 40.0 },
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
+            plausibility: Default::default(),
         };
         (
             cfg.closed_loop().unwrap().ultimate_bounds(&class).unwrap(),

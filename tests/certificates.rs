@@ -122,6 +122,7 @@ fn channels() -> [(AdrcConfig<f64>, f64); 2] {
         observer: ObserverGains::Bandwidth { omega_o: 40.0 },
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
+        plausibility: Default::default(),
     };
     [(robot, 0.01), (tuned, 0.005)]
 }

@@ -25,6 +25,7 @@ fn config<T: RealField + Copy>(conditioning: ConditioningConfig<T>) -> VelocityC
         observer: ObserverGains::Bandwidth { omega_o: c(15.0) },
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
+        plausibility: Default::default(),
     };
     VelocityConfig {
         period: c(PERIOD),

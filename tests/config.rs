@@ -234,6 +234,7 @@ fn a_too_fast_bandwidth_names_itself_and_its_bound() {
                 inertia: b,
                 controller: PiGains::Bandwidth { omega_c: w },
                 output_limit: None,
+                plausibility: Default::default(),
             };
             assert_eq!(Pi::new(&cfg, t).is_ok(), stable, "omega_c {w} at {t}");
         }
@@ -245,6 +246,7 @@ fn a_too_fast_bandwidth_names_itself_and_its_bound() {
             inertia: b,
             controller: PiGains::Explicit { kp, ki },
             output_limit: None,
+            plausibility: Default::default(),
         };
         let result = Pi::new(&cfg, t);
         assert_eq!(result.is_ok(), pi_radius(b, kp, ki, t) < 1.0, "{kp} {ki}");
@@ -390,6 +392,7 @@ fn a_channel_alone_takes_its_period() {
         observer: ObserverGains::Bandwidth { omega_o: 40.0 },
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
+        plausibility: Default::default(),
     };
     let channel = adrc::Adrc::new(&cfg, 0.005).unwrap();
     assert_eq!(channel.period(), 0.005);

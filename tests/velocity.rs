@@ -149,9 +149,13 @@ fn a_bad_sensor_value_is_held_flagged_and_recovered_from() {
     assert!(o.tracks.left.is_finite() && o.tracks.left.abs() <= limit);
     assert!(o.tracks.right.is_finite() && o.tracks.right.abs() <= limit);
     assert_eq!(
-        controller.angular(),
-        before.angular(),
-        "angular state untouched"
+        controller.angular().eso(),
+        before.angular().eso(),
+        "angular observer untouched"
+    );
+    assert_eq!(
+        controller.angular().pi().integral(),
+        before.angular().pi().integral()
     );
     assert_ne!(
         controller.linear(),

@@ -5,7 +5,7 @@
 
 use adrc::{
     Adrc, AdrcConfig, Channel, Discretization, Disturbance, ObserverGains, PiGains, PlantConfig,
-    PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
+    Plausibility, PulseTrain, Ramp, SaturatedScalarPlant, Sine, Sum,
 };
 
 /// D1 = sin(10t) + t.
@@ -97,6 +97,13 @@ impl Setup {
             },
             discretization: Discretization::ZeroOrderHold,
             output_limit: self.limit,
+            // the runs start with an observer error that no real measurement
+            // jump could cause (x̃₁(0) in 10 µs): the plausibility check, a
+            // run-time guard the paper's model does not have, is off
+            plausibility: Plausibility {
+                max_step: Some(f64::MAX),
+                max_abs: None,
+            },
         }
     }
 }
