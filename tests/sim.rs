@@ -197,6 +197,7 @@ fn the_kalman_filter_beats_the_encoders() {
         period: 0.01,
         accel_noise: 0.0098,
         encoder_noise: 0.02,
+        max_acceleration: None,
     })
     .unwrap();
     let mut rng = adrc::sim::Rng::new(3);

@@ -336,6 +336,7 @@ impl Sensors {
             accel_noise,
             // the filter trusts the encoders less than their noise: slip
             encoder_noise: 0.02,
+            max_acceleration: None,
         })
         .expect("valid filter");
         Self {
