@@ -144,8 +144,9 @@ pub(crate) fn within<T: nalgebra::RealField + Copy>(
     if !value.is_finite() {
         return Err(Error::new(parameter, ErrorKind::NonFinite));
     }
+    // compared in `T`, so that a bound such as 0.01 rounds as the value does
     let v = crate::math::to_f64(value);
-    if v < min || v > max {
+    if value < nalgebra::convert(min) || value > nalgebra::convert(max) {
         Err(Error::new(
             parameter,
             ErrorKind::OutOfRange { value: v, min, max },

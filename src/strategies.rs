@@ -17,8 +17,8 @@
 //! let yaw = DisturbanceClass::RateAndJumps { rate: 0.5, jump: 1.0, dwell: 0.5 };
 //! let surge = DisturbanceClass::RateAndJumps { rate: 2.0, jump: 5.0, dwell: 0.5 };
 //! proptest!(ProptestConfig::with_cases(8), |(
-//!     d_tau in disturbances(yaw, 3.0),
-//!     d_force in disturbances(surge, 15.0),
+//!     d_tau in disturbances(yaw, 3.0).unwrap(),
+//!     d_force in disturbances(surge, 15.0).unwrap(),
 //! )| {
 //!     let config = VelocityConfig::<f64>::paper_experiment();
 //!     let reference = Velocities { linear: 0.3, angular: 0.5 };
@@ -34,6 +34,7 @@ use proptest::test_runner::TestCaseError;
 
 use crate::analysis::{Bounds, DisturbanceClass, SaturationQuery};
 use crate::disturbance::{Disturbance, Profile};
+use crate::error::{non_negative, positive, Error};
 use crate::plant::{PlantConfig, SaturatedScalarPlant};
 use crate::velocity::{Velocities, VelocityConfig, VelocityController};
 use crate::{AdrcConfig, Channel};
@@ -136,9 +137,27 @@ fn sines(rate: f64, magnitude: f64) -> impl Strategy<Value = Vec<(f64, f64)>> {
 ///   most the variation.
 /// - Rate and jumps: sines within the rate plus levels whose jumps stay
 ///   within the jump height, at least the dwell apart.
-pub fn disturbances(class: DisturbanceClass<f64>, magnitude: f64) -> BoxedStrategy<Generated> {
-    let magnitude = magnitude.max(0.0);
+///
+/// # Errors
+/// A negative or non-finite constant of the class or `magnitude`, or a dwell
+/// that is not positive.
+pub fn disturbances(
+    class: DisturbanceClass<f64>,
+    magnitude: f64,
+) -> Result<BoxedStrategy<Generated>, Error> {
+    non_negative("magnitude", magnitude)?;
     match class {
+        DisturbanceClass::BoundedRate { rate } => non_negative("rate", rate).map(|_| ()),
+        DisturbanceClass::BoundedVariation { variation } => {
+            non_negative("variation", variation).map(|_| ())
+        }
+        DisturbanceClass::RateAndJumps { rate, jump, dwell } => {
+            non_negative("rate", rate)?;
+            non_negative("jump", jump)?;
+            positive("dwell", dwell).map(|_| ())
+        }
+    }?;
+    Ok(match class {
         DisturbanceClass::BoundedRate { rate } => (
             sines(rate, magnitude / 2.0),
             0.0..1.0_f64,
@@ -213,7 +232,22 @@ pub fn disturbances(class: DisturbanceClass<f64>, magnitude: f64) -> BoxedStrate
                 }
             })
             .boxed(),
+    })
+}
+
+/// Longest run [`check_controller`] and [`check_channel`] accept, in
+/// samples.
+const MAX_STEPS: f64 = 1e7;
+
+/// The number of samples in `horizon` at `period`, or why not.
+fn steps(horizon: f64, period: f64) -> Result<usize, TestCaseError> {
+    let n = horizon / period;
+    if !(horizon > 0.0 && n.is_finite() && n <= MAX_STEPS) {
+        return Err(TestCaseError::fail(std::format!(
+            "horizon {horizon} s must be positive and at most {MAX_STEPS} samples"
+        )));
     }
+    Ok(n.ceil() as usize)
 }
 
 /// Moves the knots' slopes so that the ramp stays within `±limit`.
@@ -274,7 +308,8 @@ pub struct Report {
 /// - no sample saturated (so the loop was linear) and an error, an
 ///   estimation error or an input exceeds its certified bound;
 /// - a disturbance fits no class, or a loop cannot be certified (unstable
-///   at its period, or a dwell shorter than a period).
+///   at its period, or a dwell shorter than a period);
+/// - the horizon is not positive or longer than 10⁷ samples.
 ///
 /// # Errors
 /// The failing test case, with what was seen and what was certified.
@@ -319,7 +354,7 @@ pub fn check_controller(
     };
     let mut yaw = plant(config.angular.inertia).map_err(|e| fail("plant", e))?;
     let mut surge = plant(config.linear.inertia).map_err(|e| fail("plant", e))?;
-    let steps = (horizon / period).ceil() as usize;
+    let steps = steps(horizon, period)?;
     let mut seen = [[0.0_f64; 3]; 2];
     let mut saturated_samples = 0;
     for k in 0..steps {
@@ -396,7 +431,7 @@ pub fn check_channel(
     )
     .map_err(|e| fail("plant", e))?;
     let (mut seen, mut saturated) = ([0.0_f64; 3], 0usize);
-    for k in 0..(horizon / period).ceil() as usize {
+    for k in 0..steps(horizon, period)? {
         let t = period * k as f64;
         let out = channel.step(reference, plant.output());
         let step = plant.advance(out.output, t, period, |s| d.value(s));

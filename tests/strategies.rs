@@ -37,9 +37,9 @@ proptest! {
 
     #[test]
     fn generated_disturbances_stay_in_their_class(
-        d_rate in disturbances(DisturbanceClass::BoundedRate { rate: 3.0 }, 2.0),
-        d_var in disturbances(DisturbanceClass::BoundedVariation { variation: 1.5 }, 1.0),
-        d_mix in disturbances(DisturbanceClass::RateAndJumps { rate: 3.0, jump: 0.5, dwell: 0.4 }, 2.0),
+        d_rate in disturbances(DisturbanceClass::BoundedRate { rate: 3.0 }, 2.0).unwrap(),
+        d_var in disturbances(DisturbanceClass::BoundedVariation { variation: 1.5 }, 1.0).unwrap(),
+        d_mix in disturbances(DisturbanceClass::RateAndJumps { rate: 3.0, jump: 0.5, dwell: 0.4 }, 2.0).unwrap(),
     ) {
         inside(d_rate.profile(), DisturbanceClass::BoundedRate { rate: 3.0 }, 2.0)?;
         inside(d_var.profile(), DisturbanceClass::BoundedVariation { variation: 1.5 }, 1.0)?;
@@ -58,8 +58,8 @@ proptest! {
 
     #[test]
     fn the_paper_tuning_against_rough_ground(
-        d_tau in disturbances(DisturbanceClass::RateAndJumps { rate: 0.5, jump: 1.0, dwell: 0.5 }, 3.0),
-        d_force in disturbances(DisturbanceClass::RateAndJumps { rate: 2.0, jump: 5.0, dwell: 0.5 }, 15.0),
+        d_tau in disturbances(DisturbanceClass::RateAndJumps { rate: 0.5, jump: 1.0, dwell: 0.5 }, 3.0).unwrap(),
+        d_force in disturbances(DisturbanceClass::RateAndJumps { rate: 2.0, jump: 5.0, dwell: 0.5 }, 15.0).unwrap(),
     ) {
         let config = VelocityConfig::<f64>::paper_experiment();
         let reference = Velocities { linear: 0.3, angular: 0.5 };
@@ -69,7 +69,7 @@ proptest! {
     }
 
     #[test]
-    fn one_channel_alone(d in disturbances(DisturbanceClass::BoundedVariation { variation: 2.0 }, 2.0)) {
+    fn one_channel_alone(d in disturbances(DisturbanceClass::BoundedVariation { variation: 2.0 }, 2.0).unwrap()) {
         let mut config = VelocityConfig::<f64>::paper_experiment().angular;
         config.output_limit = Some(24.17);
         let report = check_channel(&config, 0.01, 0.2, &d, 10.0)?;
@@ -105,4 +105,56 @@ fn weak_motors_are_reported() {
     .unwrap();
     assert!(!report.compatible);
     assert!(report.saturated_samples > 0);
+}
+
+/// Before: invalid classes panicked inside proptest ("min > max") and an
+/// infinite horizon never returned. Now both are refused.
+#[test]
+fn invalid_inputs_are_errors_not_panics() {
+    let bad = [
+        (
+            DisturbanceClass::RateAndJumps {
+                rate: -1.0,
+                jump: 1.0,
+                dwell: f64::NAN,
+            },
+            1.0,
+            "rate",
+        ),
+        (
+            DisturbanceClass::RateAndJumps {
+                rate: 1.0,
+                jump: 1.0,
+                dwell: f64::NAN,
+            },
+            1.0,
+            "dwell",
+        ),
+        (
+            DisturbanceClass::BoundedRate { rate: 1.0 },
+            f64::NAN,
+            "magnitude",
+        ),
+        (
+            DisturbanceClass::BoundedVariation {
+                variation: f64::INFINITY,
+            },
+            1.0,
+            "variation",
+        ),
+    ];
+    for (class, magnitude, parameter) in bad {
+        let err = disturbances(class, magnitude).unwrap_err();
+        assert_eq!(err.parameter, parameter);
+    }
+    let config = VelocityConfig::<f64>::paper_experiment();
+    let reference = Velocities {
+        linear: 0.3,
+        angular: 0.5,
+    };
+    let d = adrc::Constant { value: 0.0 };
+    for horizon in [f64::INFINITY, f64::NAN, -1.0, 1e9] {
+        let err = check_controller(&config, reference, &d, &d, horizon).unwrap_err();
+        assert!(err.to_string().contains("horizon"), "{err}");
+    }
 }
