@@ -874,4 +874,3 @@ impl<T: RealField + Copy> SampledLoop<T> {
         }
     }
 }
-
