@@ -5,8 +5,8 @@
 //!
 //! Every step feeds a cheap plant, `v += T/m·(F + d_F)`, `ω += T/J·(τ + d_τ)`
 //! with a small constant disturbance, so each step depends on the last. The
-//! references are a square wave (period 5 s) large enough that the loops
-//! saturate after each edge, so the anti-windup and saturation paths run too.
+//! references are a square wave (period 5 s); after each edge the PI loops
+//! (`kP = 200` on a 0.5 m/s step) saturate, the ADRC loops do not.
 //! The plant, the references and the wrapping are identical for the crate's
 //! configurations and for the two baselines:
 //!
