@@ -9,10 +9,10 @@
 //! compared with `tests/data/pinned_<config>.txt`, which stores them as hex
 //! bit patterns (`f64::to_bits` / `f32::to_bits`), one sample per line.
 //!
-//! * `bit_exact` demands identical bits, in f64 and in f32 (IEEE arithmetic
-//!   without fused multiply-add is deterministic on every target Rust
-//!   supports; the ZOH gains go through `exp_m1` at construction, so a
-//!   different libm could move them);
+//! * `bit_exact` demands identical bits, in f64 and in f32 (Rust never fuses
+//!   a multiply and an add on its own, so SSE2 and soft-float targets agree;
+//!   x87-only targets, and a different `exp_m1` for the ZOH gains at
+//!   construction, could move the last bits);
 //! * `within_rounding` accepts `|Δ| ≤ ε·(1 + |x|)`, `ε = 1e-9` (f64) or
 //!   `1e-4` (f32): a reordering of the arithmetic that rounds differently
 //!   passes it and fails `bit_exact`, and is then a deliberate change of
