@@ -874,3 +874,4 @@ impl<T: RealField + Copy> SampledLoop<T> {
         }
     }
 }
+
