@@ -209,8 +209,9 @@ fn check<T: Bits>(name: &str, log: &[[T; FIELDS]], exact: bool) {
             let ok = if exact {
                 g.hex() == w.hex()
             } else {
+                // a term not computed (NaN) must stay not computed
                 let (g, w) = (g.to_f64(), w.to_f64());
-                (g - w).abs() <= T::EPS * (1.0 + w.abs())
+                (g.is_nan() && w.is_nan()) || (g - w).abs() <= T::EPS * (1.0 + w.abs())
             };
             assert!(
                 ok,
