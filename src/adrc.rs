@@ -145,16 +145,18 @@ impl<T: RealField + Copy> Adrc<T> {
 }
 
 impl<T: RealField + Copy> Channel<T> for Adrc<T> {
+    #[inline]
     fn propose(&self, reference: T, measurement: T) -> ChannelOutput<T> {
         let d = self.eso.disturbance();
         self.pi.propose_with(reference, measurement, -d, d)
     }
 
+    #[inline]
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T) {
         if let Some(applied) = self.pi.commit_with(proposal, applied) {
             // both arguments are finite here; an update refused for
             // overflow keeps the previous estimate, which is what we want
-            let _ = self.eso.update(proposal.measurement, applied);
+            let _ = self.eso.advance(proposal.measurement, applied);
             self.eso.bound_disturbance(self.disturbance_max);
         }
     }

@@ -257,10 +257,19 @@ impl<T: RealField + Copy> Eso<T> {
         if !(y.is_finite() && u.is_finite()) {
             return false;
         }
+        self.advance(y, u)
+    }
+
+    /// [`update`](Self::update) for arguments the caller knows are finite:
+    /// only the result is checked.
+    #[inline]
+    pub(crate) fn advance(&mut self, y: T, u: T) -> bool {
         let innovation = y - self.x1;
         let x1 = self.x1 + self.t_over_b * (self.x2 + u) + self.l1 * innovation;
         let x2 = self.x2 + self.l2 * innovation;
-        if x1.is_finite() && x2.is_finite() {
+        // one test for both: a sum of finite values is finite, or huge
+        // enough to be refused as well
+        if (x1 + x2).is_finite() {
             self.x1 = x1;
             self.x2 = x2;
             true
@@ -282,8 +291,9 @@ impl<T: RealField + Copy> Eso<T> {
     }
 
     /// Keeps `|x̂₂| ≤ bound`.
-    pub(crate) fn bound_disturbance(&mut self, bound: T) {
-        self.x2 = self.x2.clamp(-bound, bound);
+    #[inline]
+    pub(crate) fn bound_disturbance(&mut self, limit: T) {
+        self.x2 = crate::channel::bound(self.x2, limit);
     }
 
     /// Estimated output `x̂₁` (rad/s or m/s).

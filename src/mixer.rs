@@ -2,6 +2,7 @@
 
 use nalgebra::{convert, RealField};
 
+use crate::channel::bound;
 use crate::error::{positive, within, Error};
 
 /// What to give up when a track's motor cannot deliver its share.
@@ -118,6 +119,12 @@ pub struct MixOutput<T> {
 pub struct TrackMixer<T> {
     diameter: T,
     spacing: T,
+    /// `d/4`, `d/(2D)`, `2/d`, `D/d`: the factors of eqs. 10-11 and their
+    /// inverse, computed once
+    common: T,
+    differential: T,
+    force_per_torque: T,
+    torque_per_torque: T,
     limit: T,
     policy: SaturationPolicy,
 }
@@ -134,9 +141,16 @@ impl<T: RealField + Copy> TrackMixer<T> {
     pub fn new(config: &MixerConfig<T>) -> Result<Self, Error> {
         let ranged =
             |name, value, min, max| positive(name, value).and_then(|v| within(name, v, min, max));
+        let d = ranged("sprocket_diameter", config.sprocket_diameter, 1e-3, 10.0)?;
+        let spacing = ranged("track_spacing", config.track_spacing, 1e-2, 100.0)?;
+        let two: T = convert(2.0);
         Ok(Self {
-            diameter: ranged("sprocket_diameter", config.sprocket_diameter, 1e-3, 10.0)?,
-            spacing: ranged("track_spacing", config.track_spacing, 1e-2, 100.0)?,
+            diameter: d,
+            spacing,
+            common: d / convert::<f64, T>(4.0),
+            differential: d / (two * spacing),
+            force_per_torque: two / d,
+            torque_per_torque: spacing / d,
             limit: ranged("torque_limit", config.torque_limit, 0.0, 1e6)?,
             policy: config.policy,
         })
@@ -173,49 +187,54 @@ impl<T: RealField + Copy> TrackMixer<T> {
         (common - differential, common + differential)
     }
 
-    /// `(F, τ)` applied by the track torques `(left, right)`.
+    /// `(F, τ)` applied by the track torques `(left, right)`:
+    /// `F = 2(τ_r + τ_l)/d`, `τ = D(τ_r − τ_l)/d`.
     #[must_use]
+    #[inline]
     pub fn applied(&self, left: T, right: T) -> (T, T) {
-        let two: T = convert(2.0);
         (
-            two * (right + left) / self.diameter,
-            self.spacing * (right - left) / self.diameter,
+            (right + left) * self.force_per_torque,
+            (right - left) * self.torque_per_torque,
         )
     }
 
     /// Track torques for `force` (N) and `torque` (N·m), saturated by the
-    /// policy, with the force and torque they really apply.
+    /// policy, with the force and torque they really apply. A non-finite
+    /// force or torque is replaced by zero and flagged.
     #[must_use]
+    #[inline]
     pub fn mix(&self, force: T, torque: T) -> MixOutput<T> {
-        let invalid_input = !(force.is_finite() && torque.is_finite());
-        let (force, torque) = if invalid_input {
-            (T::zero(), T::zero())
+        if force.is_finite() && torque.is_finite() {
+            self.mix_finite(force, torque, false)
         } else {
-            (force, torque)
-        };
+            self.mix_finite(T::zero(), T::zero(), true)
+        }
+    }
+
+    #[inline]
+    fn mix_finite(&self, force: T, torque: T, invalid_input: bool) -> MixOutput<T> {
         let lim = self.limit;
-        let (l0, r0) = self.tracks(force, torque);
+        let (common, differential) = self.split(force, torque);
+        let (l0, r0) = (common - differential, common + differential);
+        // every branch ends within ±τ_max, whatever the rounding
+        let fit = |l: T, r: T| (bound(l, lim), bound(r, lim));
         let (left, right) = match self.policy {
-            SaturationPolicy::PerTrack => (l0.clamp(-lim, lim), r0.clamp(-lim, lim)),
+            SaturationPolicy::PerTrack => fit(l0, r0),
             SaturationPolicy::YawPriority => {
-                let (common, differential) = self.split(force, torque);
-                let differential = differential.clamp(-lim, lim);
-                let room = lim - differential.abs();
-                let common = common.clamp(-room, room);
-                (common - differential, common + differential)
+                let differential = bound(differential, lim);
+                let common = bound(common, lim - differential.abs());
+                fit(common - differential, common + differential)
             }
             SaturationPolicy::Proportional => {
                 let peak = l0.abs().max(r0.abs());
                 if peak > lim {
                     let k = lim / peak;
-                    (l0 * k, r0 * k)
+                    fit(l0 * k, r0 * k)
                 } else {
                     (l0, r0)
                 }
             }
         };
-        // rounding in the policies must never leave a torque past the limit
-        let (left, right) = (left.clamp(-lim, lim), right.clamp(-lim, lim));
         let (force, torque) = self.applied(left, right);
         MixOutput {
             left,
@@ -230,12 +249,8 @@ impl<T: RealField + Copy> TrackMixer<T> {
 
     /// `(common, differential)` parts of the track torques:
     /// `τ_r = common + differential`, `τ_l = common − differential`.
+    #[inline]
     fn split(&self, force: T, torque: T) -> (T, T) {
-        let four: T = convert(4.0);
-        let two: T = convert(2.0);
-        (
-            force * self.diameter / four,
-            torque * self.diameter / (two * self.spacing),
-        )
+        (force * self.common, torque * self.differential)
     }
 }

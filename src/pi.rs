@@ -3,7 +3,7 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
+use crate::channel::{bound, Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 use crate::error::{positive, stabilizing, Error, ErrorKind};
 use crate::math::to_f64;
 
@@ -160,9 +160,11 @@ pub struct Pi<T> {
     max_abs: T,
     integral: T,
     last: T,
-    /// last accepted measurement, and the samples rejected since
-    last_y: Option<T>,
-    rejected: u32,
+    /// last accepted measurement, and how far the next may be from it:
+    /// `max_step` after an accepted sample, one more `max_step` for every
+    /// sample rejected since (unbounded before the first)
+    last_y: T,
+    window: T,
 }
 
 impl<T: RealField + Copy> Pi<T> {
@@ -212,8 +214,8 @@ impl<T: RealField + Copy> Pi<T> {
             max_abs: check("max_abs", config.plausibility.max_abs, huge)?,
             integral: T::zero(),
             last: T::zero(),
-            last_y: None,
-            rejected: 0,
+            last_y: T::zero(),
+            window: huge,
         })
     }
 
@@ -237,23 +239,31 @@ impl<T: RealField + Copy> Pi<T> {
 
     /// The PI terms plus `offset`, for this law and for ADRC (which passes
     /// `offset = −x̂₂`).
+    #[inline]
     pub(crate) fn propose_with(&self, r: T, y: T, offset: T, disturbance: T) -> ChannelOutput<T> {
-        let measurement = !y.is_finite();
-        let mut faults = Faults {
-            reference: !r.is_finite(),
-            measurement,
-            implausible: !measurement && !self.plausible(y),
-            numeric: false,
-        };
-        if !faults.any() {
-            let error = r - y;
-            let integral_state =
-                (self.integral + self.period * error).clamp(-self.integral_max, self.integral_max);
+        let error = r - y;
+        // one test for the usual sample: a finite error needs a finite
+        // reference and measurement (or it overflowed, a fault as well), and
+        // the comparisons fail for a NaN; the flags are sorted out only when
+        // it fails
+        let usual =
+            error.is_finite() && (y - self.last_y).abs() <= self.window && y.abs() <= self.max_abs;
+        let mut faults = Faults::default();
+        if !usual {
+            faults.reference = !r.is_finite();
+            faults.measurement = !y.is_finite();
+            faults.implausible = !faults.measurement && !self.plausible(y);
+            faults.numeric = !faults.any();
+        }
+        if usual {
+            let integral_state = bound(self.integral + self.period * error, self.integral_max);
             let proportional = self.kp * error;
             let integral = self.ki * integral_state;
             let command = offset + proportional + integral;
-            if command.is_finite() && integral_state.is_finite() {
-                let output = command.clamp(-self.limit, self.limit);
+            // the bounded integral is finite unless the error overflowed,
+            // and then so is not the command: one check covers both
+            if command.is_finite() {
+                let output = bound(command, self.limit);
                 return ChannelOutput {
                     reference: r,
                     measurement: y,
@@ -276,15 +286,16 @@ impl<T: RealField + Copy> Pi<T> {
 
     /// Records `applied` into `out` and advances the integral; returns the
     /// sanitized applied input, or `None` for a faulted sample.
+    #[inline]
     pub(crate) fn commit_with(&mut self, out: &mut ChannelOutput<T>, applied: T) -> Option<T> {
         if out.faults.any() {
             if out.faults.measurement || out.faults.implausible {
-                self.rejected = self.rejected.saturating_add(1);
+                self.window += self.max_step;
             }
             return None;
         }
-        self.last_y = Some(out.measurement);
-        self.rejected = 0;
+        self.last_y = out.measurement;
+        self.window = self.max_step;
         let applied = if applied.is_finite() {
             applied
         } else {
@@ -303,18 +314,10 @@ impl<T: RealField + Copy> Pi<T> {
     }
 
     /// Whether a finite `y` lies within the plausibility limits: `|y|` within
-    /// range, and within `(1 + rejected)·max_step` of the last accepted one.
+    /// range, and within the window of the last accepted one.
+    #[inline]
     fn plausible(&self, y: T) -> bool {
-        if y.abs() > self.max_abs {
-            return false;
-        }
-        match self.last_y {
-            None => true,
-            Some(last) => {
-                let widen = convert::<f64, T>(f64::from(self.rejected) + 1.0);
-                (y - last).abs() <= self.max_step * widen
-            }
-        }
+        y.abs() <= self.max_abs && (y - self.last_y).abs() <= self.window
     }
 
     /// Checks a bumpless reset's arguments against this law: finite, and
@@ -339,18 +342,20 @@ impl<T: RealField + Copy> Pi<T> {
     /// accepted measurement (used by both laws' bumpless resets, after
     /// [`check_reset`](Self::check_reset)).
     pub(crate) fn reset_to(&mut self, integral: T, applied: T, measurement: T) {
-        self.integral = integral.clamp(-self.integral_max, self.integral_max);
+        self.integral = bound(integral, self.integral_max);
         self.last = applied;
-        self.last_y = Some(measurement);
-        self.rejected = 0;
+        self.last_y = measurement;
+        self.window = self.max_step;
     }
 }
 
 impl<T: RealField + Copy> Channel<T> for Pi<T> {
+    #[inline]
     fn propose(&self, reference: T, measurement: T) -> ChannelOutput<T> {
         self.propose_with(reference, measurement, T::zero(), T::zero())
     }
 
+    #[inline]
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T) {
         self.commit_with(proposal, applied);
     }

@@ -220,6 +220,7 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// then [`update`](Self::update). References `(v_ref, ω_ref)` and
     /// measured `(v, ω)` in, track torques and every term out. Call once per
     /// period.
+    #[inline]
     pub fn step(
         &mut self,
         reference: Velocities<T>,
@@ -229,14 +230,30 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         self.update(measurement)
     }
 
+    /// [`step`](Self::step) for a caller that only sends the track torques
+    /// on: the same computation and state, without handing back every term
+    /// (inlined, the unused terms cost nothing). Faults still act as in
+    /// `step`; only their report is dropped, so use `step` where they are
+    /// logged.
+    #[inline]
+    pub fn step_tracks(
+        &mut self,
+        reference: Velocities<T>,
+        measurement: Velocities<T>,
+    ) -> MixOutput<T> {
+        self.step(reference, measurement).tracks
+    }
+
     /// Records a new reference (restarting the command timeout). A
     /// non-finite one is flagged by the next [`update`](Self::update).
+    #[inline]
     pub fn command(&mut self, reference: Velocities<T>) {
         self.command = (reference.linear, reference.angular);
         self.conditioner.fresh();
     }
 
     /// One control sample towards the last [`command`](Self::command).
+    #[inline]
     pub fn update(&mut self, measurement: Velocities<T>) -> ControllerOutput<T> {
         let mut conditioning = Conditioned::default();
         let (v_ref, w_ref) = if self.conditioner.off {

@@ -161,6 +161,19 @@ impl TwoLoops<f32> for LadrcPair {
     }
 }
 
+/// The crate's controller through its lean entry point
+/// [`VelocityController::step_tracks`]: only the track torques come back.
+pub struct Tracks<C>(pub C);
+
+impl<T: RealField + Copy, L: adrc::Channel<T>> TwoLoops<T> for Tracks<VelocityController<T, L>> {
+    #[inline(never)]
+    fn step(&mut self, reference: Velocities<T>, measurement: Velocities<T>) -> (T, T) {
+        let tracks = self.0.step_tracks(reference, measurement);
+        black_box(&tracks);
+        (tracks.force, tracks.torque)
+    }
+}
+
 /// No controller at all, only the call and the harness around it: its count
 /// is the part of every other figure that is not the controller's.
 pub struct Harness;
@@ -243,13 +256,16 @@ impl<T: RealField + Copy> Default for ClosedLoop<T> {
 
 /// Every configuration the harness measures, by name: the crate's first,
 /// then the baselines.
-pub const CONFIGS: [&str; 10] = [
+pub const CONFIGS: [&str; 13] = [
     "adrc_zoh_f64",
     "adrc_euler_f64",
     "pi_f64",
     "adrc_zoh_f32",
     "adrc_euler_f32",
     "pi_f32",
+    "adrc_zoh_f64_tracks",
+    "pi_f64_tracks",
+    "adrc_zoh_f32_tracks",
     "pid_f64",
     "pid_f32",
     "ladrc_f32",
@@ -273,6 +289,13 @@ pub fn run_named(name: &str, n: u32) -> Option<f64> {
             f(ClosedLoop::new().run(&mut adrc::<f32>(Discretization::ForwardEuler), n))
         }
         "pi_f32" => f(ClosedLoop::new().run(&mut pi::<f32>(), n)),
+        "adrc_zoh_f64_tracks" => {
+            ClosedLoop::new().run(&mut Tracks(adrc::<f64>(Discretization::ZeroOrderHold)), n)
+        }
+        "pi_f64_tracks" => ClosedLoop::new().run(&mut Tracks(pi::<f64>()), n),
+        "adrc_zoh_f32_tracks" => {
+            f(ClosedLoop::new().run(&mut Tracks(adrc::<f32>(Discretization::ZeroOrderHold)), n))
+        }
         "pid_f64" => ClosedLoop::new().run(&mut PidPair::<Pid<f64>>::paper(), n),
         "pid_f32" => f(ClosedLoop::new().run(&mut PidPair::<Pid<f32>>::paper(), n)),
         "ladrc_f32" => f(ClosedLoop::new().run(&mut LadrcPair::paper(), n)),
