@@ -255,17 +255,31 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// One control sample towards the last [`command`](Self::command).
     #[inline]
     pub fn update(&mut self, measurement: Velocities<T>) -> ControllerOutput<T> {
-        let mut conditioning = Conditioned::default();
-        let (v_ref, w_ref) = if self.conditioner.off {
-            self.command
+        // one branch here, and none in the sample itself when conditioning
+        // is off
+        if self.conditioner.off {
+            self.sample::<false>(measurement)
         } else {
+            self.sample::<true>(measurement)
+        }
+    }
+
+    #[inline(always)]
+    fn sample<const CONDITIONED: bool>(
+        &mut self,
+        measurement: Velocities<T>,
+    ) -> ControllerOutput<T> {
+        let mut conditioning = Conditioned::default();
+        let (v_ref, w_ref) = if CONDITIONED {
             let (v, w) = self.command;
             self.conditioner.references(v, w, &mut conditioning)
+        } else {
+            self.command
         };
         let mut angular = self.angular.propose(w_ref, measurement.angular);
         let mut linear = self.linear.propose(v_ref, measurement.linear);
         let mut tracks = self.mixer.mix(linear.output, angular.output);
-        if !self.conditioner.off && self.conditioner.slew(&mut tracks.left, &mut tracks.right) {
+        if CONDITIONED && self.conditioner.slew(&mut tracks.left, &mut tracks.right) {
             conditioning.slew_limited = true;
             (tracks.force, tracks.torque) = self.mixer.applied(tracks.left, tracks.right);
         }
