@@ -211,12 +211,12 @@ fn run_skid(kind: Follower, ground: &dyn Ground, seed: u64) -> (f64, Log) {
         conditioning: Default::default(),
     };
     enum Ctrl {
-        Pi(VelocityController<f64, adrc::Pi<f64>>),
-        Adrc(VelocityController<f64, adrc::Adrc<f64>>),
+        Pi(Box<VelocityController<f64, adrc::Pi<f64>>>),
+        Adrc(Box<VelocityController<f64, adrc::Adrc<f64>>>),
     }
     let mut ctrl = match kind {
-        Follower::Adrc => Ctrl::Adrc(VelocityController::new(&adrc_cfg).expect("valid")),
-        _ => Ctrl::Pi(VelocityController::new(&pi_cfg).expect("valid")),
+        Follower::Adrc => Ctrl::Adrc(Box::new(VelocityController::new(&adrc_cfg).expect("valid"))),
+        _ => Ctrl::Pi(Box::new(VelocityController::new(&pi_cfg).expect("valid"))),
     };
     let path = rounded_l(1.5, 1.5);
     let mut follower = PurePursuit::new(path, 0.8, 0.6);

@@ -108,6 +108,7 @@ pub struct Adrc<T> {
     pi: Pi<T>,
     /// bound on `|x̂₂|`: `4·limit`
     disturbance_max: T,
+    observer: ObserverGains<T>,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -128,6 +129,7 @@ impl<T: RealField + Copy> Adrc<T> {
             pi,
             eso: Eso::new(&config.eso(), period)?,
             disturbance_max: if bound.is_finite() { bound } else { huge },
+            observer: config.observer,
         })
     }
 
@@ -173,6 +175,26 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
     /// the output steady under `applied`) and `∫e = 0`, so that with a
     /// reference equal to the measurement the first command equals
     /// `applied`.
+    /// The observer keeps its estimate `x̂` (the disturbance is in input
+    /// units, so it does not depend on the inertia); its gains and, for
+    /// bandwidth gains, its `η = inertia·ω_o²` follow the new inertia.
+    fn set_inertia(&mut self, inertia: T) -> Result<(), Error> {
+        let pi = self.pi.with_inertia(inertia)?;
+        let eso_config = EsoConfig {
+            inertia,
+            observer: self.observer,
+            discretization: self.eso.discretization(),
+        };
+        let mut eso = Eso::new(&eso_config, self.eso.period())?;
+        eso.reset(self.eso.output(), self.eso.disturbance());
+        (self.pi, self.eso) = (pi, eso);
+        Ok(())
+    }
+
+    fn inertia(&self) -> T {
+        self.eso.inertia()
+    }
+
     fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error> {
         self.pi.check_reset(measurement, applied)?;
         self.eso.reset(measurement, -applied);

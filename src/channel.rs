@@ -180,6 +180,20 @@ pub trait Channel<T: nalgebra::RealField + Copy> {
     /// changed then.
     fn reset(&mut self, measurement: T, applied: T) -> Result<(), Error>;
 
+    /// The plant's inertia changed (a payload was loaded, a weighing cell
+    /// says so): rebuilds what depends on it (bandwidth gains, the sampled
+    /// observer, the plausibility default) at the same period and bound,
+    /// keeps the state, and shifts the integral so that the next command
+    /// does not jump at the last error.
+    ///
+    /// # Errors
+    /// Those of building the channel with the new inertia; nothing is
+    /// changed then.
+    fn set_inertia(&mut self, inertia: T) -> Result<(), Error>;
+
+    /// The inertia the channel is built for (`J` or `m`).
+    fn inertia(&self) -> T;
+
     /// One sample of the channel alone: propose, apply the bounded output,
     /// commit.
     fn step(&mut self, reference: T, measurement: T) -> ChannelOutput<T> {

@@ -24,6 +24,11 @@ pub mod sim;
 pub mod strategies;
 mod velocity;
 
+/// The linear-algebra crate of the public API (`Matrix4`, `Vector4`,
+/// `Complex`, `RealField`), re-exported so that a user need not depend on
+/// the same nalgebra version.
+pub use nalgebra;
+
 pub use crate::adrc::{Adrc, AdrcConfig};
 pub use analysis::{
     spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, Quantity, SampledLoop,

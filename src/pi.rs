@@ -165,6 +165,13 @@ pub struct Pi<T> {
     /// sample rejected since (unbounded before the first)
     last_y: T,
     window: T,
+    /// the error of the last sample that ran
+    last_error: T,
+    /// what [`Channel::set_inertia`] rebuilds from: the inertia, the gain
+    /// specification and the configured step (`None`: derived)
+    inertia: T,
+    gains: PiGains<T>,
+    configured_step: Option<T>,
 }
 
 impl<T: RealField + Copy> Pi<T> {
@@ -216,7 +223,40 @@ impl<T: RealField + Copy> Pi<T> {
             last: T::zero(),
             last_y: T::zero(),
             window: huge,
+            last_error: T::zero(),
+            inertia: config.inertia,
+            gains: config.controller,
+            configured_step: config.plausibility.max_step,
         })
+    }
+
+    /// The law rebuilt for a new inertia (same period, bound and gain
+    /// specification), with this one's state carried over and the integral
+    /// shifted so that `kI·∫e + kP·e` is unchanged at the last error.
+    pub(crate) fn with_inertia(&self, inertia: T) -> Result<Self, Error> {
+        let huge = T::max_value().unwrap_or(T::one());
+        let config = PiConfig {
+            inertia,
+            controller: self.gains,
+            output_limit: Some(self.limit),
+            plausibility: Plausibility {
+                max_step: self.configured_step,
+                max_abs: (self.max_abs < huge).then_some(self.max_abs),
+            },
+        };
+        let mut next = Self::build(&config, self.period, None)?;
+        let e = self.last_error;
+        next.integral = bound(
+            (self.ki * self.integral + (self.kp - next.kp) * e) / next.ki,
+            next.integral_max,
+        );
+        (next.last, next.last_y, next.last_error) = (self.last, self.last_y, e);
+        next.window = if self.window > self.max_step {
+            self.window
+        } else {
+            next.max_step
+        };
+        Ok(next)
     }
 
     /// Proportional gain `kP`.
@@ -295,6 +335,7 @@ impl<T: RealField + Copy> Pi<T> {
             return None;
         }
         self.last_y = out.measurement;
+        self.last_error = out.error;
         self.window = self.max_step;
         let applied = if applied.is_finite() {
             applied
@@ -345,6 +386,7 @@ impl<T: RealField + Copy> Pi<T> {
         self.integral = bound(integral, self.integral_max);
         self.last = applied;
         self.last_y = measurement;
+        self.last_error = T::zero();
         self.window = self.max_step;
     }
 }
@@ -374,6 +416,15 @@ impl<T: RealField + Copy> Channel<T> for Pi<T> {
         self.check_reset(measurement, applied)?;
         self.reset_to(applied / self.ki, applied, measurement);
         Ok(())
+    }
+
+    fn set_inertia(&mut self, inertia: T) -> Result<(), Error> {
+        *self = self.with_inertia(inertia)?;
+        Ok(())
+    }
+
+    fn inertia(&self) -> T {
+        self.inertia
     }
 }
 

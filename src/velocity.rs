@@ -372,6 +372,31 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         Ok(())
     }
 
+    /// The robot's mass (kg) or yaw inertia (kg·m²) changed while it runs
+    /// (it took on a load): rebuilds the channels for the new values, with
+    /// their state carried over so that the track torques do not jump
+    /// (see [`Channel::set_inertia`]). `None` leaves a channel as it is.
+    ///
+    /// # Errors
+    /// Those of the channels' construction, with the channel named; nothing
+    /// is changed then.
+    pub fn set_inertia(&mut self, mass: Option<T>, yaw_inertia: Option<T>) -> Result<(), Error>
+    where
+        L: Copy,
+    {
+        let (mut linear, mut angular) = (self.linear, self.angular);
+        if let Some(m) = mass {
+            linear.set_inertia(m).map_err(|e| e.in_channel("linear"))?;
+        }
+        if let Some(j) = yaw_inertia {
+            angular
+                .set_inertia(j)
+                .map_err(|e| e.in_channel("angular"))?;
+        }
+        (self.linear, self.angular) = (linear, angular);
+        Ok(())
+    }
+
     /// The angular channel.
     #[must_use]
     pub fn angular(&self) -> &L {

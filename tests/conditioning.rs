@@ -6,7 +6,7 @@
 mod common;
 
 use adrc::{
-    AdrcConfig, ConditioningConfig, Discretization, MixerConfig, ObserverGains, PiGains,
+    AdrcConfig, Channel, ConditioningConfig, Discretization, MixerConfig, ObserverGains, PiGains,
     PlantConfig, ReferenceLimits, SaturatedScalarPlant, Velocities, VelocityConfig,
     VelocityController,
 };
@@ -441,4 +441,99 @@ fn jitter_and_stall_f64() {
 #[test]
 fn jitter_and_stall_f32() {
     jitter_and_stall::<f32>();
+}
+
+/// A load taken on while running: the controller is told the new mass and
+/// inertia mid-transient; the torques do not jump (against the same sample
+/// without the update), and the loop settles on the heavier robot.
+fn mass_update_is_bumpless<T: RealField + Copy>(tolerance: f64) {
+    let mut controller = VelocityController::new(&config::<T>(Default::default())).unwrap();
+    let mut robot = Robot::<T>::new();
+    let reference = Velocities {
+        linear: c(0.8),
+        angular: c(0.4),
+    };
+    for _ in 0..40 {
+        // mid-transient: errors and integrals far from zero
+        let out = controller.step(reference, robot.measure());
+        robot.apply(out.tracks.force, out.tracks.torque, PERIOD, -60.0, 4.0);
+    }
+    let mut unchanged = controller;
+    controller
+        .set_inertia(Some(c(67.5)), Some(c(3.75)))
+        .unwrap();
+    assert_eq!(f(controller.linear().inertia()), 67.5);
+    let (a, b) = (
+        controller.step(reference, robot.measure()),
+        unchanged.step(reference, robot.measure()),
+    );
+    let limit = f(controller.mixer().motor_limit());
+    for (x, y) in [
+        (a.tracks.left, b.tracks.left),
+        (a.tracks.right, b.tracks.right),
+    ] {
+        assert!(
+            (f(x) - f(y)).abs() <= 0.02 * limit,
+            "jump {} vs {}",
+            f(x),
+            f(y)
+        );
+    }
+    // the robot really is heavier now
+    let mut heavy = Robot::<T> {
+        linear: SaturatedScalarPlant::new(
+            &PlantConfig {
+                inertia: c(67.5),
+                input_limit: None,
+                panels: 1,
+            },
+            robot.linear.output(),
+        )
+        .unwrap(),
+        angular: SaturatedScalarPlant::new(
+            &PlantConfig {
+                inertia: c(3.75),
+                input_limit: None,
+                panels: 1,
+            },
+            robot.angular.output(),
+        )
+        .unwrap(),
+    };
+    for _ in 0..500 {
+        let out = controller.step(reference, heavy.measure());
+        heavy.apply(out.tracks.force, out.tracks.torque, PERIOD, -60.0, 4.0);
+    }
+    let m = heavy.measure();
+    assert!((f(m.linear) - 0.8).abs() < tolerance && (f(m.angular) - 0.4).abs() < tolerance);
+    // refused updates name the channel and change nothing
+    let before = controller;
+    let err = controller
+        .set_inertia(Some(c(45.0)), Some(c(-1.0)))
+        .unwrap_err();
+    assert_eq!((err.channel, err.parameter), (Some("angular"), "inertia"));
+    assert_eq!(controller, before);
+}
+
+#[test]
+fn mass_update_is_bumpless_f64() {
+    mass_update_is_bumpless::<f64>(1e-3);
+}
+
+#[test]
+fn mass_update_is_bumpless_f32() {
+    mass_update_is_bumpless::<f32>(1e-3);
+}
+
+/// Explicit gains do not follow the inertia: a lighter robot can make them
+/// too fast for the period, which the update refuses.
+#[test]
+fn a_mass_update_that_destabilizes_is_refused() {
+    let mut config = VelocityConfig::<f64>::paper_experiment();
+    config.period = 0.01;
+    let mut controller = VelocityController::new(&config).unwrap();
+    // kP = 30.09 at T = 0.01 needs m > T·kP/2 ≈ 0.15 kg
+    let err = controller.set_inertia(Some(0.1), None).unwrap_err();
+    assert_eq!((err.channel, err.parameter), (Some("linear"), "kp"));
+    controller.set_inertia(Some(0.2), None).unwrap();
 }
