@@ -37,7 +37,7 @@ use crate::disturbance::{Disturbance, Profile};
 use crate::error::{non_negative, positive, Error};
 use crate::plant::{PlantConfig, SaturatedScalarPlant};
 use crate::velocity::{Velocities, VelocityConfig, VelocityController};
-use crate::{AdrcConfig, Channel};
+use crate::{AdrcConfig, Channel, Load};
 
 /// A generated disturbance: sines (zero at `t = 0`), a continuous piecewise
 /// linear part, and piecewise-constant levels.
@@ -290,10 +290,15 @@ pub struct Report {
     pub angular: ChannelReport,
     /// Linear channel.
     pub linear: ChannelReport,
-    /// The certificates exclude saturation of both tracks:
-    /// `|F|/F_max + |τ|/τ̄max < 1` at worst, and each channel within its own
-    /// bound.
+    /// The controller-level certificate
+    /// ([`VelocityConfig::track_compatibility`]) excludes saturation of both
+    /// tracks.
     pub compatible: bool,
+    /// Its bound on each track's torque (N·m), `None` for an unbounded
+    /// disturbance.
+    pub track_bound: Option<f64>,
+    /// Largest `|τ_l|`, `|τ_r|` sent (N·m).
+    pub worst_track: f64,
     /// Samples at which a track or a channel bound was active.
     pub saturated_samples: usize,
 }
@@ -321,26 +326,14 @@ pub fn check_controller(
     horizon: f64,
 ) -> Result<Report, TestCaseError> {
     let mut controller = VelocityController::new(config).map_err(|e| fail("configuration", e))?;
-    let mixer = *controller.mixer();
-    let tau_limit = controller.angular().output_limit();
-    let force_limit = controller.linear().output_limit();
     let period = config.period;
-    let ang = certify(&config.angular, period, d_tau, reference.angular, tau_limit)?;
-    let lin = certify(
-        &config.linear,
-        period,
-        d_force,
-        reference.linear,
-        force_limit,
-    )?;
-    let compatible = match (ang.worst_input, lin.worst_input) {
-        (Some(t), Some(f)) => {
-            ang.compatible
-                && lin.compatible
-                && t / mixer.torque_limit() + f / mixer.force_limit() < 1.0
-        }
-        _ => false,
-    };
+    let verdict = config
+        .track_compatibility(
+            &load(d_tau, reference.angular)?,
+            &load(d_force, reference.linear)?,
+        )
+        .map_err(|e| fail("certificate", e))?;
+    let (ang, lin, compatible) = (verdict.angular, verdict.linear, verdict.compatible);
 
     let plant = |b| {
         SaturatedScalarPlant::new(
@@ -356,7 +349,7 @@ pub fn check_controller(
     let mut surge = plant(config.linear.inertia).map_err(|e| fail("plant", e))?;
     let steps = steps(horizon, period)?;
     let mut seen = [[0.0_f64; 3]; 2];
-    let mut saturated_samples = 0;
+    let (mut saturated_samples, mut worst_track) = (0, 0.0_f64);
     for k in 0..steps {
         let t = period * k as f64;
         let measured = Velocities {
@@ -364,6 +357,9 @@ pub fn check_controller(
             angular: yaw.output(),
         };
         let out = controller.step(reference, measured);
+        worst_track = worst_track
+            .max(out.tracks.left.abs())
+            .max(out.tracks.right.abs());
         let a = yaw.advance(out.tracks.torque, t, period, |s| d_tau.value(s));
         let l = surge.advance(out.tracks.force, t, period, |s| d_force.value(s));
         if out.angular.saturated || out.linear.saturated {
@@ -390,6 +386,8 @@ pub fn check_controller(
         angular: report(&ang, seen[0]),
         linear: report(&lin, seen[1]),
         compatible,
+        track_bound: verdict.worst_track_torque,
+        worst_track,
         saturated_samples,
     };
     if compatible {
@@ -403,6 +401,13 @@ pub fn check_controller(
     if saturated_samples == 0 {
         within_bounds(&result.angular, &result)?;
         within_bounds(&result.linear, &result)?;
+        if let Some(bound) = result.track_bound {
+            prop_assert!(
+                worst_track <= bound * (1.0 + 1e-9) + 1e-12,
+                "track torque above its bound: {:?}",
+                result
+            );
+        }
     }
     Ok(result)
 }
@@ -475,22 +480,34 @@ fn certify(
     reference: f64,
     limit: f64,
 ) -> Result<crate::Compatibility<f64>, TestCaseError> {
-    let profile = d.profile();
-    let class = profile
-        .class()
-        .ok_or_else(|| TestCaseError::fail("a disturbance fits no class"))?;
+    let load = load(d, reference)?;
     config
         .sampled_loop(period)
         .and_then(|s| {
             s.compatibility(&SaturationQuery {
-                class,
-                disturbance_bound: profile.magnitude,
+                class: load.class,
+                disturbance_bound: load.disturbance_bound,
                 input_limit: limit,
-                initial_error: reference.abs(),
-                initial_estimation_error: [0.0, 0.0],
+                initial_error: load.initial_error,
+                initial_estimation_error: load.initial_estimation_error,
             })
         })
         .map_err(|e| fail("certificate", e))
+}
+
+/// What a channel meets when `d` acts and it starts at rest `|reference|`
+/// away from its reference.
+fn load(d: &dyn Disturbance<f64>, reference: f64) -> Result<Load<f64>, TestCaseError> {
+    let profile = d.profile();
+    let class = profile
+        .class()
+        .ok_or_else(|| TestCaseError::fail("a disturbance fits no class"))?;
+    Ok(Load {
+        class,
+        disturbance_bound: profile.magnitude,
+        initial_error: reference.abs(),
+        initial_estimation_error: [0.0, 0.0],
+    })
 }
 
 /// What a channel that stayed linear must satisfy; `context` is printed on
