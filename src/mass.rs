@@ -33,7 +33,7 @@
 //! loop tests of a sudden 50 % gain (`tests/robustness.rs`) are simulation
 //! evidence, not a proof.
 
-use nalgebra::RealField;
+use nalgebra::{ComplexField, RealField};
 
 use crate::adrc::AdrcConfig;
 use crate::error::{positive, Error, ErrorKind};
@@ -164,7 +164,7 @@ fn continuous_margin(g: &Gains) -> Result<(f64, Option<f64>), Error> {
     }
     // the roots of the concave Δ₃ around b (it is positive at b)
     let disc = qb * qb - 4.0 * qa * qc;
-    let sq = disc.max(0.0).sqrt();
+    let sq = ComplexField::sqrt(disc.max(0.0));
     let q = -0.5 * (qb + sq.copysign(qb));
     let (r1, r2) = (q / qa, if q != 0.0 { qc / q } else { 0.0 });
     let (lo3, hi3) = (r1.min(r2), r1.max(r2));
@@ -294,7 +294,7 @@ fn positive_roots(poly: [f64; 4], value: impl Fn(f64) -> f64) -> impl Iterator<I
     if a != 0.0 {
         let disc = b * b - 4.0 * a * c;
         if disc >= 0.0 {
-            let q = -0.5 * (b + disc.sqrt().copysign(b));
+            let q = -0.5 * (b + ComplexField::sqrt(disc).copysign(b));
             cuts[1] = q / a;
             cuts[2] = if q != 0.0 { c / q } else { 0.0 };
         }
@@ -306,7 +306,7 @@ fn positive_roots(poly: [f64; 4], value: impl Fn(f64) -> f64) -> impl Iterator<I
             *x = 0.0;
         }
     }
-    cuts.sort_by(f64::total_cmp);
+    cuts.sort_unstable_by(f64::total_cmp);
     let mut roots = [f64::NAN; 3];
     for (i, root) in roots.iter_mut().enumerate() {
         let lo = cuts[i];
