@@ -30,6 +30,20 @@ pub enum ErrorKind {
         /// Largest accepted value.
         max: f64,
     },
+    /// The value is finite and in range, but together with the rest of the
+    /// configuration it describes no tracked robot: the typical slip of a
+    /// unit (a radius for a diameter, centimetres for metres, `1/m` for
+    /// `m`).
+    Implausible {
+        /// What it implies, in words with its unit.
+        what: &'static str,
+        /// The implied value.
+        value: f64,
+        /// The largest plausible value.
+        max: f64,
+        /// The likely slip.
+        hint: &'static str,
+    },
     /// The gain makes the recursion that actually runs at the sample period
     /// unstable, though the continuous loop may be stable: it must stay
     /// below `max` at this period (with the other gains as configured).
@@ -93,9 +107,27 @@ impl fmt::Display for Error {
                  (spectral radius {spectral_radius:.6} >= 1)"
             ),
             ErrorKind::Mismatch => write!(f, "`{p}` differs between parts that must agree"),
+            // a range from zero is of positive values: zero is refused
+            ErrorKind::OutOfRange {
+                value,
+                min: 0.0,
+                max,
+            } => write!(
+                f,
+                "`{p}` = {value} is outside the accepted range (0, {max}]"
+            ),
             ErrorKind::OutOfRange { value, min, max } => write!(
                 f,
                 "`{p}` = {value} is outside the accepted range [{min}, {max}]"
+            ),
+            ErrorKind::Implausible {
+                what,
+                value,
+                max,
+                hint,
+            } => write!(
+                f,
+                "`{p}` is implausible: {what} would be {value:.4} (at most {max} is plausible); {hint}"
             ),
             ErrorKind::TooFastForPeriod { value, max, period } => write!(
                 f,

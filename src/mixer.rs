@@ -143,6 +143,19 @@ impl<T: RealField + Copy> TrackMixer<T> {
             |name, value, min, max| positive(name, value).and_then(|v| within(name, v, min, max));
         let d = ranged("sprocket_diameter", config.sprocket_diameter, 1e-3, 10.0)?;
         let spacing = ranged("track_spacing", config.track_spacing, 1e-2, 100.0)?;
+        // tracks more than 100 sprocket diameters apart: a unit slip
+        let ratio = crate::math::to_f64(spacing / d);
+        if ratio > 100.0 {
+            return Err(Error::new(
+                "track_spacing",
+                crate::error::ErrorKind::Implausible {
+                    what: "the track spacing, in sprocket diameters,",
+                    value: ratio,
+                    max: 100.0,
+                    hint: "both lengths are in metres",
+                },
+            ));
+        }
         let two: T = convert(2.0);
         Ok(Self {
             diameter: d,
@@ -166,6 +179,12 @@ impl<T: RealField + Copy> TrackMixer<T> {
     #[must_use]
     pub fn torque_limit(&self) -> T {
         convert::<f64, T>(2.0) * self.spacing * self.limit / self.diameter
+    }
+
+    /// Distance `D` between the tracks, m.
+    #[must_use]
+    pub fn spacing(&self) -> T {
+        self.spacing
     }
 
     /// Per-motor torque limit `τ_max`, N·m.

@@ -110,6 +110,51 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
     }
 }
 
+/// Refuses inertias and geometry that describe no tracked robot, the slips
+/// of unit that the ranges alone let through: a mass entered as `1/m`, a
+/// yaw inertia as `1/J`, track spacing in centimetres.
+fn plausible_robot<T: RealField + Copy>(
+    mass: T,
+    yaw_inertia: T,
+    mixer: &TrackMixer<T>,
+) -> Result<(), Error> {
+    let (m, j) = (to_f64(mass), to_f64(yaw_inertia));
+    let f_max = to_f64(mixer.force_limit());
+    let implausible = |what, value: f64, max: f64, hint| {
+        (value > max).then_some(ErrorKind::Implausible {
+            what,
+            value,
+            max,
+            hint,
+        })
+    };
+    // 100 g at full force, with no load at all
+    if let Some(kind) = implausible(
+        "the acceleration at full force, in m/s²,",
+        f_max / m,
+        1000.0,
+        "`inertia` is the mass m in kg, not b₀ = 1/m",
+    ) {
+        return Err(Error::new("inertia", kind).in_channel("linear"));
+    }
+    // a radius of gyration of more than twice the track spacing would put
+    // the robot's mass far outside its tracks
+    let d = to_f64(mixer.spacing());
+    if let Some(kind) = implausible(
+        "the radius of gyration √(J/m), in track spacings,",
+        libm_sqrt(j / m) / d,
+        2.0,
+        "`inertia` is the yaw inertia J in kg·m², not b₀ = 1/J",
+    ) {
+        return Err(Error::new("inertia", kind).in_channel("angular"));
+    }
+    Ok(())
+}
+
+fn libm_sqrt(x: f64) -> f64 {
+    nalgebra::ComplexField::sqrt(x)
+}
+
 /// Everything one [`VelocityController::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -196,8 +241,12 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     where
         C: ChannelConfig<T, Channel = L>,
     {
-        let period = positive("period", config.period)?;
+        // a velocity loop runs at 1 Hz or faster: a larger value is most
+        // likely a rate in Hz
+        let period = positive("period", config.period)
+            .and_then(|t| crate::error::within("period", t, 0.0, 1.0))?;
         let mixer = TrackMixer::new(&config.mixer)?;
+        plausible_robot(config.linear.inertia(), config.angular.inertia(), &mixer)?;
         let angular = config
             .angular
             .build(period, mixer.torque_limit())

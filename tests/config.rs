@@ -404,3 +404,64 @@ fn a_channel_alone_takes_its_period() {
     );
     let _ = MixerConfig::<f64>::from_limits(83.33, 24.17, 0.06);
 }
+
+/// Trap 1 again, as a newcomer made it: the peers' `b₀ = 1/m` and `1/J`
+/// typed where the inertias go. The ranges alone let it through; the
+/// controller refuses a robot whose motors would accelerate it at 15,000
+/// m/s², or whose mass would sit nine track spacings from its centre.
+#[test]
+fn inverse_inertias_are_refused_as_implausible() {
+    let robot = |m: f64, j: f64, spacing: f64| VelocityConfig {
+        period: 0.02,
+        angular: AdrcConfig {
+            inertia: j,
+            controller: PiGains::Bandwidth { omega_c: 4.0 },
+            observer: ObserverGains::Bandwidth { omega_o: 20.0 },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: None,
+            plausibility: Default::default(),
+        },
+        linear: AdrcConfig {
+            inertia: m,
+            controller: PiGains::Bandwidth { omega_c: 4.0 },
+            observer: ObserverGains::Bandwidth { omega_o: 20.0 },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: None,
+            plausibility: Default::default(),
+        },
+        mixer: MixerConfig {
+            sprocket_diameter: 0.12,
+            track_spacing: spacing,
+            torque_limit: 15.0,
+            policy: Default::default(),
+        },
+        conditioning: Default::default(),
+    };
+    // the right numbers: 30 kg, 1.8 kg·m², tracks 0.45 m apart
+    VelocityController::new(&robot(30.0, 1.8, 0.45)).unwrap();
+    let err = VelocityController::new(&robot(1.0 / 30.0, 1.0 / 1.8, 0.45)).unwrap_err();
+    assert_eq!((err.channel, err.parameter), (Some("linear"), "inertia"));
+    assert!(
+        matches!(err.kind, ErrorKind::Implausible { value, .. } if (value - 15_000.0).abs() < 1.0)
+    );
+    assert_eq!(
+        err.to_string(),
+        "linear channel: `inertia` is implausible: the acceleration at full force, in m/s², \
+         would be 15000.0000 (at most 1000 is plausible); `inertia` is the mass m in kg, \
+         not b₀ = 1/m"
+    );
+    // only the yaw inertia inverted
+    let err = VelocityController::new(&robot(30.0, 1.0 / 0.018, 0.45)).unwrap_err();
+    assert_eq!((err.channel, err.parameter), (Some("angular"), "inertia"));
+    // the spacing in centimetres
+    let err = VelocityController::new(&robot(30.0, 1.8, 45.0)).unwrap_err();
+    assert_eq!(err.parameter, "track_spacing");
+    // a rate in Hz typed as the period
+    let mut hz = robot(30.0, 1.8, 0.45);
+    hz.period = 50.0;
+    let err = VelocityController::new(&hz).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "`period` = 50 is outside the accepted range (0, 1]"
+    );
+}

@@ -226,36 +226,45 @@ fn hostile() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// Geometry, limits and policy anywhere in the accepted ranges.
-fn mixer() -> impl Strategy<Value = MixerConfig<f64>> {
+/// A robot anywhere in the accepted ranges: geometry and limits at their
+/// edges or in between (log-uniform), a mass from 10 g to 100 t, and the
+/// plausibility the controller asks of them (full force at most 100 g, a
+/// radius of gyration of at most twice the track spacing, tracks at most 100
+/// sprocket diameters apart): `(mixer, mass, yaw inertia)`.
+fn robot() -> impl Strategy<Value = (MixerConfig<f64>, f64, f64)> {
     let edge =
         |lo: f64, hi: f64| prop_oneof![Just(lo), Just(hi), (lo.ln()..hi.ln()).prop_map(f64::exp)];
     (
         edge(1e-3, 10.0),
         edge(1e-2, 100.0),
         edge(1e-6, 1e6),
+        edge(1e-2, 1e5),
+        edge(0.01, 1.99),
         prop_oneof![
             Just(SaturationPolicy::PerTrack),
             Just(SaturationPolicy::YawPriority),
             Just(SaturationPolicy::Proportional)
         ],
     )
-        .prop_map(|(d, spacing, tau, policy)| MixerConfig {
-            sprocket_diameter: d,
-            track_spacing: spacing,
-            torque_limit: tau,
-            policy,
+        .prop_map(|(d, spacing, tau, mass, gyration, policy)| {
+            let spacing = spacing.min(99.9 * d).max(1e-2);
+            let tau = tau.min(0.999 * 1000.0 * mass * d / 4.0);
+            let mixer = MixerConfig {
+                sprocket_diameter: d,
+                track_spacing: spacing,
+                torque_limit: tau,
+                policy,
+            };
+            (mixer, mass, mass * (gyration * spacing).powi(2))
         })
 }
 
-/// Bandwidth tunings over twelve decades of inertia, within the period's
-/// bounds.
-fn channel() -> impl Strategy<Value = (f64, f64, f64, bool)> {
-    (-6.0..6.0_f64, 0.01..0.8_f64, 0.01..1.9_f64, any::<bool>())
-        .prop_map(|(log_b, wc, wo, euler)| (10f64.powf(log_b), wc, wo, euler))
+/// Bandwidth tunings within the period's bounds: `(ω_c T, ω_o T, Euler)`.
+fn channel() -> impl Strategy<Value = (f64, f64, bool)> {
+    (0.01..0.8_f64, 0.01..1.9_f64, any::<bool>())
 }
 
-fn adrc_config(period: f64, (b, wc, wo, euler): (f64, f64, f64, bool)) -> AdrcConfig<f64> {
+fn adrc_config(period: f64, b: f64, (wc, wo, euler): (f64, f64, bool)) -> AdrcConfig<f64> {
     AdrcConfig {
         inertia: b,
         controller: PiGains::Bandwidth {
@@ -334,15 +343,15 @@ proptest! {
     #[test]
     fn hostile_sequences_keep_every_promise(
         data in prop::collection::vec((hostile(), hostile(), hostile(), hostile()), 500),
-        mixer in mixer(),
+        (mixer, mass, yaw) in robot(),
         angular in channel(),
         linear in channel(),
         period in prop_oneof![Just(1e-3), Just(0.01), Just(0.02), Just(0.1)],
     ) {
         let adrc = VelocityConfig {
             period,
-            angular: adrc_config(period, angular),
-            linear: adrc_config(period, linear),
+            angular: adrc_config(period, yaw, angular),
+            linear: adrc_config(period, mass, linear),
             mixer,
             conditioning: Default::default(),
         };
@@ -359,8 +368,8 @@ proptest! {
         let to32 = |x: f64| x as f32;
         let adrc32 = VelocityConfig {
             period: to32(period),
-            angular: adrc_config32(period, angular),
-            linear: adrc_config32(period, linear),
+            angular: adrc_config32(period, yaw, angular),
+            linear: adrc_config32(period, mass, linear),
             mixer: MixerConfig {
                 sprocket_diameter: to32(mixer.sprocket_diameter),
                 track_spacing: to32(mixer.track_spacing),
@@ -410,8 +419,8 @@ proptest! {
     }
 }
 
-fn adrc_config32(period: f64, ch: (f64, f64, f64, bool)) -> AdrcConfig<f32> {
-    let cfg = adrc_config(period, ch);
+fn adrc_config32(period: f64, b: f64, ch: (f64, f64, bool)) -> AdrcConfig<f32> {
+    let cfg = adrc_config(period, b, ch);
     let (PiGains::Bandwidth { omega_c }, ObserverGains::Bandwidth { omega_o }) =
         (cfg.controller, cfg.observer)
     else {
@@ -590,7 +599,7 @@ where
     };
     let (saturated, end) = overshoot(config);
     let mut strong = *config;
-    strong.mixer.torque_limit *= c(100.0);
+    strong.mixer.torque_limit *= c(50.0);
     let (linear, _) = overshoot(&strong);
     assert!(
         saturated <= linear * 1.05 + 1e-3,
