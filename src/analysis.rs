@@ -29,15 +29,22 @@
 //! They are tight for the first two classes (a disturbance reaching them
 //! exists, or comes arbitrarily close). The paper's ultimate bounds are the
 //! same numbers: initial errors add a transient that decays.
+//!
+//! # What "certified" means
+//! Every number returned is an upper bound (a margin or an admissible
+//! initial error, a lower bound): the norms are computed in f64 whatever
+//! the float type, with a rounding budget added (see `modal`), and rounded
+//! the safe way into the caller's type. Where no finite bound can be
+//! guaranteed the result is an [`Error`], never NaN or infinity.
 
 use nalgebra::{
     convert, Complex, Const, DefaultAllocator, DimDiff, DimSub, Matrix2, Matrix4, RealField,
-    RowVector4, SMatrix, SVector, Schur, Vector4, U1,
+    SMatrix, SVector, Schur, Vector4, U1,
 };
 
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
-use crate::math::{spectral_radius as radius2, to_f64};
-use crate::modal::{norms, upper_block, Block, Loop, Norms};
+use crate::math::to_f64;
+use crate::modal::{norms, sequence_norms, Block, Loop, Norms, Time, M4, R4, V4};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,8 +75,10 @@ impl<T: RealField + Copy, const N: usize> Spectrum<T, N> {
 }
 
 /// Eigenvalues of a static square matrix by the real Schur decomposition,
-/// with the slowest decay rate. `None` if the iteration does not converge
-/// (or the matrix is not finite).
+/// with the slowest decay rate. `None` if the iteration does not converge,
+/// the matrix is not finite, or an eigenvalue is not representable. The
+/// matrix is scaled by a power of two before the decomposition (exactly),
+/// so entries near the float type's largest value do not overflow inside.
 #[must_use]
 pub fn spectrum<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> Option<Spectrum<T, N>>
 where
@@ -80,8 +89,25 @@ where
     if !m.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let schur = Schur::<T, Const<N>>::try_new(*m, T::default_epsilon(), 10_000)?;
-    let eigenvalues = schur.complex_eigenvalues();
+    let big = m.iter().fold(T::zero(), |a, v| a.max(v.abs()));
+    // a power of two near 1/big: exact to apply and to undo
+    let two: T = convert(2.0);
+    let scale = if big > T::zero() {
+        two.powi(-(to_f64(big).log2().ceil() as i32).clamp(-1000, 1000))
+    } else {
+        T::one()
+    };
+    if !(scale.is_finite() && scale > T::zero()) {
+        return None;
+    }
+    let schur = Schur::<T, Const<N>>::try_new(m * scale, T::default_epsilon(), 10_000)?;
+    let eigenvalues = schur.complex_eigenvalues().map(|z| z.unscale(scale));
+    if !eigenvalues
+        .iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+    {
+        return None;
+    }
     let decay_rate = -eigenvalues
         .iter()
         .map(|z| z.re)
@@ -138,20 +164,92 @@ impl<T: RealField + Copy> DisturbanceClass<T> {
         }
     }
 
-    fn dwell(&self) -> Option<T> {
+    fn dwell(&self) -> Option<f64> {
         match *self {
-            Self::RateAndJumps { dwell, .. } => Some(dwell),
+            Self::RateAndJumps { dwell, .. } => Some(to_f64(dwell)),
             _ => None,
         }
     }
 
-    /// Combines the impulse-response norms of one output into its bound.
-    fn bound(&self, n: &Norms<T>, rate_scale: T) -> T {
-        match *self {
-            Self::BoundedRate { rate } => rate * rate_scale * n.l1,
-            Self::BoundedVariation { variation } => variation * n.sup,
-            Self::RateAndJumps { rate, jump, .. } => rate * rate_scale * n.l1 + jump * n.windows,
+    /// Combines the norms of one output into its bound (in f64, rounded up).
+    /// A bound that overflows is refused, naming the class constant.
+    fn bound(&self, n: &Norms, rate_scale: f64) -> Result<f64, Error> {
+        let up = |x: f64| x * (1.0 + 4.0 * f64::EPSILON);
+        let (value, parameter) = match *self {
+            Self::BoundedRate { rate } => (up(to_f64(rate) * rate_scale * n.l1), "rate"),
+            Self::BoundedVariation { variation } => (up(to_f64(variation) * n.sup), "variation"),
+            Self::RateAndJumps { rate, jump, .. } => (
+                up(up(to_f64(rate) * rate_scale * n.l1) + up(to_f64(jump) * n.windows)),
+                if n.windows.is_finite() {
+                    "rate"
+                } else {
+                    "dwell"
+                },
+            ),
+        };
+        finite(parameter, value)
+    }
+
+    fn bounds<U: RealField + Copy>(
+        &self,
+        n: &[Norms; 3],
+        rate_scale: f64,
+    ) -> Result<Bounds<U>, Error> {
+        Ok(Bounds {
+            estimation: round_up(self.bound(&n[0], rate_scale)?)?,
+            tracking: round_up(self.bound(&n[1], rate_scale)?)?,
+            effort: round_up(self.bound(&n[2], rate_scale)?)?,
+        })
+    }
+}
+
+/// `Ok(x)` for a finite `x`, else the refusal naming `parameter`.
+fn finite(parameter: &'static str, x: f64) -> Result<f64, Error> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::new(parameter, ErrorKind::NonFinite))
+    }
+}
+
+/// The float type's value at or above `x` (f64 → f32 rounds to nearest,
+/// then steps up when that fell below). A bound that does not fit is
+/// refused.
+fn round_up<T: RealField + Copy>(x: f64) -> Result<T, Error> {
+    let x = finite("bound", x)?;
+    let mut r: T = convert(x);
+    if r == T::zero() && x > 0.0 {
+        // below the type's range: any small positive number is above it
+        r = convert(x.max(1e-30));
+    }
+    for _ in 0..4 {
+        if to_f64(r) >= x {
+            break;
         }
+        r += r.abs() * T::default_epsilon();
+    }
+    if r.is_finite() && to_f64(r) >= x {
+        Ok(r)
+    } else {
+        Err(Error::new("bound", ErrorKind::NonFinite))
+    }
+}
+
+/// The float type's value at or below `x`, for margins and admissible
+/// initial errors (lower bounds).
+fn round_down<T: RealField + Copy>(x: f64) -> Result<T, Error> {
+    let x = finite("bound", x)?;
+    let mut r: T = convert(x);
+    for _ in 0..4 {
+        if to_f64(r) <= x {
+            break;
+        }
+        r -= r.abs() * T::default_epsilon();
+    }
+    if r.is_finite() && to_f64(r) <= x {
+        Ok(r)
+    } else {
+        Err(Error::new("bound", ErrorKind::NonFinite))
     }
 }
 
@@ -172,15 +270,34 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    fn row<T: RealField + Copy>(self, kp: T, ki: T) -> RowVector4<T> {
-        let (o, z) = (T::one(), T::zero());
+    fn row(self, kp: f64, ki: f64) -> R4 {
         match self {
-            Self::Integral => RowVector4::new(o, z, z, z),
-            Self::TrackingError => RowVector4::new(z, o, z, z),
-            Self::OutputEstimationError => RowVector4::new(z, z, o, z),
-            Self::DisturbanceEstimationError => RowVector4::new(z, z, z, o),
-            Self::Effort => RowVector4::new(ki, kp, z, o),
+            Self::Integral => R4::new(1.0, 0.0, 0.0, 0.0),
+            Self::TrackingError => R4::new(0.0, 1.0, 0.0, 0.0),
+            Self::OutputEstimationError => R4::new(0.0, 0.0, 1.0, 0.0),
+            Self::DisturbanceEstimationError => R4::new(0.0, 0.0, 0.0, 1.0),
+            Self::Effort => R4::new(ki, kp, 0.0, 1.0),
         }
+    }
+}
+
+/// The `(x̃₂, e, u + d)` rows.
+fn impulse_rows(kp: f64, ki: f64) -> [R4; 3] {
+    [
+        Quantity::DisturbanceEstimationError,
+        Quantity::TrackingError,
+        Quantity::Effort,
+    ]
+    .map(|q| q.row(kp, ki))
+}
+
+/// A finite initial state in f64.
+fn initial_state<T: RealField + Copy>(s: &Vector4<T>) -> Result<V4, Error> {
+    let v = V4::from_iterator(s.iter().map(|&x| to_f64(x)));
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(Error::new("initial", ErrorKind::NonFinite))
     }
 }
 
@@ -273,31 +390,28 @@ pub struct ClosedLoop<T> {
     ki: T,
     l: T,
     eta: T,
-    lp: Loop<T>,
-    /// with the observer poles moved two and three times as far, when they
-    /// collide with the controller's (see [`ClosedLoop::new`])
-    twin: Twins<T>,
+    /// the loop in f64, where every certificate is computed
+    lp: Loop,
+    /// `kP`, `kI` in f64
+    gains: (f64, f64),
 }
-
-/// The loops with the observer poles moved further, for extrapolation.
-type Twins<T> = Option<[Loop<T>; 2]>;
 
 impl<T: RealField + Copy> ClosedLoop<T> {
     /// The loop for input gain `b` (`J` or `m`), PI gains `kP`, `kI` and
     /// observer gains `l`, `η`.
     ///
-    /// When a controller pole equals an observer pole (to within `√ε`
-    /// relative; bandwidth tunings with `ω_c = ω_o` do this) the modal
-    /// decoupling does not exist. The norms are then computed with the
-    /// observer poles scaled by `1 + δ`, `1 + 2δ` and `1 + 3δ`, `δ = ε^{1/6}`,
-    /// and extrapolated to `δ = 0` by the quadratic through the three, which
-    /// is accurate to about `ε^{1/2}` relative (1e-8 in f64, 1e-3 in f32) but,
-    /// unlike the general case, not a proven upper bound.
+    /// Every certificate is computed in f64 (from the parameters converted
+    /// exactly) and rounded up to `T`, so an f32 loop gets the f64 bound of
+    /// its own f32 parameters.
     ///
     /// # Errors
     /// A non-finite or non-positive parameter: with all five positive both
     /// `A₁` and `A₃` are Hurwitz, and with any of them zero or negative one
-    /// is not ([`ErrorKind::NotHurwitz`] names the gain).
+    /// is not ([`ErrorKind::NotHurwitz`] names the gain). Gains whose
+    /// products overflow f64 (`kP/b`, `kI/b`, `1/b`, `η/b`, their squares in
+    /// the eigenvalues, or the loop's coefficients) are refused as
+    /// [`ErrorKind::NonFinite`], naming the parameter (`"gains"` when it is
+    /// their combination).
     pub fn new(b: T, kp: T, ki: T, l: T, eta: T) -> Result<Self, Error> {
         let b = positive("b", b)?;
         let (kp, ki, l, eta) = (
@@ -306,8 +420,8 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             stabilizing("l", l)?,
             stabilizing("eta", eta)?,
         );
-        let (a1, a2, a3) = matrices(b, kp, ki, l, eta);
-        let (lp, twin) = loops(&a1, &a2, &a3).ok_or(Error::new("gains", ErrorKind::NonFinite))?;
+        let g = [b, kp, ki, l, eta].map(to_f64);
+        let lp = continuous_loop(g, 0.0)?;
         Ok(Self {
             b,
             kp,
@@ -315,18 +429,12 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             l,
             eta,
             lp,
-            twin,
+            gains: (g[1], g[2]),
         })
     }
 
-    /// Norms of `c e^{Φt} s₀` for each `(c, s₀)`, the first `n` with dwell
-    /// windows when `dwell = Some((τ, n))`.
-    fn evaluate<const K: usize>(
-        &self,
-        rows: &[(RowVector4<T>, Vector4<T>); K],
-        dwell: Option<(T, usize)>,
-    ) -> [Norms<T>; K] {
-        evaluate(&self.lp, self.twin.as_ref(), rows, dwell)
+    fn f64s(&self) -> [f64; 5] {
+        [self.b, self.kp, self.ki, self.l, self.eta].map(to_f64)
     }
 
     /// `A₁ = [[0, 1], [−kI/b, −kP/b]]`: tracking-error dynamics.
@@ -353,7 +461,11 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     #[must_use]
     pub fn phi(&self) -> Matrix4<T> {
         let (a1, a2, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
-        upper_block(&a1, &a2, &a3)
+        let mut m = Matrix4::zeros();
+        m.fixed_view_mut::<2, 2>(0, 0).copy_from(&a1);
+        m.fixed_view_mut::<2, 2>(0, 2).copy_from(&a2);
+        m.fixed_view_mut::<2, 2>(2, 2).copy_from(&a3);
+        m
     }
 
     /// `B = [0, 0, 0, 1]ᵀ`: where `D⁺d` enters.
@@ -366,52 +478,61 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     /// accuracy, however stiff): controller pair, then observer pair.
     #[must_use]
     pub fn spectrum(&self) -> Spectrum<T, 4> {
-        let (a1, _, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
-        let (ctrl, obs) = (Block::new(&a1), Block::new(&a3));
-        let [c1, c2] = ctrl.eigenvalues();
-        let [o1, o2] = obs.eigenvalues();
-        let eigenvalues = SVector::from([c1, c2, o1, o2].map(|(re, im)| Complex::new(re, im)));
+        let [ctrl, obs] = self.lp.blocks();
+        let [c1, c2] = ctrl.nodes();
+        let [o1, o2] = obs.nodes();
+        let eigenvalues =
+            SVector::from([c1, c2, o1, o2].map(|z| Complex::new(convert(z.re), convert(z.im))));
         Spectrum {
             eigenvalues,
-            decay_rate: -(ctrl.slow().max(obs.slow())),
+            decay_rate: convert(ctrl.rate().min(obs.rate())),
         }
     }
 
     /// Slowest decay rate of the observer, the paper's `λmax` (1/s).
     #[must_use]
     pub fn observer_decay_rate(&self) -> T {
-        let (_, _, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
-        -Block::new(&a3).slow()
+        convert(self.lp.blocks()[1].rate())
     }
 
-    /// Uniform bounds from rest for every disturbance of `class`.
+    /// Uniform bounds from rest for every disturbance of `class`: upper
+    /// bounds, never below the true peak-to-peak gains.
     ///
     /// # Errors
-    /// A negative or non-finite class constant, or a non-positive dwell.
+    /// A negative or non-finite class constant, or a non-positive dwell; a
+    /// bound that overflows (a dwell so short that the jumps' effect has no
+    /// finite bound, say) is refused as [`ErrorKind::NonFinite`].
     pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
         class.validate()?;
-        let [est, trk, eff] = self.impulse_norms(class.dwell());
-        Ok(Bounds {
-            estimation: class.bound(&est, T::one()),
-            tracking: class.bound(&trk, T::one()),
-            effort: class.bound(&eff, T::one()),
-        })
+        let (kp, ki) = self.gains;
+        let b = V4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = impulse_rows(kp, ki);
+        let signals = rows.map(|c| self.lp.signal(&c, &b));
+        let n = norms(&self.lp, &signals, class.dwell().map(|tau| (tau, 3)));
+        class.bounds(&n, 1.0)
     }
 
     /// `sup_{t≥0} |c e^{Φt} s₀|` for the quantity `c` from the initial state
-    /// `s₀ = [∫e, e, x̃₁, x̃₂]`.
-    #[must_use]
-    pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> T {
-        let c = quantity.row(self.kp, self.ki);
-        self.evaluate(&[(c, *initial)], None)[0].sup
+    /// `s₀ = [∫e, e, x̃₁, x̃₂]`, an upper bound.
+    ///
+    /// # Errors
+    /// A non-finite initial state, or a peak that overflows.
+    pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> Result<T, Error> {
+        let s0 = initial_state(initial)?;
+        let (kp, ki) = self.gains;
+        let s = self.lp.signal(&quantity.row(kp, ki), &s0);
+        if !s.finite() {
+            return Err(Error::new("initial", ErrorKind::NonFinite));
+        }
+        round_up(norms(&self.lp, &[s], None)[0].sup)
     }
 
     /// The `M` of eqs. 24 and 26 for a decay rate `λ`: the smallest `M` with
-    /// `|c e^{Φt} s₀| ≤ M e^{−λt}` for all `t ≥ 0`.
+    /// `|c e^{Φt} s₀| ≤ M e^{−λt}` for all `t ≥ 0` (an upper bound of it).
     ///
     /// # Errors
     /// `rate` negative, non-finite, or not below [`Spectrum::decay_rate`]
-    /// (then no finite `M` exists).
+    /// (then no finite `M` exists); a non-finite initial state.
     pub fn transient_gain(
         &self,
         quantity: Quantity,
@@ -421,16 +542,21 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         if !rate.is_finite() {
             return Err(Error::new("rate", ErrorKind::NonFinite));
         }
-        if rate < T::zero() || rate >= self.spectrum().decay_rate {
+        let lambda = to_f64(rate);
+        let [ctrl, obs] = self.lp.blocks();
+        if lambda < 0.0 || lambda >= ctrl.rate().min(obs.rate()) {
             return Err(Error::new("rate", ErrorKind::NotHurwitz));
         }
+        let s0 = initial_state(initial)?;
         // e^{λt} e^{Φt} = e^{(Φ + λI)t}: the same machinery on the shifted loop
-        let (a1, a2, a3) = matrices(self.b, self.kp, self.ki, self.l, self.eta);
-        let shift = Matrix2::identity() * rate;
-        let (lp, twin) = loops(&(a1 + shift), &a2, &(a3 + shift))
-            .ok_or(Error::new("rate", ErrorKind::NonFinite))?;
-        let c = quantity.row(self.kp, self.ki);
-        Ok(evaluate(&lp, twin.as_ref(), &[(c, *initial)], None)[0].sup)
+        let lp = continuous_loop(self.f64s(), lambda)
+            .map_err(|_| Error::new("rate", ErrorKind::NotHurwitz))?;
+        let (kp, ki) = self.gains;
+        let s = lp.signal(&quantity.row(kp, ki), &s0);
+        if !s.finite() {
+            return Err(Error::new("initial", ErrorKind::NonFinite));
+        }
+        round_up(norms(&lp, &[s], None)[0].sup)
     }
 
     /// The saturation-compatibility test of eq. 25 made precise (see
@@ -438,19 +564,17 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     ///
     /// # Errors
     /// Invalid class constants, a non-finite or non-positive input limit,
-    /// negative or non-finite initial error bounds.
+    /// negative or non-finite initial error bounds, a bound that overflows.
     pub fn compatibility(&self, query: &SaturationQuery<T>) -> Result<Compatibility<T>, Error> {
         query.class.validate()?;
-        let (z, o) = (T::zero(), T::one());
         let starts = [
-            Vector4::new(z, o, z, z),
-            Vector4::new(z, z, o, z),
-            Vector4::new(z, z, z, o),
+            V4::new(0.0, 1.0, 0.0, 0.0),
+            V4::new(0.0, 0.0, 1.0, 0.0),
+            V4::new(0.0, 0.0, 0.0, 1.0),
         ];
-        let u = Quantity::Effort.row(self.kp, self.ki);
-        let e = Quantity::TrackingError.row(self.kp, self.ki);
-        let x2 = Quantity::DisturbanceEstimationError.row(self.kp, self.ki);
-        let b = self.input();
+        let (kp, ki) = self.gains;
+        let [x2, e, u] = impulse_rows(kp, ki);
+        let b = V4::new(0.0, 0.0, 0.0, 1.0);
         // one pass over the grid: three impulse responses for the bounds,
         // six responses to unit initial errors for the transient
         let signals: [_; 9] = core::array::from_fn(|i| match i {
@@ -462,70 +586,162 @@ impl<T: RealField + Copy> ClosedLoop<T> {
                 .signal(if i < 6 { &u } else { &e }, &starts[(i - 3) % 3]),
         });
         let n = norms(&self.lp, &signals, query.class.dwell().map(|tau| (tau, 3)));
-        let bounds = Bounds {
-            estimation: query.class.bound(&n[0], o),
-            tracking: query.class.bound(&n[1], o),
-            effort: query.class.bound(&n[2], o),
-        };
+        let bounds = [n[0], n[1], n[2]];
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];
-        compatibility(query, bounds, effort, error)
-    }
-
-    fn impulse_norms(&self, dwell: Option<T>) -> [Norms<T>; 3] {
-        let b = self.input();
-        let rows = [
-            Quantity::DisturbanceEstimationError,
-            Quantity::TrackingError,
-            Quantity::Effort,
-        ]
-        .map(|q| (q.row(self.kp, self.ki), b));
-        self.evaluate(&rows, dwell.map(|tau| (tau, 3)))
+        compatibility(query, &bounds, 1.0, effort, error)
     }
 }
 
-/// Shared by the continuous and the sampled test: `effort` and `error` are
-/// the peaks of `|u + d|` and `|e|` per unit initial `e`, `x̃₁`, `x̃₂`.
+impl ClosedLoop<f64> {
+    /// Certificates of a general loop `ṡ = Φ s` whose `Φ` is block upper
+    /// triangular with 2×2 blocks `[[a, c], [0, d]]` (continuous), or of a
+    /// sampled loop whose `Φ_d − I` is (sampled): the norms of `cᵢ e^{Φt} s₀ᵢ`
+    /// (or `cᵢ Φ_dᵏ s₀ᵢ`) for each pair, dwell windows for the first `n` when
+    /// `dwell = Some((τ, n))` (τ in samples for a sampled loop). The entry point
+    /// for loops that are not of eq. 22's shape (see the crate README): bring
+    /// a general `Φ` to this form by an orthogonal similarity first.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn block_norms<const K: usize>(
+        blocks: [Matrix2<f64>; 3],
+        sampled: bool,
+        pairs: &[(nalgebra::RowVector4<f64>, Vector4<f64>); K],
+        dwell: Option<(f64, usize)>,
+    ) -> Option<[[f64; 3]; K]> {
+        let time = if sampled {
+            Time::Sampled
+        } else {
+            Time::Continuous
+        };
+        let [a, c, d] = blocks;
+        let lp = Loop::new(&a, &c, &d, time)?;
+        let signals = pairs.map(|(c, s0)| lp.signal(&c, &s0));
+        if !signals.iter().all(|s| s.finite()) {
+            return None;
+        }
+        let n = if sampled {
+            sequence_norms(&lp, &signals, dwell.map(|(n, k)| (n as u64, k)))?
+        } else {
+            norms(&lp, &signals, dwell)
+        };
+        n.iter()
+            .all(Norms::finite)
+            .then(|| n.map(|n| [n.l1, n.sup, n.windows]))
+    }
+}
+
+/// The continuous loop in f64 with `Φ` shifted by `λI`; construction
+/// refusals name the parameter whose product overflows.
+fn continuous_loop(g: [f64; 5], shift: f64) -> Result<Loop, Error> {
+    let [b, kp, ki, l, eta] = g;
+    for (name, v) in [
+        ("b", 1.0 / b),
+        ("kp", kp / b),
+        ("kp", (kp / b) * (kp / b)),
+        ("ki", ki / b),
+        ("l", l * l),
+        ("eta", eta / b),
+    ] {
+        if !v.is_finite() {
+            return Err(Error::new(name, ErrorKind::NonFinite));
+        }
+    }
+    let (a1, a2, a3) = matrices(b, kp, ki, l, eta);
+    let s = Matrix2::identity() * shift;
+    let lp = Loop::new(&(a1 + s), &a2, &(a3 + s), Time::Continuous)
+        .ok_or(Error::new("gains", ErrorKind::NonFinite))?;
+    // every signal a certificate uses must have finite coefficients
+    let rows = impulse_rows(kp, ki);
+    let starts = [
+        V4::new(0.0, 1.0, 0.0, 0.0),
+        V4::new(0.0, 0.0, 1.0, 0.0),
+        V4::new(0.0, 0.0, 0.0, 1.0),
+        V4::new(1.0, 0.0, 0.0, 0.0),
+    ];
+    let all = rows
+        .iter()
+        .chain(&[R4::new(1.0, 0.0, 0.0, 0.0), R4::new(0.0, 0.0, 1.0, 0.0)])
+        .all(|c| starts.iter().all(|s0| lp.signal(c, s0).finite()));
+    if all {
+        Ok(lp)
+    } else {
+        Err(Error::new("gains", ErrorKind::NonFinite))
+    }
+}
+
+/// Shared by the continuous and the sampled test: `bounds` the norms of the
+/// three impulse responses, `effort` and `error` the peaks of `|u + d|` and
+/// `|e|` per unit initial `e`, `x̃₁`, `x̃₂`. All arithmetic in f64, each
+/// result rounded the safe way (bounds up, margins down).
 fn compatibility<T: RealField + Copy>(
     query: &SaturationQuery<T>,
-    bounds: Bounds<T>,
-    effort: [T; 3],
-    error: [T; 3],
+    bounds: &[Norms; 3],
+    rate_scale: f64,
+    effort: [f64; 3],
+    error: [f64; 3],
 ) -> Result<Compatibility<T>, Error> {
-    let limit = positive("input_limit", query.input_limit)?;
-    let delta = non_negative("initial_error", query.initial_error)?;
+    let limit = to_f64(positive("input_limit", query.input_limit)?);
+    let delta = to_f64(non_negative("initial_error", query.initial_error)?);
     let [x1, x2] = query.initial_estimation_error;
     let (x1, x2) = (
-        non_negative("initial_estimation_error", x1)?,
-        non_negative("initial_estimation_error", x2)?,
+        to_f64(non_negative("initial_estimation_error", x1)?),
+        to_f64(non_negative("initial_estimation_error", x2)?),
     );
     let d = match query.disturbance_bound {
-        Some(d) => Some(non_negative("disturbance_bound", d)?),
+        Some(d) => Some(to_f64(non_negative("disturbance_bound", d)?)),
         None => None,
     };
-    let observer_part = effort[1] * x1 + effort[2] * x2;
-    let transient_effort = effort[0] * delta + observer_part;
-    let peak_error = bounds.tracking + error[0] * delta + error[1] * x1 + error[2] * x2;
-    let worst_input = d.map(|d| d + bounds.effort + transient_effort);
+    let class = &query.class;
+    let b = [
+        class.bound(&bounds[0], rate_scale)?,
+        class.bound(&bounds[1], rate_scale)?,
+        class.bound(&bounds[2], rate_scale)?,
+    ];
+    let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
+    let observer_part = up(effort[1] * x1 + effort[2] * x2);
+    let transient_effort = finite("initial_error", up(effort[0] * delta + observer_part))?;
+    let peak_error = finite(
+        "initial_error",
+        up(b[1] + error[0] * delta + error[1] * x1 + error[2] * x2),
+    )?;
+    let worst_input = match d {
+        Some(d) => Some(finite(
+            "disturbance_bound",
+            up(d + b[2] + transient_effort),
+        )?),
+        None => None,
+    };
     let margin = worst_input.map(|w| limit - w);
-    let max_initial_error = d.and_then(|d| {
-        let room = limit - d - bounds.effort - observer_part;
-        (room > T::zero()).then(|| {
-            if effort[0] > T::zero() {
-                room / effort[0]
+    let max_initial_error = match d {
+        Some(d) => {
+            let room = (limit - up(d + b[2] + observer_part)) * (1.0 - 8.0 * f64::EPSILON);
+            if room > 0.0 {
+                Some(if effort[0] > 0.0 {
+                    room / up(effort[0])
+                } else {
+                    room
+                })
             } else {
-                room
+                None
             }
-        })
-    });
+        }
+        None => None,
+    };
+    let opt_down = |x: Option<f64>| x.map(round_down::<T>).transpose();
+    let opt_up = |x: Option<f64>| x.map(round_up::<T>).transpose();
     Ok(Compatibility {
-        compatible: margin.is_some_and(|m| m > T::zero()),
-        worst_input,
-        margin,
-        max_initial_error,
-        bounds,
-        transient_effort,
-        peak_error,
+        compatible: margin.is_some_and(|m| m > 0.0),
+        worst_input: opt_up(worst_input)?,
+        margin: opt_down(margin)?,
+        max_initial_error: opt_down(max_initial_error)?,
+        bounds: Bounds {
+            estimation: round_up(b[0])?,
+            tracking: round_up(b[1])?,
+            effort: round_up(b[2])?,
+        },
+        transient_effort: round_up(transient_effort)?,
+        peak_error: round_up(peak_error)?,
     })
 }
 
@@ -544,65 +760,6 @@ fn matrices<T: RealField + Copy>(
     )
 }
 
-/// Whether an eigenvalue of `a1` lies within `√ε` (relative) of one of `a3`.
-fn poles_collide<T: RealField + Copy>(a1: &Matrix2<T>, a3: &Matrix2<T>) -> bool {
-    let tol = T::default_epsilon().sqrt();
-    let (c, o) = (Block::new(a1), Block::new(a3));
-    c.eigenvalues().iter().any(|&(cr, ci)| {
-        o.eigenvalues().iter().any(|&(or, oi)| {
-            let dist = (cr - or).hypot(ci - oi);
-            let size = cr.hypot(ci).max(or.hypot(oi));
-            dist <= tol * size
-        })
-    })
-}
-
-/// The modal loop, and when the blocks' poles collide the loops with `A₃`
-/// (so its eigenvalues) scaled by `1 + δ`, `1 + 2δ`, `1 + 3δ`, `δ = ε^{1/6}`:
-/// the decoupling's rounding error grows like `ε/δ³` for two coinciding
-/// double poles, the extrapolation error like `δ³`.
-fn loops<T: RealField + Copy>(
-    a1: &Matrix2<T>,
-    a2: &Matrix2<T>,
-    a3: &Matrix2<T>,
-) -> Option<(Loop<T>, Twins<T>)> {
-    if !poles_collide(a1, a3) {
-        return Some((Loop::new(a1, a2, a3)?, None));
-    }
-    let delta = T::default_epsilon().powf(convert(1.0 / 6.0));
-    // k·A₃ has the observer's eigenvalues scaled by k
-    let at = |n: f64| Loop::new(a1, a2, &(a3 * (T::one() + delta * convert::<f64, T>(n))));
-    Some((at(1.0)?, Some([at(2.0)?, at(3.0)?])))
-}
-
-/// Norms on `lp`, extrapolated with `twin` when there is one:
-/// `3·N(δ) − 3·N(2δ) + N(3δ)`.
-fn evaluate<T: RealField + Copy, const K: usize>(
-    lp: &Loop<T>,
-    twin: Option<&[Loop<T>; 2]>,
-    rows: &[(RowVector4<T>, Vector4<T>); K],
-    dwell: Option<(T, usize)>,
-) -> [Norms<T>; K] {
-    let on = |lp: &Loop<T>| norms(lp, &rows.map(|(c, s0)| lp.signal(&c, &s0)), dwell);
-    let n1 = on(lp);
-    match twin {
-        None => n1,
-        Some([l2, l3]) => {
-            let (n2, n3) = (on(l2), on(l3));
-            let three: T = convert(3.0);
-            let fit = |a: T, b: T, c: T| three * (a - b) + c;
-            core::array::from_fn(|i| Norms {
-                l1: fit(n1[i].l1, n2[i].l1, n3[i].l1),
-                sup: fit(n1[i].sup, n2[i].sup, n3[i].sup),
-                windows: fit(n1[i].windows, n2[i].windows, n3[i].windows),
-            })
-        }
-    }
-}
-
-/// Most samples a sampled-loop norm sums before bounding the rest.
-const MAX_SAMPLES: u64 = 1 << 26;
-
 /// The loop as it runs: sampled at the period `T`, held input (eq. 27),
 /// observer recursion as configured, integral by the backward rectangle.
 ///
@@ -618,10 +775,15 @@ const MAX_SAMPLES: u64 = 1 << 26;
 /// ```
 ///
 /// with the observer's discrete gains `l₁, l₂`. Its bounds hold at the
-/// samples, for the mean disturbance per period, with no approximation.
+/// samples, for the mean disturbance per period. They are computed from
+/// `Φ_d − I`, formed directly from the parameters in f64 (so a loop whose
+/// modes decay by 1e-9 per sample keeps its digits), in time that does not
+/// grow with the length of the slowest mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampledLoop<T> {
     phi: Matrix4<T>,
+    /// `Φ_d − I` in f64
+    delta: M4,
     period: T,
     kp: T,
     ki: T,
@@ -632,7 +794,8 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// gains `kP`, `kI`, period `T` and the observer's discrete gains
     /// `l₁, l₂` (see [`Eso::discrete_gains`](crate::Eso::discrete_gains)).
     /// Stability is reported by [`spectral_radius`](Self::spectral_radius),
-    /// not refused here.
+    /// and parameters that cannot be certified (not finite, overflowing)
+    /// are refused by the certificates, not here.
     #[must_use]
     pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T) -> Self {
         let t = period;
@@ -645,9 +808,19 @@ impl<T: RealField + Copy> SampledLoop<T> {
             z,               z,                 o - l1, tb,
             z,               z,                 -l2,    o,
         );
+        let [b, kp64, ki64, t, l1, l2] = [b, kp, ki, period, l1, l2].map(to_f64);
+        let tb = t / b;
+        #[rustfmt::skip]
+        let delta = M4::new(
+            -t * tb * ki64, t * (1.0 - tb * kp64), 0.0, -t * tb,
+            -tb * ki64,     -tb * kp64,            0.0, -tb,
+            0.0,            0.0,                   -l1, tb,
+            0.0,            0.0,                   -l2, 0.0,
+        );
         Self {
             phi,
-            period: t,
+            delta,
+            period,
             kp,
             ki,
         }
@@ -665,68 +838,122 @@ impl<T: RealField + Copy> SampledLoop<T> {
         self.period
     }
 
+    fn blocks(&self) -> [Matrix2<f64>; 3] {
+        let d = &self.delta;
+        [
+            d.fixed_view::<2, 2>(0, 0).into_owned(),
+            d.fixed_view::<2, 2>(0, 2).into_owned(),
+            d.fixed_view::<2, 2>(2, 2).into_owned(),
+        ]
+    }
+
+    fn radius(&self) -> f64 {
+        if !self.delta.iter().all(|v| v.is_finite()) {
+            return f64::NAN;
+        }
+        let [a, _, d] = self.blocks();
+        let r = |m: &Matrix2<f64>| {
+            let b = Block::new(m, Time::Sampled);
+            (-b.rate()).exp()
+        };
+        r(&a).max(r(&d))
+    }
+
     /// Spectral radius of `Φ_d`, from its two diagonal blocks.
     #[must_use]
     pub fn spectral_radius(&self) -> T {
-        let ctrl = self.phi.fixed_view::<2, 2>(0, 0).into_owned();
-        let obs = self.phi.fixed_view::<2, 2>(2, 2).into_owned();
-        radius2(&ctrl).max(radius2(&obs))
+        convert(self.radius())
+    }
+
+    /// The loop in f64, or the refusal: unstable, too close to the unit
+    /// circle for f64 to index its horizon, or not finite.
+    fn lp(&self) -> Result<Loop, Error> {
+        let rho = self.radius();
+        let unstable = Error::new(
+            "gains",
+            ErrorKind::UnstableDiscretization {
+                spectral_radius: rho,
+            },
+        );
+        if !rho.is_finite() {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        if rho.is_nan() || rho >= 1.0 {
+            return Err(unstable);
+        }
+        let [a, c, d] = self.blocks();
+        Loop::new(&a, &c, &d, Time::Sampled).ok_or(unstable)
+    }
+
+    fn gains(&self) -> (f64, f64) {
+        (to_f64(self.kp), to_f64(self.ki))
+    }
+
+    /// Norms of the signals, refused when a coefficient overflows or the
+    /// horizon does not fit.
+    fn sequence<const K: usize>(
+        &self,
+        lp: &Loop,
+        pairs: &[(R4, V4); K],
+        window: Option<(u64, usize)>,
+    ) -> Result<[Norms; K], Error> {
+        let signals = pairs.map(|(c, s0)| lp.signal(&c, &s0));
+        if !signals.iter().all(|s| s.finite()) {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        sequence_norms(lp, &signals, window).ok_or(Error::new(
+            "gains",
+            ErrorKind::UnstableDiscretization {
+                spectral_radius: self.radius(),
+            },
+        ))
     }
 
     /// Bounds at the samples from rest (`d` zero before the first sample),
-    /// for every disturbance of `class`.
+    /// for every disturbance of `class`: upper bounds.
     ///
     /// # Errors
     /// Invalid class constants; a dwell not longer than one period; an
-    /// unstable loop, or one whose slowest mode takes more than 2²⁶ samples
-    /// to halve ([`ErrorKind::UnstableDiscretization`]).
+    /// unstable loop, or one whose slowest mode is within about 1e-14 per
+    /// sample of the unit circle ([`ErrorKind::UnstableDiscretization`]); a
+    /// bound that overflows ([`ErrorKind::NonFinite`]).
     pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
         let window = self.window(class)?;
-        let e4 = Vector4::new(T::zero(), T::zero(), T::zero(), T::one());
-        let rows = self.impulse_rows();
-        let [est, trk, eff] = self.sequence_norms(&[e4], &rows, window);
-        Ok(Bounds {
-            estimation: class.bound(&est, self.period),
-            tracking: class.bound(&trk, self.period),
-            effort: class.bound(&eff, self.period),
-        })
+        let lp = self.lp()?;
+        let (kp, ki) = self.gains();
+        let e4 = V4::new(0.0, 0.0, 0.0, 1.0);
+        let pairs = impulse_rows(kp, ki).map(|c| (c, e4));
+        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)))?;
+        class.bounds(&n, to_f64(self.period))
     }
 
-    /// Validates the class and the loop; the dwell in samples (`N`).
+    /// Validates the class; the dwell in samples (`N`).
     fn window(&self, class: &DisturbanceClass<T>) -> Result<Option<u64>, Error> {
         class.validate()?;
-        self.stable()?;
         match class.dwell() {
             Some(dwell) => {
                 // jumps ≥ dwell apart fall at least ⌈dwell/T⌉ − 1 samples apart
-                let n = (dwell / self.period).ceil() - T::one();
-                if n < T::one() {
+                let n = (dwell / to_f64(self.period)).ceil() - 1.0;
+                if n.is_nan() || n < 1.0 {
                     return Err(Error::new("dwell", ErrorKind::NonPositive));
                 }
-                Ok(Some(to_f64(n) as u64))
+                // beyond the horizon every window holds one sample at most
+                Ok(Some(n.min(1e15) as u64))
             }
             None => Ok(None),
         }
     }
 
-    /// `(x̃₂, e, u + d)` rows, on start 0.
-    fn impulse_rows(&self) -> [(RowVector4<T>, usize); 3] {
-        [
-            Quantity::DisturbanceEstimationError,
-            Quantity::TrackingError,
-            Quantity::Effort,
-        ]
-        .map(|q| (q.row(self.kp, self.ki), 0))
-    }
-
-    /// `maxₖ |c Φ_dᵏ s₀|`.
+    /// `maxₖ |c Φ_dᵏ s₀|`, an upper bound.
     ///
     /// # Errors
-    /// An unstable loop.
+    /// An unstable loop, a non-finite initial state, a peak that overflows.
     pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> Result<T, Error> {
-        self.stable()?;
-        let c = quantity.row(self.kp, self.ki);
-        Ok(self.sequence_norms(&[*initial], &[(c, 0)], None)[0].sup)
+        let lp = self.lp()?;
+        let s0 = initial_state(initial)?;
+        let (kp, ki) = self.gains();
+        let n = self.sequence(&lp, &[(quantity.row(kp, ki), s0)], None)?;
+        round_up(n[0].sup)
     }
 
     /// The compatibility test for the sampled loop: as
@@ -737,141 +964,33 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// As [`ClosedLoop::compatibility`], and an unstable loop.
     pub fn compatibility(&self, query: &SaturationQuery<T>) -> Result<Compatibility<T>, Error> {
         let window = self.window(&query.class)?;
-        let (z, o) = (T::zero(), T::one());
+        let lp = self.lp()?;
+        let t = to_f64(self.period);
         let starts = [
-            Vector4::new(z, z, z, o),
-            Vector4::new(self.period, o, z, z),
-            Vector4::new(z, z, o, z),
-            Vector4::new(z, z, z, o),
+            V4::new(0.0, 0.0, 0.0, 1.0),
+            V4::new(t, 1.0, 0.0, 0.0),
+            V4::new(0.0, 0.0, 1.0, 0.0),
+            V4::new(0.0, 0.0, 0.0, 1.0),
         ];
-        let [x2, e, u] = self.impulse_rows();
+        let (kp, ki) = self.gains();
+        let [x2, e, u] = impulse_rows(kp, ki);
         // one pass: the impulse responses, then |u + d| and |e| from each
         // unit initial error
-        let rows = [
-            x2,
-            e,
-            u,
-            (u.0, 1),
-            (u.0, 2),
-            (u.0, 3),
-            (e.0, 1),
-            (e.0, 2),
-            (e.0, 3),
+        let pairs = [
+            (x2, starts[0]),
+            (e, starts[0]),
+            (u, starts[0]),
+            (u, starts[1]),
+            (u, starts[2]),
+            (u, starts[3]),
+            (e, starts[1]),
+            (e, starts[2]),
+            (e, starts[3]),
         ];
-        let n = self.sequence_norms(&starts, &rows, window);
-        let class = &query.class;
-        let bounds = Bounds {
-            estimation: class.bound(&n[0], self.period),
-            tracking: class.bound(&n[1], self.period),
-            effort: class.bound(&n[2], self.period),
-        };
+        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)))?;
+        let bounds = [n[0], n[1], n[2]];
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];
-        compatibility(query, bounds, effort, error)
-    }
-
-    /// The smallest power of two `K ≤ MAX_SAMPLES` with `‖Φ_dᴷ‖∞ ≤ ½`.
-    fn halving_block(&self) -> Option<u64> {
-        let half: T = convert(0.5);
-        let mut power = self.phi;
-        let mut block: u64 = 1;
-        // column_sum(): the sum of the columns, a column of row sums: max is ‖·‖∞
-        while power.abs().column_sum().max() > half {
-            if block >= MAX_SAMPLES || !power.iter().all(|v| v.is_finite()) {
-                return None;
-            }
-            power *= power;
-            block *= 2;
-        }
-        Some(block)
-    }
-
-    fn stable(&self) -> Result<(), Error> {
-        let rho = self.spectral_radius();
-        // a loop whose powers need more than MAX_SAMPLES samples to halve in
-        // norm cannot be summed: refused like an unstable one
-        if rho < T::one() && self.halving_block().is_some() {
-            Ok(())
-        } else {
-            Err(Error::new(
-                "gains",
-                ErrorKind::UnstableDiscretization {
-                    spectral_radius: to_f64(rho),
-                },
-            ))
-        }
-    }
-
-    /// `Σ|gₘ|`, `max|gₘ|` and the windowed sum of `max(|gₙ|, |gₙ₋₁|)` for
-    /// `gₘ = c Φ_dᵐ s₀` for each `(c, index of s₀)`, each with a rigorous
-    /// bound on the tail added. The recursion runs on plain arrays: it may
-    /// take 10⁵ steps for a slow loop, in debug builds too.
-    fn sequence_norms<const S: usize, const K: usize>(
-        &self,
-        starts: &[Vector4<T>; S],
-        rows: &[(RowVector4<T>, usize); K],
-        window: Option<u64>,
-    ) -> [Norms<T>; K] {
-        let zero = T::zero();
-        // after a block of `block` steps with ‖Φ_d^block‖∞ ≤ ½, everything
-        // that follows sums to at most the block's own sum (checked by
-        // `stable`, which every caller passes first)
-        let block = self.halving_block().unwrap_or(MAX_SAMPLES);
-        let tol = T::default_epsilon().sqrt() * convert::<f64, T>(0.1);
-        let phi: [[T; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| self.phi[(i, j)]));
-        let c: [[T; 4]; K] = core::array::from_fn(|k| core::array::from_fn(|j| rows[k].0[j]));
-        let c_norm: [T; K] = core::array::from_fn(|k| c[k].iter().fold(zero, |a, v| a + v.abs()));
-        let mut v: [[T; 4]; S] = core::array::from_fn(|s| core::array::from_fn(|j| starts[s][j]));
-        let mut out = [Norms {
-            l1: zero,
-            sup: zero,
-            windows: zero,
-        }; K];
-        let mut prev = [zero; K];
-        let mut window_max = [zero; K];
-        let mut m: u64 = 0;
-        loop {
-            let mut block_norm = [zero; S];
-            for _ in 0..block {
-                for (k, &(_, s)) in rows.iter().enumerate() {
-                    let x = &v[s];
-                    let g =
-                        (c[k][0] * x[0] + c[k][1] * x[1] + c[k][2] * x[2] + c[k][3] * x[3]).abs();
-                    let o = &mut out[k];
-                    o.l1 += g;
-                    o.sup = o.sup.max(g);
-                    if let Some(n) = window {
-                        window_max[k] = window_max[k].max(g.max(prev[k]));
-                        if (m + 1).is_multiple_of(n) {
-                            o.windows += window_max[k];
-                            window_max[k] = zero;
-                        }
-                    }
-                    prev[k] = g;
-                }
-                for (x, norm) in v.iter_mut().zip(block_norm.iter_mut()) {
-                    *norm += x.iter().fold(zero, |a, e| a.max(e.abs()));
-                    *x = core::array::from_fn(|i| {
-                        phi[i][0] * x[0] + phi[i][1] * x[1] + phi[i][2] * x[2] + phi[i][3] * x[3]
-                    });
-                }
-                m += 1;
-            }
-            let tail = |k: usize| block_norm[rows[k].1] * c_norm[k];
-            let done = (0..K).all(|k| tail(k) <= tol * out[k].l1 || tail(k) == zero);
-            // stopping early is safe: the tail bound holds after any block
-            if done || m >= MAX_SAMPLES {
-                for k in 0..K {
-                    let t = tail(k);
-                    out[k].l1 += t;
-                    out[k].sup = out[k].sup.max(t);
-                    // windows: the open window, the last g carried over, and
-                    // the tail counted twice (each gₙ sits in two maxima)
-                    out[k].windows += window_max[k] + prev[k] + t + t;
-                }
-                return out;
-            }
-        }
+        compatibility(query, &bounds, t, effort, error)
     }
 }
-

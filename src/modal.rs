@@ -1,421 +1,668 @@
-//! Signals of the closed loop of eq. 22 in modal form, and their norms.
+//! Signals of a block upper triangular 4×4 loop, `c·Mᵗ·s₀` in continuous
+//! time (`M = e^Φ`) or at the samples (`M = Φ_d`), and their norms. Every
+//! computation here is in f64, whatever the caller's float type.
 //!
-//! `Φ = [[A₁, A₂], [0, A₃]]` is block upper triangular with 2×2 blocks. With
-//! `X` solving `A₁X − XA₃ = −A₂`, `e^{Φt} = T diag(e^{A₁t}, e^{A₃t}) T⁻¹`
-//! for `T = [[I, X], [0, I]]`, so every signal `c·e^{Φt}s₀` is a sum of a
-//! controller part `w_cᵀ e^{A₁t} v_c` and an observer part `w_oᵀ e^{A₃t} v_o`.
-//! Each 2×2 exponential is `e^{At} = φ₀(t) I + φ₁(t) N` with `N = A − μI`,
-//! `μ = tr A/2`, and `φ₀, φ₁` evaluated in whichever of three closed forms
-//! (complex pair, close real pair, well separated real pair) is accurate and
-//! cannot overflow. A signal is then four numbers, its derivative (`c Φ`)
-//! and its antiderivative (`c Φ⁻¹`, vanishing at infinity) four more each.
+//! # The form of a signal
+//! For `Φ = [[A, C], [0, D]]` with 2×2 blocks (eq. 22 is of this form, and
+//! any real 4×4 matrix is, after an orthogonal change of basis), write each
+//! block's power or exponential about the mean of its eigenvalues,
+//! `f(A) = p₀ I + p₁ N_A`, `N_A = A − (tr A/2) I`, with `p₀ = (f(α₁) +
+//! f(α₂))/2` and `p₁ = f[α₁, α₂]` the divided difference. The coupling block
+//! of `f(Φ)` is the convolution `Σ_{a,b} N_Aᵃ C N_Dᵇ ψ_{ab}` with `ψ_{ab} =
+//! p_a^A ∗ p_b^D`, and each `ψ` is a sum of divided differences of `f` at
+//! two, three or all four eigenvalues (their Laplace or z-transforms are
+//! `1/∏(s − λ)` over those nodes). So a signal is a fixed combination of
+//! eight scalar functions of time, each a divided difference of `e^{λt}` or
+//! `μᵏ`, which [`dd`] evaluates with no special case for poles that
+//! coincide or nearly do: there is no modal decoupling to lose accuracy as
+//! the controller's and the observer's poles approach each other.
 //!
-//! Norms are computed on a time grid that is geometric (12 points per
-//! decade, from well below the fastest time constant to 50 slowest time
-//! constants) and, for oscillating modes, fine enough to resolve the
-//! oscillation. On it the sign changes of the signal and of its derivative
-//! are located and refined; `∫|h|` is then a sum of exact differences of the
-//! antiderivative between consecutive zeros, and `sup|h|` a maximum over the
-//! endpoints and the critical points, so neither carries quadrature error.
-//! What lies past the grid is bounded by an explicit exponential envelope and
-//! added, so every norm is an upper bound.
+//! # Norms
+//! Norms are taken on a time grid that is geometric (12 points per decade,
+//! from well below the fastest time constant to 50 slowest ones) and fine
+//! enough to resolve oscillating modes (π/4 of phase per step). Sign changes
+//! of the signal and of its derivative are located between grid points;
+//! `∫|h|` (or `Σ|hₖ|`) is a sum of exact differences of the antiderivative
+//! (or the tail sum) between consecutive zeros, and the peak a maximum over
+//! grid points and extrema. What lies past the grid is bounded by explicit
+//! envelopes `K tⁿ e^{−at}/n!` (or `K C(k, n) ρ^{k−n}`) of each of the eight
+//! functions, and added. A rounding budget, `KAPPA·ε` times the size of the
+//! terms (bounded by Young's inequality), is added to every norm.
 
-use nalgebra::{convert, Matrix2, Matrix4, RealField, RowVector2, RowVector4, Vector2, Vector4};
+use nalgebra::{Matrix2, Matrix4, RowVector2, RowVector4, Vector2, Vector4};
 
 use crate::math::{eigenvalues, Eigen2};
 
-/// `e^{At}` of a 2×2 matrix in the form `φ₀(t) I + φ₁(t) N`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Block<T> {
-    mu: T,
-    q: T,
-    /// `√|q|`
-    r: T,
-    /// real parts of the eigenvalues, slower (larger) first
-    slow: T,
-    fast: T,
-    n: Matrix2<T>,
+pub(crate) mod cx;
+mod dd;
+mod sampled;
+
+use cx::{exp, C};
+use dd::{Kernel, Table};
+
+pub(crate) use sampled::sequence_norms;
+
+type M2 = Matrix2<f64>;
+pub(crate) type M4 = Matrix4<f64>;
+pub(crate) type R4 = RowVector4<f64>;
+pub(crate) type V4 = Vector4<f64>;
+
+/// The rounding budget per unit of `ε·(term size)·(conditioning)`. The
+/// divided differences lose at most a few ε each (a constant factor per
+/// level of the recursion, three levels), eigenvalues are accurate to a few
+/// ε relative, coefficients to a few ε of their absolute-value products:
+/// 2¹³ covers that with two orders of magnitude to spare.
+const KAPPA: f64 = 8192.0;
+
+/// Continuous or sampled time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Time {
+    /// `e^{Φt}`, `t ≥ 0` real.
+    Continuous,
+    /// `Φ_dᵏ`, `k ≥ 0` integer; the loop is given as `Δ = Φ_d − I`.
+    Sampled,
 }
 
-impl<T: RealField + Copy> Block<T> {
-    pub(crate) fn new(a: &Matrix2<T>) -> Self {
-        let half: T = convert(0.5);
-        let mu = a.trace() * half;
-        let q = mu * mu - a.determinant();
-        let (slow, fast) = match eigenvalues(a) {
-            Eigen2::Real(x, y) => (x.max(y), x.min(y)),
-            Eigen2::Complex(re, _) => (re, re),
+/// One 2×2 diagonal block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Block {
+    /// eigenvalues (continuous) or eigenvalues minus one (sampled)
+    nodes: [C; 2],
+    n: M2,
+    /// continuous: `a = −max Re λ`; sampled: `a = −ln max|μ|` (> 0 when
+    /// stable, either way the decay per unit time)
+    rate: f64,
+    /// sampled only: `ρ = max|μ|`
+    rho: f64,
+    /// constant of the `p₁` envelope: `|p₁| ≤ pc·(e^{−at} or ρᵏ)`
+    pc: f64,
+    /// continuous: `|Im λ|` (rad/s); sampled: `max |arg μ|` (rad/sample)
+    omega: f64,
+    /// largest `|λ|` (continuous)
+    size: f64,
+}
+
+impl Block {
+    pub(crate) fn new(m: &M2, time: Time) -> Self {
+        let (nodes, complex) = match eigenvalues(m) {
+            Eigen2::Real(x, y) => ([C::new(x, 0.0), C::new(y, 0.0)], false),
+            Eigen2::Complex(re, im) => ([C::new(re, im), C::new(re, -im)], true),
         };
-        Self {
-            mu,
-            q,
-            r: q.abs().sqrt(),
-            slow,
-            fast,
-            n: a - Matrix2::identity() * mu,
+        let sep = (nodes[0] - nodes[1]).abs();
+        let n = m - M2::identity() * (m.trace() * 0.5);
+        let pc = if sep > 0.0 { 2.0 / sep } else { f64::INFINITY };
+        match time {
+            Time::Continuous => Self {
+                nodes,
+                n,
+                rate: -nodes[0].re.max(nodes[1].re),
+                rho: 0.0,
+                pc: if complex || sep == 0.0 { pc } else { 1.0 / sep },
+                omega: nodes[0].im.abs(),
+                size: nodes[0].abs().max(nodes[1].abs()),
+            },
+            Time::Sampled => {
+                let logs = nodes.map(|z| z.log1p());
+                let log_rho = logs[0].0.max(logs[1].0);
+                let omega = logs[0].1.abs().max(logs[1].1.abs());
+                Self {
+                    nodes,
+                    n,
+                    rate: -log_rho,
+                    rho: exp(log_rho),
+                    pc,
+                    omega,
+                    size: 0.0,
+                }
+            }
         }
     }
 
-    /// Largest real part of the eigenvalues (negative when stable).
-    pub(crate) fn slow(&self) -> T {
-        self.slow
+    /// `−max Re λ` or `−ln ρ`.
+    pub(crate) fn rate(&self) -> f64 {
+        self.rate
     }
 
-    /// Imaginary part of a complex pair, zero for real eigenvalues.
-    pub(crate) fn omega(&self) -> T {
-        if self.q < T::zero() {
-            self.r
+    /// Eigenvalues (continuous) or eigenvalues minus one (sampled).
+    pub(crate) fn nodes(&self) -> [C; 2] {
+        self.nodes
+    }
+
+    /// How much a relative error in the eigenvalues is amplified over the
+    /// life of the mode.
+    fn conditioning(&self) -> f64 {
+        if self.nodes[0].im == 0.0 {
+            1.0
         } else {
-            T::zero()
+            match self.size {
+                s if s > 0.0 => s / self.rate,
+                _ => cx::hypot(self.rate, self.omega) / self.rate,
+            }
         }
     }
 
-    /// Eigenvalues as `(re, im)` pairs.
-    pub(crate) fn eigenvalues(&self) -> [(T, T); 2] {
-        let w = self.omega();
-        if w > T::zero() {
-            [(self.mu, w), (self.mu, -w)]
-        } else {
-            [(self.slow, T::zero()), (self.fast, T::zero())]
+    /// `(sup, integral or sum)` of `|p₀|` and `|p₁|` over all time.
+    fn young(&self, time: Time) -> [(f64, f64); 2] {
+        let a = self.rate;
+        match time {
+            Time::Continuous => [
+                (1.0, 1.0 / a),
+                (
+                    (1.0 / (core::f64::consts::E * a)).min(self.pc),
+                    (1.0 / (a * a)).min(self.pc / a),
+                ),
+            ],
+            Time::Sampled => {
+                // 1 − ρ without cancellation: 1 − e^{−a}
+                let g = -(-a).exp_m1();
+                let rho = self.rho;
+                // sup_k k ρ^{k−1}: 1 for ρ ≤ 1/e, else at most 1/(e ρ a)
+                let s1 = if rho <= (-1.0_f64).exp() {
+                    1.0
+                } else {
+                    1.0 / (core::f64::consts::E * rho * a)
+                };
+                [
+                    (1.0, 1.0 / g),
+                    (s1.min(self.pc), (1.0 / (g * g)).min(self.pc / g)),
+                ]
+            }
         }
-    }
-
-    /// `(φ₀(t), φ₁(t))`.
-    fn basis(&self, t: T) -> (T, T) {
-        let one = T::one();
-        let two = one + one;
-        let half: T = convert(0.5);
-        // below e^{4 ln ε} a mode is gone: zero it, sparing the work and the
-        // subnormal arithmetic a long horizon would otherwise meet
-        let gone = convert::<f64, T>(4.0) * T::default_epsilon().ln();
-        let decay = |x: T| if x < gone { T::zero() } else { x.exp() };
-        if self.slow * t < gone {
-            return (T::zero(), T::zero());
-        }
-        if self.q < T::zero() {
-            let e = decay(self.mu * t);
-            let (sin, cos) = (self.r * t).sin_cos();
-            return (e * cos, e * sin / self.r);
-        }
-        let rt = self.r * t;
-        if rt <= one {
-            // cosh and sinh from one exp_m1, without cancellation
-            let e = decay(self.mu * t);
-            let m = rt.exp_m1();
-            let cosh = one + m * m / (two * (m + one));
-            let s = if self.r > T::zero() {
-                m * (m + two) / (two * (m + one) * self.r)
-            } else {
-                t
-            };
-            (e * cosh, e * s)
-        } else {
-            let es = decay(self.slow * t);
-            let ef = decay(self.fast * t);
-            (
-                (es + ef) * half,
-                es * (-(-two * rt).exp_m1()) / (two * self.r),
-            )
-        }
-    }
-
-    /// `e^{A(t+τ)}` from `e^{At}` and `e^{Aτ}` in basis form (`N² = qI`).
-    fn compose(&self, a: (T, T), b: (T, T)) -> (T, T) {
-        (a.0 * b.0 + self.q * a.1 * b.1, a.0 * b.1 + a.1 * b.0)
-    }
-
-    /// Bounds `(|φ₀|, |φ₁|)` for all times from `t` on, and their integrals
-    /// from `t` to infinity: `|φ₀| ≤ e^{σt}`, `|φ₁| ≤ e^{σt} min(t, 1/sep)`.
-    fn envelope(&self, t: T) -> ([T; 2], [T; 2]) {
-        let two: T = convert(2.0);
-        let sigma = self.slow;
-        let e = (sigma * t).exp();
-        let a = -sigma; // > 0 for a stable block
-        let sep = if self.q < T::zero() {
-            self.r
-        } else {
-            two * self.r
-        };
-        let by_t = e * (t / a + T::one() / (a * a));
-        let (m, int1) = if sep > T::zero() {
-            let inv = T::one() / sep;
-            (t.min(inv), by_t.min(e * inv / a))
-        } else {
-            (t, by_t)
-        };
-        ([e, e * m], [e / a, int1])
     }
 }
 
-/// A signal `f(t) = Σ kᵢ·basisᵢ(t)` over the four basis functions
-/// `[φ₀ᶜ, φ₁ᶜ, φ₀ᵒ, φ₁ᵒ]` of the controller and observer blocks.
+/// A signal `Σ kᵢ·basisᵢ` over the eight functions
+/// `[p₀ᴬ, p₁ᴬ, p₀ᴰ, p₁ᴰ, ψ₀₀, ψ₀₁, ψ₁₀, ψ₁₁]`, with `ka` bounds on the
+/// rounding of each coefficient (absolute-value products).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Modal<T> {
-    k: [T; 4],
+pub(crate) struct Modal {
+    k: [f64; 8],
+    ka: [f64; 8],
 }
 
-impl<T: RealField + Copy> Modal<T> {
-    fn at(&self, b: &[T; 4]) -> T {
-        self.k[0] * b[0] + self.k[1] * b[1] + self.k[2] * b[2] + self.k[3] * b[3]
+impl Modal {
+    pub(crate) fn at(&self, b: &[f64; 8]) -> f64 {
+        self.k.iter().zip(b).map(|(k, b)| k * b).sum()
+    }
+
+    /// `Σ |kᵢ|·sᵢ` for per-function sizes `s`, with the coefficients'
+    /// rounding bounds included.
+    fn size(&self, s: &[f64; 8]) -> f64 {
+        self.k
+            .iter()
+            .zip(&self.ka)
+            .zip(s)
+            .map(|((k, ka), s)| (k.abs() + ka) * s)
+            .sum()
+    }
+
+    fn finite(&self) -> bool {
+        self.k.iter().chain(&self.ka).all(|v| v.is_finite())
     }
 }
 
-/// A signal with its first two derivatives and its antiderivative (zero at
-/// infinity).
+/// A signal with its derivative (continuous: `d/dt`; sampled: the forward
+/// difference), second derivative, and antiderivative (continuous: zero at
+/// infinity; sampled: the tail sum `Σ_{j≥k} hⱼ`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Signal<T> {
-    f: Modal<T>,
-    df: Modal<T>,
-    ddf: Modal<T>,
-    int: Modal<T>,
+pub(crate) struct Signal {
+    f: Modal,
+    df: Modal,
+    ddf: Modal,
+    int: Modal,
 }
 
-/// The closed loop's two blocks and the decoupling `X`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Loop<T> {
-    ctrl: Block<T>,
-    obs: Block<T>,
-    x: Matrix2<T>,
-    phi: Matrix4<T>,
-    phi_inv: Matrix4<T>,
+impl Signal {
+    pub(crate) fn finite(&self) -> bool {
+        self.f.finite() && self.df.finite() && self.ddf.finite() && self.int.finite()
+    }
 }
 
-impl<T: RealField + Copy> Loop<T> {
-    /// `None` when `Φ` is singular or the blocks share an eigenvalue so
-    /// exactly that the decoupling does not exist (the caller perturbs).
-    pub(crate) fn new(a1: &Matrix2<T>, a2: &Matrix2<T>, a3: &Matrix2<T>) -> Option<Self> {
-        let x = sylvester(a1, a3, &(-a2))?;
-        let phi = upper_block(a1, a2, a3);
-        // block inverse: [[A₁⁻¹, −A₁⁻¹A₂A₃⁻¹], [0, A₃⁻¹]]
-        let i1 = a1.try_inverse()?;
-        let i3 = a3.try_inverse()?;
-        let mut phi_inv = Matrix4::zeros();
-        phi_inv.fixed_view_mut::<2, 2>(0, 0).copy_from(&i1);
-        phi_inv
-            .fixed_view_mut::<2, 2>(0, 2)
-            .copy_from(&(-(i1 * a2 * i3)));
-        phi_inv.fixed_view_mut::<2, 2>(2, 2).copy_from(&i3);
-        let all = x.iter().chain(phi_inv.iter());
+/// The loop: its blocks, the coupling, and the maps that give derived
+/// signals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Loop {
+    time: Time,
+    a: Block,
+    d: Block,
+    c: M2,
+    /// `|N_A|, |C|, |N_D|`
+    abs: [M2; 3],
+    /// derivative map (`Φ`, or `Φ_d − I`)
+    up: M4,
+    /// antiderivative map (`Φ⁻¹`, or `(I − Φ_d)⁻¹`)
+    int: M4,
+    /// Young bounds `(sup, integral)` of the eight functions
+    young: [(f64, f64); 8],
+    /// rounding budget per unit term size
+    budget: f64,
+}
+
+impl Loop {
+    /// The loop `[[a, c], [0, d]]` (continuous), or the sampled loop whose
+    /// `Φ_d − I` is `[[a, c], [0, d]]`. `None` unless both blocks are
+    /// stable and every derived quantity is finite.
+    pub(crate) fn new(a: &M2, c: &M2, d: &M2, time: Time) -> Option<Self> {
+        let all = a.iter().chain(c.iter()).chain(d.iter());
         if !all.into_iter().all(|v| v.is_finite()) {
             return None;
         }
-        Some(Self {
-            ctrl: Block::new(a1),
-            obs: Block::new(a3),
-            x,
-            phi,
-            phi_inv,
-        })
-    }
-
-    fn basis(&self, t: T) -> [T; 4] {
-        let (c0, c1) = self.ctrl.basis(t);
-        let (o0, o1) = self.obs.basis(t);
-        [c0, c1, o0, o1]
-    }
-
-    fn modal(&self, c: &RowVector4<T>, s0: &Vector4<T>) -> Modal<T> {
-        let c1 = RowVector2::new(c[0], c[1]);
-        let c2 = RowVector2::new(c[2], c[3]);
-        let z0 = Vector2::new(s0[0], s0[1]);
-        let x0 = Vector2::new(s0[2], s0[3]);
-        let vc = z0 - self.x * x0;
-        let wo = c1 * self.x + c2;
-        Modal {
-            k: [
-                (c1 * vc)[0],
-                (c1 * self.ctrl.n * vc)[0],
-                (wo * x0)[0],
-                (wo * self.obs.n * x0)[0],
-            ],
+        let (ba, bd) = (Block::new(a, time), Block::new(d, time));
+        if !(ba.rate > 0.0 && bd.rate > 0.0) {
+            return None;
         }
+        let up = upper_block(a, c, d);
+        // continuous: Φ⁻¹; sampled: (I − Φ_d)⁻¹ = (−Δ)⁻¹; both by blocks
+        let sign = match time {
+            Time::Continuous => 1.0,
+            Time::Sampled => -1.0,
+        };
+        let ia = (a * sign).try_inverse()?;
+        let id = (d * sign).try_inverse()?;
+        let int = upper_block(&ia, &(-(ia * (c * sign) * id)), &id);
+        let (ya, yd) = (ba.young(time), bd.young(time));
+        let conv = |(sa, la): (f64, f64), (sd, ld): (f64, f64)| ((sa * ld).min(la * sd), la * ld);
+        let young = [
+            ya[0],
+            ya[1],
+            yd[0],
+            yd[1],
+            conv(ya[0], yd[0]),
+            conv(ya[0], yd[1]),
+            conv(ya[1], yd[0]),
+            conv(ya[1], yd[1]),
+        ];
+        // a mode's rounding grows like t·δλ while it lasts: |λ|/|Re λ| for
+        // a complex pair, O(1) for a real mode (eigenvalues are accurate to
+        // a few ε relative, see `math::eigenvalues`)
+        let cond = 2.0 + ba.conditioning().max(bd.conditioning());
+        let lp = Self {
+            time,
+            a: ba,
+            d: bd,
+            c: *c,
+            abs: [ba.n.abs(), c.abs(), bd.n.abs()],
+            up,
+            int,
+            young,
+            budget: KAPPA * f64::EPSILON * cond,
+        };
+        let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
+            && young.iter().all(|(s, l)| s.is_finite() && l.is_finite())
+            && lp.budget.is_finite();
+        finite.then_some(lp)
     }
 
-    /// `c·e^{Φt}s₀` with its derivative and antiderivative.
-    pub(crate) fn signal(&self, c: &RowVector4<T>, s0: &Vector4<T>) -> Signal<T> {
-        let dc = c * self.phi;
+    pub(crate) fn blocks(&self) -> [&Block; 2] {
+        [&self.a, &self.d]
+    }
+
+    fn nodes(&self) -> [C; 4] {
+        let [a1, a2] = self.a.nodes;
+        let [d1, d2] = self.d.nodes;
+        [a1, a2, d1, d2]
+    }
+
+    /// The eight functions at time `t` (continuous) or sample `k`.
+    fn basis_with(&self, kernel: Kernel) -> [f64; 8] {
+        let mut tab = Table::new(self.nodes(), kernel);
+        let mut g = |m: u8| tab.get(m);
+        let half = 0.5;
+        [
+            (g(1) + g(2)).re * half,
+            g(3).re,
+            (g(4) + g(8)).re * half,
+            g(12).re,
+            (g(5) + g(9) + g(6) + g(10)).re * 0.25,
+            (g(13) + g(14)).re * half,
+            (g(7) + g(11)).re * half,
+            g(15).re,
+        ]
+    }
+
+    pub(crate) fn basis(&self, t: f64) -> [f64; 8] {
+        self.basis_with(Kernel::Exp(t))
+    }
+
+    pub(crate) fn basis_at(&self, k: u64) -> [f64; 8] {
+        self.basis_with(Kernel::Pow(k))
+    }
+
+    fn modal(&self, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
+        let split = |c: &R4| (RowVector2::new(c[0], c[1]), RowVector2::new(c[2], c[3]));
+        let vsplit = |s: &V4| (Vector2::new(s[0], s[1]), Vector2::new(s[2], s[3]));
+        let (c1, c2) = split(c);
+        let (z0, x0) = vsplit(s0);
+        let (na, cc, nd) = (self.a.n, self.c, self.d.n);
+        let k = [
+            (c1 * z0)[0],
+            (c1 * na * z0)[0],
+            (c2 * x0)[0],
+            (c2 * nd * x0)[0],
+            (c1 * cc * x0)[0],
+            (c1 * cc * nd * x0)[0],
+            (c1 * na * cc * x0)[0],
+            (c1 * na * cc * nd * x0)[0],
+        ];
+        let (c1, c2) = split(ca);
+        let (z0, x0) = vsplit(sa);
+        let [na, cc, nd] = self.abs;
+        let ka = [
+            (c1 * z0)[0],
+            (c1 * na * z0)[0],
+            (c2 * x0)[0],
+            (c2 * nd * x0)[0],
+            (c1 * cc * x0)[0],
+            (c1 * cc * nd * x0)[0],
+            (c1 * na * cc * x0)[0],
+            (c1 * na * cc * nd * x0)[0],
+        ]
+        .map(|v| 8.0 * f64::EPSILON * v);
+        Modal { k, ka }
+    }
+
+    /// `c·Mᵗ·s₀` with its derivatives and antiderivative. The rounding
+    /// bounds of each derived row are those of `|c|·|map|`.
+    pub(crate) fn signal(&self, c: &R4, s0: &V4) -> Signal {
+        let (ca, sa) = (c.abs(), s0.abs());
+        let dc = c * self.up;
+        let dca = ca * self.up.abs();
+        let ddc = dc * self.up;
+        let ddca = dca * self.up.abs();
+        let ic = c * self.int;
+        let ica = ca * self.int.abs();
         Signal {
-            f: self.modal(c, s0),
-            df: self.modal(&dc, s0),
-            ddf: self.modal(&(dc * self.phi), s0),
-            int: self.modal(&(c * self.phi_inv), s0),
+            f: self.modal(c, s0, &ca, &sa),
+            df: self.modal(&dc, s0, &dca, &sa),
+            ddf: self.modal(&ddc, s0, &ddca, &sa),
+            int: self.modal(&ic, s0, &ica, &sa),
         }
     }
 
-    /// Bound on `|f|` for all times from `t` on, and on `∫ₜ^∞ |f|`.
-    fn envelope(&self, m: &Modal<T>, t: T) -> (T, T) {
-        let (cv, ci) = self.ctrl.envelope(t);
-        let (ov, oi) = self.obs.envelope(t);
-        let k = m.k.map(|v| v.abs());
-        (
-            k[0] * cv[0] + k[1] * cv[1] + k[2] * ov[0] + k[3] * ov[1],
-            k[0] * ci[0] + k[1] * ci[1] + k[2] * oi[0] + k[3] * oi[1],
-        )
+    /// Bounds on `|f|` from `t` on and on what `|f|` adds up to from `t`
+    /// on (integral or sum), from the envelopes of the eight functions.
+    fn envelope(&self, m: &Modal, t: f64) -> (f64, f64) {
+        let tails = self.tails(t);
+        let sup: [f64; 8] = core::array::from_fn(|i| tails[i].0);
+        let sum: [f64; 8] = core::array::from_fn(|i| tails[i].1);
+        (m.size(&sup), m.size(&sum))
+    }
+
+    /// `(sup, sum)` from `t` on of each of the eight functions.
+    fn tails(&self, t: f64) -> [(f64, f64); 8] {
+        let (a, d) = (&self.a, &self.d);
+        // envelope forms (K, n) per block function
+        let p0 = [(1.0, 0u32), (1.0, 0)];
+        let p1 = |b: &Block| [(1.0, 1u32), (b.pc, 0)];
+        let rate_ad = a.rate.min(d.rate);
+        let rho_ad = a.rho.max(d.rho);
+        let tail = |forms: &[(f64, u32)], rate: f64, rho: f64| {
+            forms
+                .iter()
+                .fold((f64::INFINITY, f64::INFINITY), |acc, &(k, n)| {
+                    let (s, l) = match self.time {
+                        Time::Continuous => tail_continuous(k, n, rate, t),
+                        Time::Sampled => tail_sampled(k, n, rho, rate, t),
+                    };
+                    (acc.0.min(s), acc.1.min(l))
+                })
+        };
+        let conv = |x: [(f64, u32); 2], y: [(f64, u32); 2]| {
+            let mut out = [(0.0, 0u32); 4];
+            for (i, &(kx, nx)) in x.iter().enumerate() {
+                for (j, &(ky, ny)) in y.iter().enumerate() {
+                    out[2 * i + j] = (kx * ky, nx + ny + 1);
+                }
+            }
+            out
+        };
+        [
+            tail(&p0, a.rate, a.rho),
+            tail(&p1(a), a.rate, a.rho),
+            tail(&p0, d.rate, d.rho),
+            tail(&p1(d), d.rate, d.rho),
+            tail(&conv(p0, p0), rate_ad, rho_ad),
+            tail(&conv(p0, p1(d)), rate_ad, rho_ad),
+            tail(&conv(p1(a), p0), rate_ad, rho_ad),
+            tail(&conv(p1(a), p1(d)), rate_ad, rho_ad),
+        ]
+    }
+
+    /// Rounding bounds of a signal's values and of its integral (or sum).
+    fn rounding(&self, m: &Modal) -> (f64, f64) {
+        let sup: [f64; 8] = core::array::from_fn(|i| self.young[i].0);
+        let sum: [f64; 8] = core::array::from_fn(|i| self.young[i].1);
+        (self.budget * m.size(&sup), self.budget * m.size(&sum))
+    }
+
+    /// Time scales: `(slowest decay rate, fastest scale)`.
+    fn scales(&self) -> (f64, f64) {
+        let slow = self.a.rate.min(self.d.rate);
+        let fast = self.a.size.max(self.d.size);
+        (slow, fast)
     }
 }
 
+/// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`.
+fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
+    let nf = f64::from(n);
+    let g = |s: f64| {
+        let mut v = k * exp(-a * s);
+        for i in 1..=n {
+            v *= s / f64::from(i);
+        }
+        v
+    };
+    let sup = if t * a >= nf { g(t) } else { g(nf / a) };
+    // ∫_t^∞ sⁿ/n! e^{−as} ds = e^{−at} Σ_{j≤n} tʲ/j! a^{−(n−j+1)}
+    let mut sum = 0.0;
+    let mut tj = 1.0;
+    for j in 0..=n {
+        if j > 0 {
+            tj *= t / f64::from(j);
+        }
+        sum += tj / cx::powi(a, (n - j + 1) as i32);
+    }
+    (sup, k * exp(-a * t) * sum)
+}
+
+/// `(sup_{j≥k}, Σ_{j≥k})` of `K C(j, n) ρ^{j−n}` (`a = −ln ρ`); `k` must
+/// be past the peak, `k ≥ n/(1 − ρ)`, else the whole-sequence bounds.
+fn tail_sampled(kc: f64, n: u32, rho: f64, a: f64, k: f64) -> (f64, f64) {
+    let nf = f64::from(n);
+    let g = -(-a).exp_m1(); // 1 − ρ
+    if k * g < nf + 1.0 {
+        // whole sequence: Σ C(j, n) ρ^{j−n} = (1 − ρ)^{−n−1}; sup ≤ that too
+        let total = kc / cx::powi(g, n as i32 + 1);
+        return (total, total);
+    }
+    let mut binom = 1.0;
+    for i in 0..n {
+        binom *= (k - f64::from(i)) / f64::from(i + 1);
+    }
+    let first = kc * binom * exp(-(k - nf) * a);
+    let q = (k + 1.0) * rho / (k + 1.0 - nf);
+    (first, first / (1.0 - q))
+}
+
 /// `[[a, b], [0, c]]` from 2×2 blocks.
-pub(crate) fn upper_block<T: RealField + Copy>(
-    a: &Matrix2<T>,
-    b: &Matrix2<T>,
-    c: &Matrix2<T>,
-) -> Matrix4<T> {
-    let mut m = Matrix4::zeros();
+pub(crate) fn upper_block(a: &M2, b: &M2, c: &M2) -> M4 {
+    let mut m = M4::zeros();
     m.fixed_view_mut::<2, 2>(0, 0).copy_from(a);
     m.fixed_view_mut::<2, 2>(0, 2).copy_from(b);
     m.fixed_view_mut::<2, 2>(2, 2).copy_from(c);
     m
 }
 
-/// Solves `A X − X B = C` for 2×2 matrices (the 4×4 Kronecker system).
-fn sylvester<T: RealField + Copy>(
-    a: &Matrix2<T>,
-    b: &Matrix2<T>,
-    c: &Matrix2<T>,
-) -> Option<Matrix2<T>> {
-    // vec(AX − XB) = (I⊗A − Bᵀ⊗I) vec(X), column-major vec
-    let mut k = Matrix4::zeros();
-    for j in 0..2 {
-        for i in 0..2 {
-            let row = 2 * j + i;
-            for col_j in 0..2 {
-                for col_i in 0..2 {
-                    let col = 2 * col_j + col_i;
-                    let mut v = T::zero();
-                    if col_j == j {
-                        v += a[(i, col_i)];
-                    }
-                    if col_i == i {
-                        v -= b[(col_j, j)];
-                    }
-                    k[(row, col)] = v;
-                }
-            }
-        }
-    }
-    let rhs = Vector4::new(c[(0, 0)], c[(1, 0)], c[(0, 1)], c[(1, 1)]);
-    let v = k.lu().solve(&rhs)?;
-    Some(Matrix2::new(v[0], v[2], v[1], v[3]))
+/// The three norms the certificates need, all upper bounds (rounding
+/// budget included).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Norms {
+    /// `∫₀^∞ |f|` or `Σ_k |f_k|`
+    pub(crate) l1: f64,
+    /// `sup |f|`
+    pub(crate) sup: f64,
+    /// dwell-window sums (zero when no dwell was given): continuous
+    /// `Σₖ sup_{[kτ,(k+1)τ]} |f|`; sampled `Σ_w max_{wN−1 ≤ m ≤ (w+1)N−1} |f_m|`
+    pub(crate) windows: f64,
 }
 
-/// The three norms the certificates need, all upper bounds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Norms<T> {
-    /// `∫₀^∞ |f|`
-    pub(crate) l1: T,
-    /// `sup_{t≥0} |f|`
-    pub(crate) sup: T,
-    /// `Σₖ sup over [kτ, (k+1)τ) of |f|`, for the dwell time `τ` given
-    /// (zero when none was).
-    pub(crate) windows: T,
+impl Norms {
+    pub(crate) fn finite(&self) -> bool {
+        self.l1.is_finite() && self.sup.is_finite() && self.windows.is_finite()
+    }
 }
 
 /// Most dwell windows evaluated one by one; the rest is bounded by
 /// `∫|f|/τ + ∫|f'|` over them.
-const MAX_WINDOWS: u32 = 4096;
+const MAX_WINDOWS: u32 = 512;
 
-/// Most grid points per evaluation (a lightly damped loop needs many).
-const MAX_POINTS: u32 = 1 << 20;
+/// Most grid points per evaluation; past them the envelope bounds the rest
+/// (sound, looser for a loop that rings for thousands of periods).
+const MAX_POINTS: u32 = 8192;
 
 /// Streaming state of one signal along the grid.
-struct Track<T> {
-    f: T,
-    df: T,
+struct Track {
+    f: f64,
+    df: f64,
     /// antiderivative at the start of the current zero-free segment
-    seg_int: T,
+    seg_int: f64,
     /// value at the start of the current monotone segment
-    seg_f: T,
-    l1: T,
-    tv: T,
-    sup: T,
+    seg_f: f64,
+    l1: f64,
+    tv: f64,
+    sup: f64,
+    /// zero-free and monotone segments closed (for the rounding budget)
+    segments: f64,
     /// critical point found in the current grid interval: `(t, |f|)`
-    pending: Option<(T, T)>,
-    window_max: T,
-    windows: T,
+    pending: Option<(f64, f64)>,
+    window_max: f64,
+    windows: f64,
+    windows_seen: f64,
     /// `l1` and `tv` when window-by-window accounting stopped
-    l1_mark: T,
-    tv_mark: T,
+    l1_mark: f64,
+    tv_mark: f64,
 }
 
-impl<T: RealField + Copy> Track<T> {
-    fn split(&mut self, s: &Signal<T>, b: &[T; 4]) {
+impl Track {
+    fn new(s: &Signal, b0: &[f64; 8]) -> Self {
+        let f = s.f.at(b0);
+        Self {
+            f,
+            df: s.df.at(b0),
+            seg_int: s.int.at(b0),
+            seg_f: f,
+            l1: 0.0,
+            tv: 0.0,
+            sup: f.abs(),
+            segments: 0.0,
+            pending: None,
+            window_max: f.abs(),
+            windows: 0.0,
+            windows_seen: 0.0,
+            l1_mark: 0.0,
+            tv_mark: 0.0,
+        }
+    }
+
+    fn split(&mut self, s: &Signal, b: &[f64; 8]) {
         let int = s.int.at(b);
         let f = s.f.at(b);
         self.l1 += (int - self.seg_int).abs();
         self.seg_int = int;
         self.tv += (f - self.seg_f).abs();
         self.seg_f = f;
+        self.segments += 2.0;
         self.l1_mark = self.l1;
         self.tv_mark = self.tv;
     }
+
+    /// Adds the rounding budgets, the tail past `end` and the windows not
+    /// evaluated one by one.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &self,
+        lp: &Loop,
+        s: &Signal,
+        last_int: f64,
+        end: f64,
+        dwell: Option<f64>,
+        windowed: bool,
+        windows_open: bool,
+    ) -> Norms {
+        let (env_f, tail_f) = lp.envelope(&s.f, end);
+        let (_, tail_df) = lp.envelope(&s.df, end);
+        let (r_f, r_f1) = lp.rounding(&s.f);
+        let (_, r_df1) = lp.rounding(&s.df);
+        let (r_int, _) = lp.rounding(&s.int);
+        let segments = self.segments + 2.0;
+        let l1_err = r_f1 + segments * 2.0 * r_int;
+        let tv_err = r_df1 + segments * 2.0 * r_f;
+        let l1 = self.l1 + (last_int - self.seg_int).abs() + tail_f + l1_err;
+        let tv = self.tv + (self.f - self.seg_f).abs() + tail_df + tv_err;
+        let windows = match dwell {
+            _ if !windowed => 0.0,
+            Some(tau) if windows_open => {
+                self.windows
+                    + self.window_max
+                    + env_f
+                    + tail_f / tau
+                    + tail_df
+                    + (self.windows_seen + 2.0) * r_f
+                    + l1_err / tau
+                    + tv_err
+            }
+            Some(tau) => {
+                self.windows
+                    + (self.windows_seen + 1.0) * r_f
+                    + (l1 - self.l1_mark) / tau
+                    + (tv - self.tv_mark)
+            }
+            None => 0.0,
+        };
+        Norms {
+            l1,
+            sup: self.sup.max(env_f) + r_f,
+            windows,
+        }
+    }
 }
 
-/// Norms of `signals`; with `dwell = Some((τ, n))` the first `n` signals
-/// also get their dwell-window sums.
-pub(crate) fn norms<T: RealField + Copy, const K: usize>(
-    lp: &Loop<T>,
-    signals: &[Signal<T>; K],
-    dwell: Option<(T, usize)>,
-) -> [Norms<T>; K] {
+/// Norms of continuous-time `signals`; with `dwell = Some((τ, n))` the
+/// first `n` signals also get their dwell-window sums.
+pub(crate) fn norms<const K: usize>(
+    lp: &Loop,
+    signals: &[Signal; K],
+    dwell: Option<(f64, usize)>,
+) -> [Norms; K] {
     let windowed = dwell.map_or(0, |(_, n)| n.min(K));
     let dwell = dwell.map(|(tau, _)| tau);
-    let zero = T::zero();
-    let b0 = lp.basis(zero);
-    let mut tracks: [Track<T>; K] = core::array::from_fn(|i| {
-        let s = &signals[i];
-        let f = s.f.at(&b0);
-        Track {
-            f,
-            df: s.df.at(&b0),
-            seg_int: s.int.at(&b0),
-            seg_f: f,
-            l1: zero,
-            tv: zero,
-            sup: f.abs(),
-            pending: None,
-            window_max: f.abs(),
-            windows: zero,
-            l1_mark: zero,
-            tv_mark: zero,
-        }
-    });
+    let b0 = lp.basis(0.0);
+    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(&signals[i], &b0));
 
-    // time scales
-    let rates = [lp.ctrl.slow, lp.ctrl.fast, lp.obs.slow, lp.obs.fast].map(|v| -v);
-    let slowest = rates.iter().copied().fold(rates[0], T::min);
-    let fastest = rates.iter().copied().fold(rates[0], T::max);
-    let omega = lp.ctrl.omega().max(lp.obs.omega());
-    let mut t_end: T = convert::<f64, T>(50.0) / slowest;
-    let first: T = convert::<f64, T>(0.02) / fastest.max(omega);
+    let (slowest, fastest) = lp.scales();
+    let omega = lp.a.omega.max(lp.d.omega);
+    let mut t_end = 50.0 / slowest;
+    let first = 0.02 / fastest.max(omega);
     // 10^(1/12): twelve points per decade
-    let ratio: T = convert(1.211_527_658_628_588_4);
-    let pi: T = convert(core::f64::consts::PI);
+    let ratio = 1.211_527_658_628_588_4;
+    let pi = core::f64::consts::PI;
     // oscillating blocks: at most π/4 rad of phase per step while they last
-    let osc = |b: &Block<T>, t: T| {
-        let w = b.omega();
-        if w > zero && t < convert::<f64, T>(50.0) / (-b.slow) {
-            Some(pi / (convert::<f64, T>(4.0) * w))
-        } else {
-            None
-        }
-    };
-    // dwell windows [kτ, (k+1)τ): boundaries stepped by e^{Aτ}
-    let window = dwell.map(|tau| (tau, lp.ctrl.basis(tau), lp.obs.basis(tau)));
+    let osc =
+        |b: &Block, t: f64| (b.omega > 0.0 && t < 50.0 / b.rate).then(|| pi / (4.0 * b.omega));
     let mut next_k: u32 = 1;
     let mut windows_open = dwell.is_some();
 
-    let mut t = zero;
+    let mut t = 0.0;
     let mut points: u32 = 0;
     while t < t_end {
-        // a nearly undamped oscillation would take forever to sweep: stop,
-        // and let the envelope bound what is left
         points += 1;
         if points > MAX_POINTS {
             t_end = t;
             break;
         }
-        let mut next = if t == zero { first } else { t * ratio };
-        for b in [&lp.ctrl, &lp.obs] {
+        let mut next = if t == 0.0 { first } else { t * ratio };
+        for b in [&lp.a, &lp.d] {
             if let Some(step) = osc(b, t) {
                 next = next.min(t + step);
             }
@@ -425,22 +672,13 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
         for (track, s) in tracks.iter_mut().zip(signals.iter()) {
             advance(lp, track, s, t, next, &b1);
         }
-        if let (true, Some((tau, ct, ot))) = (windows_open, window) {
-            let mut bb: Option<[T; 4]> = None;
+        if let (true, Some(tau)) = (windows_open, dwell) {
             loop {
-                let tb = tau * convert::<f64, T>(f64::from(next_k));
+                let tb = tau * f64::from(next_k);
                 if tb > next {
                     break;
                 }
-                let basis = match bb {
-                    None => lp.basis(tb),
-                    Some(p) => {
-                        let c = lp.ctrl.compose((p[0], p[1]), ct);
-                        let o = lp.obs.compose((p[2], p[3]), ot);
-                        [c.0, c.1, o.0, o.1]
-                    }
-                };
-                bb = Some(basis);
+                let basis = lp.basis(tb);
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
                     if let Some((tc, fc)) = track.pending {
                         if tc < tb {
@@ -450,6 +688,7 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
                     }
                     let v = s.f.at(&basis).abs();
                     track.windows += track.window_max.max(v);
+                    track.windows_seen += 1.0;
                     track.window_max = v;
                 }
                 next_k += 1;
@@ -473,44 +712,27 @@ pub(crate) fn norms<T: RealField + Copy, const K: usize>(
 
     let b_end = lp.basis(t_end);
     core::array::from_fn(|i| {
-        let track = &tracks[i];
         let s = &signals[i];
-        let (env_f, tail_f) = lp.envelope(&s.f, t_end);
-        let (_, tail_df) = lp.envelope(&s.df, t_end);
-        let l1 = track.l1 + (s.int.at(&b_end) - track.seg_int).abs() + tail_f;
-        let tv = track.tv + (track.f - track.seg_f).abs() + tail_df;
-        // windows not evaluated one by one are bounded by the mean of |f|
-        // over them plus the oscillation of f: Σ ≤ ∫|f|/τ + ∫|f'|
-        let windows = match dwell {
-            _ if i >= windowed => zero,
-            Some(tau) if windows_open => track.windows + track.window_max + tail_f / tau + tail_df,
-            Some(tau) => track.windows + (l1 - track.l1_mark) / tau + (tv - track.tv_mark),
-            None => zero,
-        };
-        Norms {
-            l1,
-            sup: track.sup.max(env_f),
-            windows,
-        }
+        tracks[i].finish(
+            lp,
+            s,
+            s.int.at(&b_end),
+            t_end,
+            dwell,
+            i < windowed,
+            windows_open,
+        )
     })
 }
 
 /// Processes the grid interval `(t0, t1]` for one signal: zeros, critical
 /// points, running maximum.
-fn advance<T: RealField + Copy>(
-    lp: &Loop<T>,
-    track: &mut Track<T>,
-    s: &Signal<T>,
-    t0: T,
-    t1: T,
-    b1: &[T; 4],
-) {
+fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64; 8]) {
     let f1 = s.f.at(b1);
     let df1 = s.df.at(b1);
-    let zero = T::zero();
     let mut left = (t0, track.f);
     // a critical point inside: record it, and look for zeros on each side
-    if (track.df < zero) != (df1 < zero) && track.df != zero {
+    if (track.df < 0.0) != (df1 < 0.0) && track.df != 0.0 {
         let (c, bc) = root(lp, &s.df, &s.ddf, t0, t1, track.df);
         let fc = s.f.at(&bc);
         zero_between(lp, track, s, left, (c, fc));
@@ -518,6 +740,7 @@ fn advance<T: RealField + Copy>(
         track.pending = Some((c, fc.abs()));
         track.tv += (fc - track.seg_f).abs();
         track.seg_f = fc;
+        track.segments += 1.0;
         left = (c, fc);
     }
     zero_between(lp, track, s, left, (t1, f1));
@@ -528,63 +751,47 @@ fn advance<T: RealField + Copy>(
 
 /// If `f` changes sign between `a` and `b`, closes the zero-free segment at
 /// the zero.
-fn zero_between<T: RealField + Copy>(
-    lp: &Loop<T>,
-    track: &mut Track<T>,
-    s: &Signal<T>,
-    a: (T, T),
-    b: (T, T),
-) {
-    let zero = T::zero();
-    if a.1 != zero && (a.1 < zero) != (b.1 < zero) {
+fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64, f64)) {
+    if a.1 != 0.0 && (a.1 < 0.0) != (b.1 < 0.0) {
         let (_, bz) = root(lp, &s.f, &s.df, a.0, b.0, a.1);
         let int = s.int.at(&bz);
         track.l1 += (int - track.seg_int).abs();
         track.seg_int = int;
+        track.segments += 1.0;
     }
 }
 
-/// A root of `m` in `[a, b]` (`a < b`) where `m(a) = fa` and `m(b)` have
-/// opposite signs, with the basis at the root: Newton's method on the
-/// derivative `dm`, kept inside the shrinking bracket (bisection whenever a
-/// step would leave it). The tolerance is `√ε` relative: a misplaced zero or
-/// extremum changes the norms only in second order.
-fn root<T: RealField + Copy>(
-    lp: &Loop<T>,
-    m: &Modal<T>,
-    dm: &Modal<T>,
-    a: T,
-    b: T,
-    fa: T,
-) -> (T, [T; 4]) {
-    let half: T = convert(0.5);
-    let tol = T::default_epsilon().sqrt() * b;
+/// A root of `m` in `[a, b]` where `m(a) = fa` and `m(b)` have opposite
+/// signs, with the basis at the root: Newton's method on `dm` kept inside
+/// the shrinking bracket. Tolerance `√ε` relative: a misplaced zero or
+/// extremum changes the norms only in second order (and the antiderivative
+/// differences stay exact wherever the zero is placed within it).
+fn root(lp: &Loop, m: &Modal, dm: &Modal, a: f64, b: f64, fa: f64) -> (f64, [f64; 8]) {
+    let tol = f64::EPSILON.sqrt() * b;
     let (mut lo, mut hi) = (a, b);
-    let neg_at_lo = fa < T::zero();
-    // start from the secant point of the bracket
-    let bb = lp.basis(b);
-    let fb = m.at(&bb);
+    let neg_at_lo = fa < 0.0;
+    let fb = m.at(&lp.basis(b));
     let mut x = b - fb * (b - a) / (fb - fa);
     if !(x > lo && x < hi) {
-        x = (lo + hi) * half;
+        x = 0.5 * (lo + hi);
     }
     let mut bx = lp.basis(x);
     for _ in 0..100 {
         let f = m.at(&bx);
-        if f == T::zero() {
+        if f == 0.0 {
             break;
         }
-        if (f < T::zero()) == neg_at_lo {
+        if (f < 0.0) == neg_at_lo {
             lo = x;
         } else {
             hi = x;
         }
         let d = dm.at(&bx);
         let newton = x - f / d;
-        let next = if d != T::zero() && newton > lo && newton < hi {
+        let next = if d != 0.0 && newton > lo && newton < hi {
             newton
         } else {
-            (lo + hi) * half
+            0.5 * (lo + hi)
         };
         let converged = (next - x).abs() <= tol || hi - lo <= tol;
         x = next;

@@ -1,0 +1,140 @@
+//! f64 elementary functions (through nalgebra's libm-backed traits, so they
+//! exist without std) and the few complex operations the divided
+//! differences need.
+
+use core::ops::{Add, Div, Mul, Sub};
+
+use nalgebra::{ComplexField, RealField};
+
+pub(crate) fn exp(x: f64) -> f64 {
+    <f64 as ComplexField>::exp(x)
+}
+
+pub(crate) fn ln(x: f64) -> f64 {
+    <f64 as ComplexField>::ln(x)
+}
+
+pub(crate) fn ln_1p(x: f64) -> f64 {
+    <f64 as ComplexField>::ln_1p(x)
+}
+
+pub(crate) fn hypot(x: f64, y: f64) -> f64 {
+    <f64 as ComplexField>::hypot(x, y)
+}
+
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    <f64 as ComplexField>::sin_cos(x)
+}
+
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
+    <f64 as RealField>::atan2(y, x)
+}
+
+pub(crate) fn powi(x: f64, n: i32) -> f64 {
+    <f64 as ComplexField>::powi(x, n)
+}
+
+/// A complex number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct C {
+    pub(crate) re: f64,
+    pub(crate) im: f64,
+}
+
+impl C {
+    pub(crate) const ZERO: Self = Self { re: 0.0, im: 0.0 };
+    pub(crate) const ONE: Self = Self { re: 1.0, im: 0.0 };
+
+    pub(crate) const fn new(re: f64, im: f64) -> Self {
+        Self { re, im }
+    }
+
+    pub(crate) fn abs(self) -> f64 {
+        hypot(self.re, self.im)
+    }
+
+    pub(crate) fn scale(self, k: f64) -> Self {
+        Self::new(self.re * k, self.im * k)
+    }
+
+    /// `e^{z t}`.
+    pub(crate) fn exp_t(self, t: f64) -> Self {
+        let m = exp(self.re * t);
+        if self.im == 0.0 {
+            return Self::new(m, 0.0);
+        }
+        let (s, c) = sin_cos(self.im * t);
+        Self::new(m * c, m * s)
+    }
+
+    /// `(1 + δ)ᵏ` for `δ = self` and an integer `k ≥ 0`, with `ln(1 + δ)`
+    /// through `ln_1p` so that a node within 1e-9 of one keeps its digits.
+    /// A real node keeps its exact sign (an alternating mode stays exact).
+    pub(crate) fn pow1p(self, k: u64) -> Self {
+        if k == 0 {
+            return Self::ONE;
+        }
+        let n = k as f64;
+        if self.im == 0.0 {
+            let x = 1.0 + self.re;
+            if x == 0.0 {
+                return Self::ZERO;
+            }
+            let log = if x > 0.0 { ln_1p(self.re) } else { ln(-x) };
+            let m = exp(n * log);
+            let negative = x < 0.0 && k % 2 == 1;
+            return Self::new(if negative { -m } else { m }, 0.0);
+        }
+        let (log_r, arg) = self.log1p();
+        let m = exp(n * log_r);
+        let (s, c) = sin_cos(n * arg);
+        Self::new(m * c, m * s)
+    }
+
+    /// `(ln|1 + δ|, arg(1 + δ))`, accurate for small `δ`.
+    pub(crate) fn log1p(self) -> (f64, f64) {
+        let (x, y) = (self.re, self.im);
+        // |1 + δ|² − 1 = 2x + x² + y²
+        (0.5 * ln_1p(2.0 * x + x * x + y * y), atan2(y, 1.0 + x))
+    }
+}
+
+impl Add for C {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self::new(self.re + o.re, self.im + o.im)
+    }
+}
+
+impl Sub for C {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.re - o.re, self.im - o.im)
+    }
+}
+
+impl Mul for C {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+
+impl Div for C {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        // Smith's algorithm: no overflow from squaring the divisor
+        if o.re.abs() >= o.im.abs() {
+            let r = o.im / o.re;
+            let d = o.re + o.im * r;
+            Self::new((self.re + self.im * r) / d, (self.im - self.re * r) / d)
+        } else {
+            let r = o.re / o.im;
+            let d = o.re * r + o.im;
+            Self::new((self.re * r + self.im) / d, (self.im * r - self.re) / d)
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Norms of sampled signals `hₖ = c Φ_dᵏ s₀`: the same eight functions as
+//! the continuous case, with `μᵏ` in place of `e^{λt}`, evaluated at
+//! integers only. Zero crossings and extrema are located between integer
+//! grid points by bisection on the sign of `hₖ` and of the forward
+//! difference `hₖ₊₁ − hₖ`; `Σ|hₖ|` over a run of one sign is the difference
+//! of the tail sums `Tₖ = Σ_{j≥k} hⱼ = c (I − Φ_d)⁻¹ Φ_dᵏ s₀` at its ends. The
+//! work depends on how many decades the loop's time constants span, not on
+//! how many samples its slowest mode lasts.
+
+use super::{Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS};
+
+/// Largest horizon (in samples) that f64 indexes exactly.
+const MAX_HORIZON: f64 = 4.0e15;
+
+/// Norms of sampled `signals`; with `window = Some((N, n))` the first `n`
+/// signals also get their window sums for dwell windows of `N` samples.
+/// `None` when the slowest mode is too slow for an exact horizon in f64.
+pub(crate) fn sequence_norms<const K: usize>(
+    lp: &Loop,
+    signals: &[Signal; K],
+    window: Option<(u64, usize)>,
+) -> Option<[Norms; K]> {
+    let windowed = window.map_or(0, |(_, n)| n.min(K));
+    let dwell = window.map(|(n, _)| n);
+    let (a, d) = (&lp.a, &lp.d);
+    let slow_rate = a.rate.min(d.rate);
+    let rho = a.rho.max(d.rho);
+    let gap = -(-slow_rate).exp_m1(); // 1 − ρ
+    let horizon = (50.0 / slow_rate).max(4.0 / gap + 1.0).ceil();
+    if horizon.is_nan() || horizon > MAX_HORIZON || rho.is_nan() || rho >= 1.0 {
+        return None;
+    }
+    let mut k_end = horizon as u64;
+    let b0 = lp.basis_at(0);
+    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(&signals[i], &b0));
+    let ratio = 1.211_527_658_628_588_4;
+    let pi = core::f64::consts::PI;
+    let osc = |b: &super::Block, k: u64| {
+        (b.omega > 1e-300 && (k as f64) < 50.0 / b.rate).then(|| {
+            let s = pi / (4.0 * b.omega);
+            if s < 1.0 {
+                1
+            } else {
+                s as u64
+            }
+        })
+    };
+    let mut next_w: u64 = 1;
+    let mut windows_open = dwell.is_some();
+    let mut k: u64 = 0;
+    let mut points: u32 = 0;
+    while k < k_end {
+        points += 1;
+        if points > MAX_POINTS {
+            k_end = k;
+            break;
+        }
+        let mut next = ((k as f64) * ratio) as u64;
+        next = next.max(k + 1);
+        for b in [a, d] {
+            if let Some(step) = osc(b, k) {
+                next = next.min(k + step);
+            }
+        }
+        next = next.min(k_end);
+        let b1 = lp.basis_at(next);
+        for (track, s) in tracks.iter_mut().zip(signals.iter()) {
+            advance(lp, track, s, k, next, &b1);
+        }
+        if let (true, Some(n)) = (windows_open, dwell) {
+            loop {
+                // window w covers samples wN − 1 ..= (w+1)N − 1
+                let kb = next_w * n - 1;
+                if kb > next {
+                    break;
+                }
+                let basis = lp.basis_at(kb);
+                for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
+                    if let Some((kc, fc)) = track.pending {
+                        if kc <= kb as f64 {
+                            track.window_max = track.window_max.max(fc);
+                            track.pending = None;
+                        }
+                    }
+                    let v = s.f.at(&basis).abs();
+                    track.windows += track.window_max.max(v);
+                    track.windows_seen += 1.0;
+                    track.window_max = v;
+                }
+                next_w += 1;
+                if next_w > u64::from(MAX_WINDOWS) {
+                    windows_open = false;
+                    for (track, s) in tracks.iter_mut().zip(signals.iter()) {
+                        track.split(s, &basis);
+                    }
+                    break;
+                }
+            }
+        }
+        for track in tracks.iter_mut() {
+            if let Some((_, fc)) = track.pending.take() {
+                track.window_max = track.window_max.max(fc);
+            }
+            track.window_max = track.window_max.max(track.f.abs());
+        }
+        k = next;
+    }
+    let b_end = lp.basis_at(k_end);
+    let dwell = dwell.map(|n| n as f64);
+    Some(core::array::from_fn(|i| {
+        let s = &signals[i];
+        tracks[i].finish(
+            lp,
+            s,
+            s.int.at(&b_end),
+            k_end as f64,
+            dwell,
+            i < windowed,
+            windows_open,
+        )
+    }))
+}
+
+/// The grid interval `(k0, k1]` for one signal.
+fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64; 8]) {
+    let f1 = s.f.at(b1);
+    let df1 = s.df.at(b1);
+    let mut left = (k0, track.f);
+    // the forward difference changes sign: hⱼ at the first such j is an
+    // extremum
+    if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 {
+        let j = first_change(lp, &s.df, k0, k1, track.df < 0.0);
+        if j < k1 {
+            let fc = s.f.at(&lp.basis_at(j));
+            zero_between(lp, track, s, left, (j, fc));
+            track.sup = track.sup.max(fc.abs());
+            track.pending = Some((j as f64, fc.abs()));
+            track.tv += (fc - track.seg_f).abs();
+            track.seg_f = fc;
+            track.segments += 1.0;
+            left = (j, fc);
+        }
+    }
+    zero_between(lp, track, s, left, (k1, f1));
+    if (track.df < 0.0) != (df1 < 0.0) {
+        // the last extremum may sit on k1 itself
+        track.tv += (f1 - track.seg_f).abs();
+        track.seg_f = f1;
+        track.segments += 1.0;
+    }
+    track.f = f1;
+    track.df = df1;
+    track.sup = track.sup.max(f1.abs());
+}
+
+/// Closes the run of one sign at the first sample of the other sign.
+fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64, f64)) {
+    if (a.1 < 0.0) != (b.1 < 0.0) {
+        let m = first_change(lp, &s.f, a.0, b.0, a.1 < 0.0);
+        let int = s.int.at(&lp.basis_at(m));
+        track.l1 += (int - track.seg_int).abs();
+        track.seg_int = int;
+        track.segments += 1.0;
+    }
+}
+
+/// The first `j` in `(lo, hi]` where `m` leaves the sign class
+/// `negative` it has at `lo` (it has left it by `hi`), by bisection.
+fn first_change(lp: &Loop, m: &super::Modal, lo: u64, hi: u64, negative: bool) -> u64 {
+    let (mut lo, mut hi) = (lo, hi);
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if (m.at(&lp.basis_at(mid)) < 0.0) == negative {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
