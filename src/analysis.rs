@@ -44,7 +44,7 @@ use nalgebra::{
 
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
 use crate::math::to_f64;
-use crate::modal::{norms, sequence_norms, Block, Loop, Norms, Time, M4, R4, V4};
+use crate::modal::{cx, norms, sequence_norms, Block, Loop, Norms, Time, M4, R4, V4};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,7 +93,7 @@ where
     // a power of two near 1/big: exact to apply and to undo
     let two: T = convert(2.0);
     let scale = if big > T::zero() {
-        two.powi(-(to_f64(big).log2().ceil() as i32).clamp(-1000, 1000))
+        two.powi(-(cx::ceil(cx::log2(to_f64(big))) as i32).clamp(-1000, 1000))
     } else {
         T::one()
     };
@@ -520,7 +520,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
     pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> Result<T, Error> {
         let s0 = initial_state(initial)?;
         let (kp, ki) = self.gains;
-        let s = self.lp.signal(&quantity.row(kp, ki), &s0);
+        let s = self.lp.signal(&quantity.row(kp, ki), &s0).peak_only();
         if !s.finite() {
             return Err(Error::new("initial", ErrorKind::NonFinite));
         }
@@ -552,7 +552,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         let lp = continuous_loop(self.f64s(), lambda)
             .map_err(|_| Error::new("rate", ErrorKind::NotHurwitz))?;
         let (kp, ki) = self.gains;
-        let s = lp.signal(&quantity.row(kp, ki), &s0);
+        let s = lp.signal(&quantity.row(kp, ki), &s0).peak_only();
         if !s.finite() {
             return Err(Error::new("initial", ErrorKind::NonFinite));
         }
@@ -583,7 +583,8 @@ impl<T: RealField + Copy> ClosedLoop<T> {
             2 => self.lp.signal(&u, &b),
             _ => self
                 .lp
-                .signal(if i < 6 { &u } else { &e }, &starts[(i - 3) % 3]),
+                .signal(if i < 6 { &u } else { &e }, &starts[(i - 3) % 3])
+                .peak_only(),
         });
         let n = norms(&self.lp, &signals, query.class.dwell().map(|tau| (tau, 3)));
         let bounds = [n[0], n[1], n[2]];
@@ -854,7 +855,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
         let [a, _, d] = self.blocks();
         let r = |m: &Matrix2<f64>| {
             let b = Block::new(m, Time::Sampled);
-            (-b.rate()).exp()
+            cx::exp(-b.rate())
         };
         r(&a).max(r(&d))
     }
@@ -896,8 +897,18 @@ impl<T: RealField + Copy> SampledLoop<T> {
         lp: &Loop,
         pairs: &[(R4, V4); K],
         window: Option<(u64, usize)>,
+        full: usize,
     ) -> Result<[Norms; K], Error> {
-        let signals = pairs.map(|(c, s0)| lp.signal(&c, &s0));
+        let mut i = 0;
+        let signals = pairs.map(|(c, s0)| {
+            i += 1;
+            let s = lp.signal(&c, &s0);
+            if i > full {
+                s.peak_only()
+            } else {
+                s
+            }
+        });
         if !signals.iter().all(|s| s.finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
@@ -923,7 +934,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
         let (kp, ki) = self.gains();
         let e4 = V4::new(0.0, 0.0, 0.0, 1.0);
         let pairs = impulse_rows(kp, ki).map(|c| (c, e4));
-        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)))?;
+        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)), 3)?;
         class.bounds(&n, to_f64(self.period))
     }
 
@@ -933,7 +944,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
         match class.dwell() {
             Some(dwell) => {
                 // jumps ≥ dwell apart fall at least ⌈dwell/T⌉ − 1 samples apart
-                let n = (dwell / to_f64(self.period)).ceil() - 1.0;
+                let n = cx::ceil(dwell / to_f64(self.period)) - 1.0;
                 if n.is_nan() || n < 1.0 {
                     return Err(Error::new("dwell", ErrorKind::NonPositive));
                 }
@@ -952,7 +963,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
         let lp = self.lp()?;
         let s0 = initial_state(initial)?;
         let (kp, ki) = self.gains();
-        let n = self.sequence(&lp, &[(quantity.row(kp, ki), s0)], None)?;
+        let n = self.sequence(&lp, &[(quantity.row(kp, ki), s0)], None, 0)?;
         round_up(n[0].sup)
     }
 
@@ -987,7 +998,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
             (e, starts[2]),
             (e, starts[3]),
         ];
-        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)))?;
+        let n = self.sequence(&lp, &pairs, window.map(|n| (n, 3)), 3)?;
         let bounds = [n[0], n[1], n[2]];
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];

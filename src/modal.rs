@@ -37,8 +37,8 @@ pub(crate) mod cx;
 mod dd;
 mod sampled;
 
-use cx::{exp, C};
-use dd::{Kernel, Table};
+use cx::{exp, Scalar, C};
+use dd::{Kernel, Nodes, Table};
 
 pub(crate) use sampled::sequence_norms;
 
@@ -47,12 +47,14 @@ pub(crate) type M4 = Matrix4<f64>;
 pub(crate) type R4 = RowVector4<f64>;
 pub(crate) type V4 = Vector4<f64>;
 
-/// The rounding budget per unit of `ε·(term size)·(conditioning)`. The
-/// divided differences lose at most a few ε each (a constant factor per
-/// level of the recursion, three levels), eigenvalues are accurate to a few
-/// ε relative, coefficients to a few ε of their absolute-value products:
-/// 2¹³ covers that with two orders of magnitude to spare.
-const KAPPA: f64 = 8192.0;
+/// The rounding budget per unit of `ε·(term size)·(conditioning)`: an
+/// estimate, not an interval-arithmetic proof. Eigenvalues are accurate to
+/// a few ε relative; a divided difference loses at most a factor of about
+/// 2.5 per level of the split (three levels) or sums a Taylor series of
+/// positive-majorized terms (about 30ε); coefficients carry their own bound
+/// (`Modal::ka`). That is below 64ε per function relative to its Young
+/// bound; 256 leaves a factor of four.
+const KAPPA: f64 = 256.0;
 
 /// Continuous or sampled time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -154,10 +156,10 @@ impl Block {
             ],
             Time::Sampled => {
                 // 1 − ρ without cancellation: 1 − e^{−a}
-                let g = -(-a).exp_m1();
+                let g = -cx::exp_m1(-a);
                 let rho = self.rho;
                 // sup_k k ρ^{k−1}: 1 for ρ ≤ 1/e, else at most 1/(e ρ a)
-                let s1 = if rho <= (-1.0_f64).exp() {
+                let s1 = if rho <= exp(-1.0) {
                     1.0
                 } else {
                     1.0 / (core::f64::consts::E * rho * a)
@@ -210,9 +212,18 @@ pub(crate) struct Signal {
     df: Modal,
     ddf: Modal,
     int: Modal,
+    /// only the peak is wanted: zero crossings are not located, and the
+    /// integral (or sum) is reported as infinite
+    peak_only: bool,
 }
 
 impl Signal {
+    /// The same signal, for its peak only.
+    pub(crate) fn peak_only(mut self) -> Self {
+        self.peak_only = true;
+        self
+    }
+
     pub(crate) fn finite(&self) -> bool {
         self.f.finite() && self.df.finite() && self.ddf.finite() && self.int.finite()
     }
@@ -234,6 +245,10 @@ pub(crate) struct Loop {
     int: M4,
     /// Young bounds `(sup, integral)` of the eight functions
     young: [(f64, f64); 8],
+    /// the four eigenvalues (or eigenvalues minus one) and their subsets,
+    /// in real arithmetic when all four are real
+    nodes: Nodes<C>,
+    real: Option<Nodes<f64>>,
     /// rounding budget per unit term size
     budget: f64,
 }
@@ -285,6 +300,18 @@ impl Loop {
             up,
             int,
             young,
+            nodes: Nodes::new([ba.nodes[0], ba.nodes[1], bd.nodes[0], bd.nodes[1]]),
+            real: [ba.nodes[0], ba.nodes[1], bd.nodes[0], bd.nodes[1]]
+                .iter()
+                .all(|z| z.im == 0.0)
+                .then(|| {
+                    Nodes::new([
+                        ba.nodes[0].re,
+                        ba.nodes[1].re,
+                        bd.nodes[0].re,
+                        bd.nodes[1].re,
+                    ])
+                }),
             budget: KAPPA * f64::EPSILON * cond,
         };
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
@@ -297,27 +324,12 @@ impl Loop {
         [&self.a, &self.d]
     }
 
-    fn nodes(&self) -> [C; 4] {
-        let [a1, a2] = self.a.nodes;
-        let [d1, d2] = self.d.nodes;
-        [a1, a2, d1, d2]
-    }
-
     /// The eight functions at time `t` (continuous) or sample `k`.
     fn basis_with(&self, kernel: Kernel) -> [f64; 8] {
-        let mut tab = Table::new(self.nodes(), kernel);
-        let mut g = |m: u8| tab.get(m);
-        let half = 0.5;
-        [
-            (g(1) + g(2)).re * half,
-            g(3).re,
-            (g(4) + g(8)).re * half,
-            g(12).re,
-            (g(5) + g(9) + g(6) + g(10)).re * 0.25,
-            (g(13) + g(14)).re * half,
-            (g(7) + g(11)).re * half,
-            g(15).re,
-        ]
+        match &self.real {
+            Some(nodes) => combine(Table::new(nodes, kernel)),
+            None => combine(Table::new(&self.nodes, kernel)),
+        }
     }
 
     pub(crate) fn basis(&self, t: f64) -> [f64; 8] {
@@ -376,6 +388,7 @@ impl Loop {
             df: self.modal(&dc, s0, &dca, &sa),
             ddf: self.modal(&ddc, s0, &ddca, &sa),
             int: self.modal(&ic, s0, &ica, &sa),
+            peak_only: false,
         }
     }
 
@@ -388,43 +401,61 @@ impl Loop {
         (m.size(&sup), m.size(&sum))
     }
 
-    /// `(sup, sum)` from `t` on of each of the eight functions.
+    /// `(sup, sum)` from `t` on of each of the eight functions: the least
+    /// over several valid envelopes `K·tⁿ/n!·e^{−at}` (or `K·C(k, n)·ρ^{k−n}`).
+    /// The coupling functions have, besides the plain convolution of the
+    /// blocks' envelopes, one that integrates out the faster block: with
+    /// `g` the gap between the decay rates, `|ψ(t)| ≤ K_f K_s/g^{n_f+1} ·
+    /// t^{n_s}/n_s! e^{−a_s t}` (sampled: `g = ρ_s − ρ_f`), which stays tight
+    /// when the two blocks' time scales are far apart.
     fn tails(&self, t: f64) -> [(f64, f64); 8] {
         let (a, d) = (&self.a, &self.d);
-        // envelope forms (K, n) per block function
-        let p0 = [(1.0, 0u32), (1.0, 0)];
+        let p0 = |_: &Block| [(1.0, 0u32), (1.0, 0)];
         let p1 = |b: &Block| [(1.0, 1u32), (b.pc, 0)];
-        let rate_ad = a.rate.min(d.rate);
-        let rho_ad = a.rho.max(d.rho);
-        let tail = |forms: &[(f64, u32)], rate: f64, rho: f64| {
+        let tail = |k: f64, n: u32, b: (f64, f64)| match self.time {
+            Time::Continuous => tail_continuous(k, n, b.0, t),
+            Time::Sampled => tail_sampled(k, n, b.1, b.0, t),
+        };
+        let least = |x: (f64, f64), y: (f64, f64)| (x.0.min(y.0), x.1.min(y.1));
+        let none = (f64::INFINITY, f64::INFINITY);
+        let single = |forms: [(f64, u32); 2], b: &Block| {
             forms
                 .iter()
-                .fold((f64::INFINITY, f64::INFINITY), |acc, &(k, n)| {
-                    let (s, l) = match self.time {
-                        Time::Continuous => tail_continuous(k, n, rate, t),
-                        Time::Sampled => tail_sampled(k, n, rho, rate, t),
-                    };
-                    (acc.0.min(s), acc.1.min(l))
-                })
+                .fold(none, |acc, &(k, n)| least(acc, tail(k, n, (b.rate, b.rho))))
+        };
+        let slow = if a.rate <= d.rate { a } else { d };
+        let (fast, fast_is_a) = if a.rate <= d.rate {
+            (d, false)
+        } else {
+            (a, true)
+        };
+        let gap = match self.time {
+            Time::Continuous => fast.rate - slow.rate,
+            Time::Sampled => slow.rho - fast.rho,
         };
         let conv = |x: [(f64, u32); 2], y: [(f64, u32); 2]| {
-            let mut out = [(0.0, 0u32); 4];
-            for (i, &(kx, nx)) in x.iter().enumerate() {
-                for (j, &(ky, ny)) in y.iter().enumerate() {
-                    out[2 * i + j] = (kx * ky, nx + ny + 1);
+            let mut acc = none;
+            for &(kx, nx) in &x {
+                for &(ky, ny) in &y {
+                    acc = least(acc, tail(kx * ky, nx + ny + 1, (slow.rate, slow.rho)));
+                    if gap > 0.0 {
+                        let (nf, ns) = if fast_is_a { (nx, ny) } else { (ny, nx) };
+                        let k = kx * ky / cx::powi(gap, nf as i32 + 1);
+                        acc = least(acc, tail(k, ns, (slow.rate, slow.rho)));
+                    }
                 }
             }
-            out
+            acc
         };
         [
-            tail(&p0, a.rate, a.rho),
-            tail(&p1(a), a.rate, a.rho),
-            tail(&p0, d.rate, d.rho),
-            tail(&p1(d), d.rate, d.rho),
-            tail(&conv(p0, p0), rate_ad, rho_ad),
-            tail(&conv(p0, p1(d)), rate_ad, rho_ad),
-            tail(&conv(p1(a), p0), rate_ad, rho_ad),
-            tail(&conv(p1(a), p1(d)), rate_ad, rho_ad),
+            single(p0(a), a),
+            single(p1(a), a),
+            single(p0(d), d),
+            single(p1(d), d),
+            conv(p0(a), p0(d)),
+            conv(p0(a), p1(d)),
+            conv(p1(a), p0(d)),
+            conv(p1(a), p1(d)),
         ]
     }
 
@@ -441,6 +472,23 @@ impl Loop {
         let fast = self.a.size.max(self.d.size);
         (slow, fast)
     }
+}
+
+/// The eight functions from the divided differences at the subsets of
+/// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`).
+fn combine<S: Scalar>(mut tab: Table<'_, S>) -> [f64; 8] {
+    let mut g = |m: u8| tab.get(m);
+    let half = 0.5;
+    [
+        (g(1) + g(2)).real() * half,
+        g(3).real(),
+        (g(4) + g(8)).real() * half,
+        g(12).real(),
+        (g(5) + g(9) + g(6) + g(10)).real() * 0.25,
+        (g(13) + g(14)).real() * half,
+        (g(7) + g(11)).real() * half,
+        g(15).real(),
+    ]
 }
 
 /// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`.
@@ -470,7 +518,7 @@ fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
 /// be past the peak, `k ≥ n/(1 − ρ)`, else the whole-sequence bounds.
 fn tail_sampled(kc: f64, n: u32, rho: f64, a: f64, k: f64) -> (f64, f64) {
     let nf = f64::from(n);
-    let g = -(-a).exp_m1(); // 1 − ρ
+    let g = -cx::exp_m1(-a); // 1 − ρ
     if k * g < nf + 1.0 {
         // whole sequence: Σ C(j, n) ρ^{j−n} = (1 − ρ)^{−n−1}; sup ≤ that too
         let total = kc / cx::powi(g, n as i32 + 1);
@@ -514,8 +562,11 @@ impl Norms {
 }
 
 /// Most dwell windows evaluated one by one; the rest is bounded by
-/// `∫|f|/τ + ∫|f'|` over them.
-const MAX_WINDOWS: u32 = 512;
+/// `∫|f|/τ + ∫|f'|` over them (each window's peak is at most its mean plus
+/// its variation), which is close to the window-by-window sum once the
+/// windows are short against the loop's time constants, or late enough
+/// that the response has decayed.
+const MAX_WINDOWS: u32 = 48;
 
 /// Most grid points per evaluation; past them the envelope bounds the rest
 /// (sound, looser for a loop that rings for thousands of periods).
@@ -621,7 +672,7 @@ impl Track {
             None => 0.0,
         };
         Norms {
-            l1,
+            l1: if s.peak_only { f64::INFINITY } else { l1 },
             sup: self.sup.max(env_f) + r_f,
             windows,
         }
@@ -733,9 +784,11 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
     let mut left = (t0, track.f);
     // a critical point inside: record it, and look for zeros on each side
     if (track.df < 0.0) != (df1 < 0.0) && track.df != 0.0 {
-        let (c, bc) = root(lp, &s.df, &s.ddf, t0, t1, track.df);
+        let (c, bc) = root(lp, &s.df, &s.ddf, (t0, track.df), (t1, df1));
         let fc = s.f.at(&bc);
-        zero_between(lp, track, s, left, (c, fc));
+        if !s.peak_only {
+            zero_between(lp, track, s, left, (c, fc));
+        }
         track.sup = track.sup.max(fc.abs());
         track.pending = Some((c, fc.abs()));
         track.tv += (fc - track.seg_f).abs();
@@ -743,7 +796,9 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
         track.segments += 1.0;
         left = (c, fc);
     }
-    zero_between(lp, track, s, left, (t1, f1));
+    if !s.peak_only {
+        zero_between(lp, track, s, left, (t1, f1));
+    }
     track.f = f1;
     track.df = df1;
     track.sup = track.sup.max(f1.abs());
@@ -753,7 +808,7 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
 /// the zero.
 fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64, f64)) {
     if a.1 != 0.0 && (a.1 < 0.0) != (b.1 < 0.0) {
-        let (_, bz) = root(lp, &s.f, &s.df, a.0, b.0, a.1);
+        let (_, bz) = root(lp, &s.f, &s.df, a, b);
         let int = s.int.at(&bz);
         track.l1 += (int - track.seg_int).abs();
         track.seg_int = int;
@@ -766,11 +821,17 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64
 /// the shrinking bracket. Tolerance `√ε` relative: a misplaced zero or
 /// extremum changes the norms only in second order (and the antiderivative
 /// differences stay exact wherever the zero is placed within it).
-fn root(lp: &Loop, m: &Modal, dm: &Modal, a: f64, b: f64, fa: f64) -> (f64, [f64; 8]) {
-    let tol = f64::EPSILON.sqrt() * b;
+fn root(
+    lp: &Loop,
+    m: &Modal,
+    dm: &Modal,
+    (a, fa): (f64, f64),
+    (b, fb): (f64, f64),
+) -> (f64, [f64; 8]) {
+    // √ε
+    let tol = 1.490_116_119_384_765_6e-8 * b;
     let (mut lo, mut hi) = (a, b);
     let neg_at_lo = fa < 0.0;
-    let fb = m.at(&lp.basis(b));
     let mut x = b - fb * (b - a) / (fb - fa);
     if !(x > lo && x < hi) {
         x = 0.5 * (lo + hi);

@@ -14,6 +14,18 @@ pub(crate) fn ln(x: f64) -> f64 {
     <f64 as ComplexField>::ln(x)
 }
 
+pub(crate) fn exp_m1(x: f64) -> f64 {
+    <f64 as ComplexField>::exp_m1(x)
+}
+
+pub(crate) fn ceil(x: f64) -> f64 {
+    <f64 as ComplexField>::ceil(x)
+}
+
+pub(crate) fn log2(x: f64) -> f64 {
+    <f64 as ComplexField>::log2(x)
+}
+
 pub(crate) fn ln_1p(x: f64) -> f64 {
     <f64 as ComplexField>::ln_1p(x)
 }
@@ -136,5 +148,75 @@ impl Div for C {
             let d = o.re * r + o.im;
             Self::new((self.re * r + self.im) / d, (self.im * r - self.re) / d)
         }
+    }
+}
+
+/// What the divided differences need of a number: the complex numbers, and
+/// the reals as a fast path when every node is real.
+pub(crate) trait Scalar:
+    Copy + PartialEq + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    const ZERO: Self;
+    const ONE: Self;
+    fn scale(self, k: f64) -> Self;
+    /// `e^{zt}`
+    fn exp_t(self, t: f64) -> Self;
+    /// `(1 + z)ᵏ`
+    fn pow1p(self, k: u64) -> Self;
+    fn modulus(self) -> f64;
+    fn conj(self) -> Self;
+    fn real(self) -> f64;
+    fn is_real(self) -> bool;
+}
+
+impl Scalar for C {
+    const ZERO: Self = C::ZERO;
+    const ONE: Self = C::ONE;
+    fn scale(self, k: f64) -> Self {
+        C::scale(self, k)
+    }
+    fn exp_t(self, t: f64) -> Self {
+        C::exp_t(self, t)
+    }
+    fn pow1p(self, k: u64) -> Self {
+        C::pow1p(self, k)
+    }
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+    fn conj(self) -> Self {
+        C::new(self.re, -self.im)
+    }
+    fn real(self) -> f64 {
+        self.re
+    }
+    fn is_real(self) -> bool {
+        self.im == 0.0
+    }
+}
+
+impl Scalar for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    fn scale(self, k: f64) -> Self {
+        self * k
+    }
+    fn exp_t(self, t: f64) -> Self {
+        exp(self * t)
+    }
+    fn pow1p(self, k: u64) -> Self {
+        C::new(self, 0.0).pow1p(k).re
+    }
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+    fn conj(self) -> Self {
+        self
+    }
+    fn real(self) -> f64 {
+        self
+    }
+    fn is_real(self) -> bool {
+        true
     }
 }

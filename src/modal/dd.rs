@@ -3,7 +3,7 @@
 //! for coinciding nodes.
 //!
 //! A subset whose nodes lie close together, measured on the scale of the
-//! function (`diameter·t ≤ 1` for the exponential, `k·diameter ≤ |centre|/2`
+//! function (`diameter·t ≤ 1/2` for the exponential, `k·diameter ≤ |centre|/4`
 //! for the power), is evaluated by the Taylor series about its centre,
 //! `f[z₁…zₘ] = Σⱼ aⱼ₊ₘ₋₁ hⱼ(z − c)` with `aᵢ` the Taylor coefficients of `f`
 //! and `hⱼ` the complete homogeneous symmetric polynomials: confluent and
@@ -14,7 +14,7 @@
 //! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
 //! per subset.
 
-use super::cx::{powi, C};
+use super::cx::{powi, Scalar};
 
 /// Which function the differences are of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,17 +26,102 @@ pub(crate) enum Kernel {
     Pow(u64),
 }
 
-/// Terms of the Taylor series (`1/24! ≈ 1.6e-24`).
+/// Most terms of the Taylor series (`1/24! ≈ 1.6e-24`).
 const TERMS: usize = 24;
 
-pub(crate) struct Table {
-    nodes: [C; 4],
-    kernel: Kernel,
-    memo: [Option<C>; 16],
+/// Terms enough for a series majorized by `Σ rʲ/j!`, `r ≤ 1`: the first
+/// `J` with `r^J/J! < 2⁻⁶⁰` (the rest then sums below 2⁻⁵⁹ of the first).
+/// Subsets are expanded only for `r ≤ 1/2` (at most 13 terms).
+fn terms(r: f64) -> usize {
+    let mut bound = 1.0;
+    for j in 1..TERMS {
+        bound *= r / j as f64;
+        if bound < 8.7e-19 {
+            return j + 1;
+        }
+    }
+    TERMS
 }
 
-impl Table {
-    pub(crate) fn new(nodes: [C; 4], kernel: Kernel) -> Self {
+/// What does not depend on time about each subset of the nodes: its
+/// members, the farthest pair, the centre and the offsets from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Subset<S> {
+    m: usize,
+    idx: [usize; 4],
+    far: f64,
+    pair: (usize, usize),
+    centre: S,
+    u: [S; 4],
+    /// for a single node: the index of its conjugate, if listed before it
+    conj: Option<usize>,
+}
+
+/// Four nodes with their subsets' geometry, computed once per loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Nodes<S> {
+    nodes: [S; 4],
+    sub: [Subset<S>; 16],
+}
+
+impl<S: Scalar> Nodes<S> {
+    pub(crate) fn new(nodes: [S; 4]) -> Self {
+        let sub = core::array::from_fn(|mask| {
+            let mut idx = [0usize; 4];
+            let mut m = 0;
+            for i in (0..4).filter(|i| mask & (1 << i) != 0) {
+                idx[m] = i;
+                m += 1;
+            }
+            let (mut far, mut pair) = (0.0_f64, (idx[0], idx[1]));
+            let mut centre = S::ZERO;
+            for i in 0..m {
+                centre = centre + nodes[idx[i]];
+                for j in i + 1..m {
+                    let d = (nodes[idx[i]] - nodes[idx[j]]).modulus();
+                    if d > far {
+                        (far, pair) = (d, (idx[i], idx[j]));
+                    }
+                }
+            }
+            let centre = if m > 0 {
+                centre.scale(1.0 / m as f64)
+            } else {
+                S::ZERO
+            };
+            let u = core::array::from_fn(|j| {
+                if j < m {
+                    nodes[idx[j]] - centre
+                } else {
+                    S::ZERO
+                }
+            });
+            let z = nodes[idx[0]];
+            let conj = (m == 1 && !z.is_real())
+                .then(|| (0..idx[0]).find(|&j| nodes[j] == z.conj()))
+                .flatten();
+            Subset {
+                m,
+                idx,
+                far,
+                pair,
+                centre,
+                u,
+                conj,
+            }
+        });
+        Self { nodes, sub }
+    }
+}
+
+pub(crate) struct Table<'a, S> {
+    nodes: &'a Nodes<S>,
+    kernel: Kernel,
+    memo: [Option<S>; 16],
+}
+
+impl<'a, S: Scalar> Table<'a, S> {
+    pub(crate) fn new(nodes: &'a Nodes<S>, kernel: Kernel) -> Self {
         Self {
             nodes,
             kernel,
@@ -45,7 +130,7 @@ impl Table {
     }
 
     /// `f[zᵢ : bit i of mask set]`.
-    pub(crate) fn get(&mut self, mask: u8) -> C {
+    pub(crate) fn get(&mut self, mask: u8) -> S {
         if let Some(v) = self.memo[usize::from(mask)] {
             return v;
         }
@@ -54,57 +139,56 @@ impl Table {
         v
     }
 
-    fn compute(&mut self, mask: u8) -> C {
-        let mut idx = [0usize; 4];
-        let mut m = 0;
-        for (i, slot) in (0..4).filter(|i| mask & (1 << i) != 0).zip(0..) {
-            idx[slot] = i;
-            m += 1;
-        }
-        let z = |j: usize| self.nodes[idx[j]];
+    fn compute(&mut self, mask: u8) -> S {
+        let sub = &self.nodes.sub[usize::from(mask)];
+        let m = sub.m;
         if m == 1 {
+            // a node whose conjugate comes first: its conjugate value
+            if let Some(j) = sub.conj {
+                return self.get(1 << j).conj();
+            }
+            let z = self.nodes.nodes[sub.idx[0]];
             return match self.kernel {
-                Kernel::Exp(t) => z(0).exp_t(t),
-                Kernel::Pow(k) => z(0).pow1p(k),
+                Kernel::Exp(t) => z.exp_t(t),
+                Kernel::Pow(k) => z.pow1p(k),
             };
         }
-        // the farthest pair and the centre
-        let (mut far, mut pi, mut pj) = (0.0_f64, 0, 1);
-        let mut centre = C::ZERO;
-        for i in 0..m {
-            centre = centre + z(i);
-            for j in i + 1..m {
-                let d = (z(i) - z(j)).abs();
-                if d > far {
-                    (far, pi, pj) = (d, i, j);
+        let (far, centre) = (sub.far, sub.centre);
+        // `r` bounds the ratio of successive Taylor terms times j (the
+        // series is majorized by Σ rʲ/j!)
+        let r = match self.kernel {
+            Kernel::Exp(t) => far * t,
+            Kernel::Pow(k) => {
+                let c = (S::ONE + centre).modulus();
+                if far == 0.0 {
+                    0.0
+                } else if c > 0.0 {
+                    (k as f64) * far / c * 2.0
+                } else {
+                    f64::INFINITY
                 }
             }
-        }
-        let centre = centre.scale(1.0 / m as f64);
-        let close = match self.kernel {
-            Kernel::Exp(t) => far * t <= 1.0,
-            Kernel::Pow(k) => far == 0.0 || (k as f64) * far <= 0.5 * (C::ONE + centre).abs(),
         };
-        if close {
-            let u: [C; 4] = core::array::from_fn(|j| if j < m { z(j) - centre } else { C::ZERO });
-            return self.taylor(&u[..m], centre);
+        if r <= 0.5 {
+            return self.taylor(&sub.u[..m], centre, terms(r));
         }
-        let (i, j) = (idx[pi], idx[pj]);
+        let (i, j) = sub.pair;
         let without_j = self.get(mask & !(1 << j));
         let without_i = self.get(mask & !(1 << i));
-        (without_j - without_i) / (self.nodes[i] - self.nodes[j])
+        (without_j - without_i) / (self.nodes.nodes[i] - self.nodes.nodes[j])
     }
 
     /// `Σⱼ aⱼ₊ₘ₋₁ hⱼ(u)` about `centre`, `u` the nodes minus the centre.
-    fn taylor(&self, u: &[C], centre: C) -> C {
+    fn taylor(&self, u: &[S], centre: S, terms: usize) -> S {
         let m = u.len();
         // complete homogeneous symmetric polynomials h_0..h_{TERMS-1} of
-        // the nodes `w` (already scaled for the exponential)
-        let homogeneous = |w: &[C]| {
-            let mut h = [C::ZERO; TERMS];
-            h[0] = C::ONE;
+        // the nodes `w` (already scaled for the exponential); real nodes in
+        // real arithmetic
+        let homogeneous = |w: &[S]| {
+            let mut h = [S::ZERO; TERMS];
+            h[0] = S::ONE;
             for &wi in w {
-                for j in 1..TERMS {
+                for j in 1..terms {
                     h[j] = h[j] + wi * h[j - 1];
                 }
             }
@@ -114,15 +198,15 @@ impl Table {
             Kernel::Exp(t) => {
                 // aᵢ = e^{ct} tⁱ/i!; with v = u·t (|v| ≤ 1):
                 // f[z] = e^{ct} t^{m−1} Σⱼ hⱼ(v)/(j+m−1)!
-                let v: [C; 4] =
-                    core::array::from_fn(|j| if j < m { u[j].scale(t) } else { C::ZERO });
+                let v: [S; 4] =
+                    core::array::from_fn(|j| if j < m { u[j].scale(t) } else { S::ZERO });
                 let h = homogeneous(&v[..m]);
                 let mut coef = 1.0;
                 for i in 1..m {
                     coef /= i as f64;
                 }
-                let mut sum = C::ZERO;
-                for (j, hj) in h.iter().enumerate() {
+                let mut sum = S::ZERO;
+                for (j, hj) in h.iter().take(terms).enumerate() {
                     sum = sum + hj.scale(coef);
                     coef /= (j + m) as f64;
                 }
@@ -131,12 +215,12 @@ impl Table {
             Kernel::Pow(k) => {
                 let n0 = (m - 1) as u64;
                 if k < n0 {
-                    return C::ZERO;
+                    return S::ZERO;
                 }
-                let c = C::ONE + centre;
-                if c == C::ZERO {
+                let c = S::ONE + centre;
+                if c == S::ZERO {
                     // all nodes at zero (a diameter of 0): zᵏ[0,…,0] = [k = m−1]
-                    return if k == n0 { C::ONE } else { C::ZERO };
+                    return if k == n0 { S::ONE } else { S::ZERO };
                 }
                 // aᵢ = C(k, i) c^{k−i}, for i = m−1, m, …
                 let mut binom = 1.0;
@@ -145,9 +229,9 @@ impl Table {
                 }
                 let h = homogeneous(u);
                 let mut a = centre.pow1p(k - n0).scale(binom);
-                let inv_c = C::ONE / c;
-                let mut sum = C::ZERO;
-                for (j, hj) in h.iter().enumerate() {
+                let inv_c = S::ONE / c;
+                let mut sum = S::ZERO;
+                for (j, hj) in h.iter().take(terms).enumerate() {
                     sum = sum + a * *hj;
                     let i = n0 + j as u64; // index of a
                     if i >= k {

@@ -25,8 +25,8 @@ pub(crate) fn sequence_norms<const K: usize>(
     let (a, d) = (&lp.a, &lp.d);
     let slow_rate = a.rate.min(d.rate);
     let rho = a.rho.max(d.rho);
-    let gap = -(-slow_rate).exp_m1(); // 1 − ρ
-    let horizon = (50.0 / slow_rate).max(4.0 / gap + 1.0).ceil();
+    let gap = -super::cx::exp_m1(-slow_rate); // 1 − ρ
+    let horizon = super::cx::ceil((50.0 / slow_rate).max(4.0 / gap + 1.0));
     if horizon.is_nan() || horizon > MAX_HORIZON || rho.is_nan() || rho >= 1.0 {
         return None;
     }
@@ -132,7 +132,9 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
         let j = first_change(lp, &s.df, k0, k1, track.df < 0.0);
         if j < k1 {
             let fc = s.f.at(&lp.basis_at(j));
-            zero_between(lp, track, s, left, (j, fc));
+            if !s.peak_only {
+                zero_between(lp, track, s, left, (j, fc));
+            }
             track.sup = track.sup.max(fc.abs());
             track.pending = Some((j as f64, fc.abs()));
             track.tv += (fc - track.seg_f).abs();
@@ -141,7 +143,9 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
             left = (j, fc);
         }
     }
-    zero_between(lp, track, s, left, (k1, f1));
+    if !s.peak_only {
+        zero_between(lp, track, s, left, (k1, f1));
+    }
     if (track.df < 0.0) != (df1 < 0.0) {
         // the last extremum may sit on k1 itself
         track.tv += (f1 - track.seg_f).abs();

@@ -1,0 +1,575 @@
+//! Issue 8: every certificate is an upper bound, at every valid input, in
+//! f64 and in f32; none is NaN or infinite.
+//!
+//! The references share nothing with the crate's method (divided
+//! differences on a geometric grid): continuous norms come from propagating
+//! the state with nalgebra's matrix exponential (Padé, scaling and
+//! squaring) over piecewise uniform steps, ten per decade of time, 2000 steps
+//! per decade, integrated by Simpson's rule (trapezoids with the zero
+//! interpolated where `h` changes sign); sampled norms are partial sums of
+//! `|c Φ_dᵏ B|` by plain matrix-vector products, which are lower bounds of
+//! the truth. Stated factors: f64 bounds lie within `[1 − 1e-6, 1 + 1e-4]`
+//! of the quadrature (whose own error is below 1e-7 here) and within
+//! `[1, 1 + 1e-4]` of a partial sum or a sampled peak; f32 bounds, computed
+//! internally in f64 and rounded up, obey the same factors against the f64
+//! reference of their own (f32) parameters, widened to `1 + 2e-3` above.
+#![cfg(feature = "std")]
+
+use adrc::{
+    spectrum, ClosedLoop, DisturbanceClass, Quantity, SampledLoop, SaturationQuery, VelocityConfig,
+};
+use nalgebra::{Matrix4, RowVector4, Vector4};
+use proptest::prelude::*;
+
+/// `(∫|h|, max|h| on the samples)` for `h(t) = c e^{Φt} s₀`.
+fn reference(phi: &Matrix4<f64>, c: &RowVector4<f64>, s0: &Vector4<f64>) -> (f64, f64) {
+    let ev = phi.complex_eigenvalues();
+    let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
+    let t0 = 1e-4 / fastest;
+    let t_end = 70.0 / slowest;
+    let mut s = *s0;
+    let mut h0 = (c * s)[0];
+    let (mut l1, mut sup) = (0.0, h0.abs());
+    // [0, t0], then decades
+    let mut a = 0.0;
+    let mut b = t0;
+    while a < t_end {
+        let span = b - a;
+        // resolve the oscillations that are still alive
+        let omega = ev
+            .iter()
+            .filter(|z| -z.re * a < 60.0)
+            .map(|z| z.im.abs())
+            .fold(0.0, f64::max);
+        let mut n = 2000.0_f64.max(span * omega / 0.01).ceil() as usize;
+        n += n % 2;
+        let dt = span / n as f64;
+        let step = (phi * dt).exp();
+        let mut i = 0;
+        while i < n {
+            let s1 = step * s;
+            let s2 = step * s1;
+            let (h1, h2) = ((c * s1)[0], (c * s2)[0]);
+            if (h0 < 0.0) == (h1 < 0.0) && (h1 < 0.0) == (h2 < 0.0) {
+                l1 += dt / 3.0 * (h0.abs() + 4.0 * h1.abs() + h2.abs());
+            } else {
+                // a zero inside: trapezoids on a step 1000 times finer
+                let fine = (phi * (dt / 1000.0)).exp();
+                let mut x = s;
+                let mut hx = h0;
+                for _ in 0..2000 {
+                    x = fine * x;
+                    let hn = (c * x)[0];
+                    l1 += trapezoid(hx, hn, dt / 1000.0);
+                    hx = hn;
+                }
+            }
+            sup = sup.max(h1.abs()).max(h2.abs());
+            s = s2;
+            h0 = h2;
+            i += 2;
+        }
+        a = b;
+        b = (b * 10.0).min(t_end);
+    }
+    (l1, sup)
+}
+
+/// `∫|h|` over one step from linear interpolation, split at a zero.
+fn trapezoid(a: f64, b: f64, dt: f64) -> f64 {
+    if (a < 0.0) == (b < 0.0) {
+        0.5 * dt * (a.abs() + b.abs())
+    } else {
+        let z = a.abs() / (a.abs() + b.abs());
+        0.5 * dt * (z * a.abs() + (1.0 - z) * b.abs())
+    }
+}
+
+/// The three impulse-response rows and their references for a loop given
+/// by its numbers: `[(∫|x̃₂|, sup), (∫|e|, sup), (∫|u+d|, sup)]`.
+fn references(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> [(f64, f64); 3] {
+    #[rustfmt::skip]
+    let phi = Matrix4::new(
+        0.0,     1.0,     0.0, 0.0,
+        -ki / b, -kp / b, 0.0, -1.0 / b,
+        0.0,     0.0,     -l,  1.0 / b,
+        0.0,     0.0,     -eta, 0.0,
+    );
+    let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+    [
+        RowVector4::new(0.0, 0.0, 0.0, 1.0),
+        RowVector4::new(0.0, 1.0, 0.0, 0.0),
+        RowVector4::new(ki, kp, 0.0, 1.0),
+    ]
+    .map(|c| reference(&phi, &c, &input))
+}
+
+const RATE: DisturbanceClass<f64> = DisturbanceClass::BoundedRate { rate: 1.0 };
+const VARIATION: DisturbanceClass<f64> = DisturbanceClass::BoundedVariation { variation: 1.0 };
+
+/// Checks a loop's rate and variation bounds (as f64) against the
+/// reference; `above` is the allowed factor above it.
+fn check(name: &str, got: [[f64; 2]; 3], want: [(f64, f64); 3], above: f64) {
+    check_within(name, got, want, 1e-6, above);
+}
+
+/// As [`check`], with `below` the reference's own relative accuracy.
+fn check_within(name: &str, got: [[f64; 2]; 3], want: [(f64, f64); 3], below: f64, above: f64) {
+    for (q, (g, w)) in ["x̃₂", "e", "u+d"].iter().zip(got.iter().zip(want)) {
+        let (l1, sup) = (g[0], g[1]);
+        assert!(
+            l1 >= w.0 * (1.0 - below) && l1 <= w.0 * (1.0 + above),
+            "{name} ∫|{q}|: bound {l1:e}, reference {:e}",
+            w.0
+        );
+        // the reference peak is a maximum over samples: a lower bound
+        assert!(
+            sup >= w.1 * (1.0 - 1e-12) && sup <= w.1 * (1.0 + above),
+            "{name} sup|{q}|: bound {sup:e}, reference {:e}",
+            w.1
+        );
+    }
+}
+
+fn bounds64(lp: &ClosedLoop<f64>) -> [[f64; 2]; 3] {
+    let r = lp.ultimate_bounds(&RATE).unwrap();
+    let v = lp.ultimate_bounds(&VARIATION).unwrap();
+    [
+        [r.estimation, v.estimation],
+        [r.tracking, v.tracking],
+        [r.effort, v.effort],
+    ]
+}
+
+fn bounds32(lp: &ClosedLoop<f32>) -> [[f64; 2]; 3] {
+    let r = lp
+        .ultimate_bounds(&DisturbanceClass::BoundedRate { rate: 1.0 })
+        .unwrap();
+    let v = lp
+        .ultimate_bounds(&DisturbanceClass::BoundedVariation { variation: 1.0 })
+        .unwrap();
+    let f = f64::from;
+    [
+        [f(r.estimation), f(v.estimation)],
+        [f(r.tracking), f(v.tracking)],
+        [f(r.effort), f(v.effort)],
+    ]
+}
+
+/// `b = 0.2`, `ω_c = 10`, `ω_o = 10(1 + δ)`: the bandwidth tuning where the
+/// issue found bounds 46 % too low (f64, δ = 1e-5) and 42 % (f32, δ = 5e-8).
+fn near_double(delta: f64) -> [f64; 5] {
+    let (b, wc) = (0.2, 10.0);
+    let wo = wc * (1.0 + delta);
+    [b, 2.0 * b * wc, b * wc * wc, 2.0 * wo, b * wo * wo]
+}
+
+#[test]
+fn near_double_poles_f64() {
+    let mut deltas = vec![0.0];
+    deltas.extend((0..=32).map(|i| 10f64.powf(-16.0 + 0.5 * f64::from(i))));
+    for delta in deltas {
+        let [b, kp, ki, l, eta] = near_double(delta);
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        let got = bounds64(&lp);
+        check(
+            &format!("δ = {delta:e}"),
+            got,
+            references(b, kp, ki, l, eta),
+            1e-4,
+        );
+        if delta < 1e-6 {
+            // the issue's value for the tracking bound
+            assert!((got[1][0] - 0.04705).abs() < 5e-5, "{delta}: {}", got[1][0]);
+        }
+    }
+}
+
+#[test]
+fn near_double_poles_f32() {
+    let mut deltas = vec![0.0];
+    deltas.extend((0..=16).map(|i| 10f64.powf(-16.0 + f64::from(i))));
+    deltas.extend([5e-8, 1e-3]);
+    for delta in deltas {
+        let p = near_double(delta).map(|v| v as f32);
+        let lp = ClosedLoop::new(p[0], p[1], p[2], p[3], p[4]).unwrap();
+        // the reference of the f32 loop's own parameters
+        let [b, kp, ki, l, eta] = p.map(f64::from);
+        check(
+            &format!("f32 δ = {delta:e}"),
+            bounds32(&lp),
+            references(b, kp, ki, l, eta),
+            2e-3,
+        );
+    }
+}
+
+/// The issue's very slow observers: 3.2e-17 and 1.1e-20 were returned.
+/// Ten decades between the controller's and the observer's time scales
+/// cost the quadrature digits (its matrix exponentials over steps of 1e5 s
+/// carry errors of ε·‖Φ dt‖), so it is trusted to 1e-4 here; the bounds are
+/// also held to the analytic values (2/kI, and 2/(e·100) for `u + d` of the
+/// second loop, whose controller has a double pole at −100) to 5e-2. The
+/// stated factor is 5e-2 above: the integral action makes the eight-function
+/// form cancel by eight to ten orders of magnitude here, and the rounding
+/// budget, charged on the size of the cancelling terms, adds up to 1.9e-2
+/// relative (measured; `u + d` of the second loop).
+#[test]
+fn very_slow_observers() {
+    for ([b, kp, ki, l, eta], tracking) in [
+        ([1e-3, 2e-3, 1e-3, 2e-8, 1e-19], 2000.0),
+        ([1.0, 200.0, 1e4, 2e-8, 1e-16], 2e-4),
+    ] {
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        let got = bounds64(&lp);
+        check_within(
+            &format!("{b} {kp}"),
+            got,
+            references(b, kp, ki, l, eta),
+            1e-4,
+            5e-2,
+        );
+        assert!(
+            (got[1][0] - tracking).abs() < 5e-2 * tracking,
+            "{}",
+            got[1][0]
+        );
+        if kp == 200.0 {
+            let want = 2.0 / (100.0 * std::f64::consts::E);
+            assert!((got[2][0] - want).abs() < 5e-2 * want, "{}", got[2][0]);
+        }
+        // f32 agrees (computed in f64 from its own parameters)
+        let lp32 = ClosedLoop::new(b as f32, kp as f32, ki as f32, l as f32, eta as f32).unwrap();
+        let got32 = bounds32(&lp32);
+        assert!(
+            (got32[1][0] - tracking).abs() < 5e-2 * tracking,
+            "{}",
+            got32[1][0]
+        );
+    }
+}
+
+#[test]
+fn the_papers_loops() {
+    let cfg = VelocityConfig::<f64>::paper_experiment();
+    for (name, lp, numbers) in [
+        (
+            "robot angular",
+            cfg.angular.closed_loop().unwrap(),
+            [0.2, 0.85, 0.1, 71.34, 254.47],
+        ),
+        (
+            "robot linear",
+            cfg.linear.closed_loop().unwrap(),
+            [7.7, 30.09, 0.24, 71.34, 254.47],
+        ),
+        (
+            "4.1 D1",
+            ClosedLoop::new(0.2, 4.2, 4.0, 10_500.0, 1e6).unwrap(),
+            [0.2, 4.2, 4.0, 10_500.0, 1e6],
+        ),
+        (
+            "4.1 D2",
+            ClosedLoop::new(0.2, 82.0, 800.0, 10_500.0, 1e6).unwrap(),
+            [0.2, 82.0, 800.0, 10_500.0, 1e6],
+        ),
+        (
+            "4.1 A3,1",
+            ClosedLoop::new(0.2, 2.02, 0.2, 10_000.0, 600.0).unwrap(),
+            [0.2, 2.02, 0.2, 10_000.0, 600.0],
+        ),
+    ] {
+        let [b, kp, ki, l, eta] = numbers;
+        check(name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Loops over twelve decades of gains: `b` over four decades, the
+    /// controller's and observer's natural frequencies over six each
+    /// (independently), damping from 0.1 to 3.
+    #[test]
+    fn random_loops_are_bounded_from_above(
+        lb in -2.0..2.0_f64,
+        lwc in -3.0..3.0_f64,
+        lwo in -3.0..3.0_f64,
+        zc in 0.1..3.0_f64,
+        zo in 0.1..3.0_f64,
+    ) {
+        let (b, wc, wo) = (10f64.powf(lb), 10f64.powf(lwc), 10f64.powf(lwo));
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        check(&format!("{b} {kp} {ki} {l} {eta}"), bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
+    }
+}
+
+/// `Σ_{k<K} |c Φ_dᵏ s₀|` and the largest term: lower bounds of the truth.
+fn partial_sums(sampled: &SampledLoop<f64>, c: &RowVector4<f64>, k: usize) -> (f64, f64) {
+    let phi = sampled.matrix();
+    let mut s = Vector4::new(0.0, 0.0, 0.0, 1.0);
+    let (mut sum, mut sup) = (0.0, 0.0_f64);
+    for _ in 0..k {
+        let h = (c * s)[0].abs();
+        sum += h;
+        sup = sup.max(h);
+        s = phi * s;
+    }
+    (sum, sup)
+}
+
+fn check_sampled(name: &str, sampled: &SampledLoop<f64>, kp: f64, ki: f64, horizon: usize) {
+    let t = sampled.period();
+    let rate = sampled.ultimate_bounds(&RATE).unwrap();
+    let var = sampled.ultimate_bounds(&VARIATION).unwrap();
+    for (q, c, l1, sup) in [
+        (
+            "x̃₂",
+            RowVector4::new(0.0, 0.0, 0.0, 1.0),
+            rate.estimation,
+            var.estimation,
+        ),
+        (
+            "e",
+            RowVector4::new(0.0, 1.0, 0.0, 0.0),
+            rate.tracking,
+            var.tracking,
+        ),
+        (
+            "u+d",
+            RowVector4::new(ki, kp, 0.0, 1.0),
+            rate.effort,
+            var.effort,
+        ),
+    ] {
+        let (sum, peak) = partial_sums(sampled, &c, horizon);
+        // rate bounds are T·Σ|h|
+        let sum = sum * t;
+        assert!(
+            l1 >= sum * (1.0 - 1e-12) && l1 <= sum * (1.0 + 1e-4),
+            "{name} Σ|{q}|: bound {l1:e}, partial sum {sum:e}"
+        );
+        assert!(
+            sup >= peak * (1.0 - 1e-12) && sup <= peak * (1.0 + 1e-4),
+            "{name} max|{q}|: bound {sup:e}, reference {peak:e}"
+        );
+    }
+}
+
+/// `ω_c = 1.5e-4` rad/s at `T = 0.01` s (the issue's 49 s call), with a
+/// forward-Euler observer of bandwidth 10 rad/s: about 3e7 samples to
+/// settle, certified from a grid of a few hundred.
+#[test]
+fn slow_sampled_loop_is_quick_and_right() {
+    let (b, wc, wo, t) = (1.0, 1.5e-4, 10.0, 0.01);
+    let (kp, ki) = (2.0 * wc * b, wc * wc * b);
+    let (l1, l2) = (2.0 * wo * t, b * wo * wo * t);
+    let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l1, l2);
+    let start = std::time::Instant::now();
+    let query = SaturationQuery {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 1.0,
+            jump: 1.0,
+            dwell: 0.5,
+        },
+        disturbance_bound: Some(1.0),
+        input_limit: 10.0,
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+    };
+    let verdict = sampled.compatibility(&query).unwrap();
+    let elapsed = start.elapsed();
+    assert!(elapsed.as_secs_f64() < 0.5, "{elapsed:?}");
+    assert!(verdict.worst_input.unwrap().is_finite());
+    // 70 time constants of the slow mode (1/(ω_c T) samples each)
+    let horizon = (70.0 / (wc * t)) as usize;
+    check_sampled("slow", &sampled, kp, ki, horizon);
+}
+
+#[test]
+fn sampled_loops_against_partial_sums() {
+    for discretization_zoh in [false, true] {
+        let mut cfg = VelocityConfig::<f64>::paper_experiment().angular;
+        if discretization_zoh {
+            cfg.eso.discretization = adrc::Discretization::ZeroOrderHold;
+        }
+        let sampled = cfg.sampled_loop().unwrap();
+        check_sampled("robot angular", &sampled, 0.85, 0.1, 200_000);
+    }
+    // near-double poles, sampled by hand with a forward-Euler observer
+    for delta in [0.0, 1e-12, 1e-8, 1e-5, 1e-2] {
+        let [b, kp, ki, l, eta] = near_double(delta);
+        let t = 0.005;
+        let sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        check_sampled(&format!("δ = {delta:e}"), &sampled, kp, ki, 200_000);
+    }
+    // an alternating observer mode (l·T > 1) and an oscillating one
+    for (l, eta) in [(150.0, 20.0), (30.0, 300.0)] {
+        let t = 0.01;
+        let sampled = SampledLoop::new(0.2, 0.85, 0.1, t, l * t, eta * t);
+        assert!(sampled.spectral_radius() < 1.0);
+        check_sampled(&format!("l = {l}"), &sampled, 0.85, 0.1, 200_000);
+    }
+}
+
+/// `Ok` never holds NaN or infinity: every public certificate on every
+/// finite input either refuses or returns finite numbers.
+fn all_finite(b: f64, kp: f64, ki: f64, l: f64, eta: f64, scale: f64, dwell: f64) {
+    let classes = [
+        DisturbanceClass::BoundedRate { rate: scale },
+        DisturbanceClass::BoundedVariation { variation: scale },
+        DisturbanceClass::RateAndJumps {
+            rate: scale,
+            jump: scale,
+            dwell,
+        },
+    ];
+    let fin = |x: f64| {
+        assert!(
+            x.is_finite(),
+            "{b} {kp} {ki} {l} {eta} {scale} {dwell}: {x}"
+        )
+    };
+    let check_bounds = |r: adrc::Bounds<f64>| {
+        fin(r.estimation);
+        fin(r.tracking);
+        fin(r.effort);
+    };
+    let query = |class| SaturationQuery {
+        class,
+        disturbance_bound: Some(scale),
+        input_limit: 1.0,
+        initial_error: scale,
+        initial_estimation_error: [scale, scale],
+    };
+    let check_compat = |c: adrc::Compatibility<f64>| {
+        check_bounds(c.bounds);
+        fin(c.transient_effort);
+        fin(c.peak_error);
+        c.worst_input.map(fin);
+        c.margin.map(fin);
+        c.max_initial_error.map(fin);
+    };
+    let s0 = Vector4::new(scale, scale, scale, scale);
+    if let Ok(lp) = ClosedLoop::new(b, kp, ki, l, eta) {
+        for class in classes {
+            if let Ok(r) = lp.ultimate_bounds(&class) {
+                check_bounds(r);
+            }
+            if let Ok(c) = lp.compatibility(&query(class)) {
+                check_compat(c);
+            }
+        }
+        if let Ok(p) = lp.peak(Quantity::Effort, &s0) {
+            fin(p);
+        }
+        let s = lp.spectrum();
+        fin(s.decay_rate);
+        if let Ok(m) = lp.transient_gain(Quantity::TrackingError, &s0, 0.5 * s.decay_rate) {
+            fin(m);
+        }
+    }
+    let t = 0.01;
+    let sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+    for class in classes {
+        if let Ok(r) = sampled.ultimate_bounds(&class) {
+            check_bounds(r);
+        }
+        if let Ok(c) = sampled.compatibility(&query(class)) {
+            check_compat(c);
+        }
+    }
+    if let Ok(p) = sampled.peak(Quantity::TrackingError, &s0) {
+        fin(p);
+    }
+}
+
+#[test]
+fn the_issues_non_finite_cases_are_refused() {
+    // accepted before, and Ok(NaN) from every bound
+    let err = ClosedLoop::new(0.2, 1e284, 0.1, 71.34, 254.47).unwrap_err();
+    assert_eq!(
+        (err.parameter, err.kind),
+        ("kp", adrc::ErrorKind::NonFinite)
+    );
+    all_finite(0.2, 1e284, 0.1, 71.34, 254.47, 1.0, 1.0);
+    // a dwell of 1e-300 (NaN before): a huge but finite bound, or a refusal
+    let lp = VelocityConfig::<f64>::paper_experiment()
+        .angular
+        .closed_loop()
+        .unwrap();
+    let class = DisturbanceClass::RateAndJumps {
+        rate: 1.0,
+        jump: 1.0,
+        dwell: 1e-300,
+    };
+    match lp.ultimate_bounds(&class) {
+        Ok(b) => assert!(b.estimation.is_finite() && b.estimation > 1e200, "{b:?}"),
+        Err(e) => assert_eq!(e.kind, adrc::ErrorKind::NonFinite),
+    }
+    all_finite(0.2, 0.85, 0.1, 71.34, 254.47, 1.0, 1e-300);
+    // a bound beyond f64's range is refused, naming the class constant
+    let huge = DisturbanceClass::BoundedRate { rate: 1e308 };
+    let slow = ClosedLoop::new(1e-3, 2e-3, 1e-3, 2e-8, 1e-19).unwrap();
+    assert_eq!(slow.ultimate_bounds(&huge).unwrap_err().parameter, "rate");
+    // in f32, a bound beyond f32's range is refused too
+    let lp32 = ClosedLoop::new(1e-3_f32, 2e-3, 1e-3, 2e-8, 1e-19).unwrap();
+    assert!(lp32
+        .ultimate_bounds(&DisturbanceClass::BoundedRate { rate: 1e36_f32 })
+        .is_err());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn no_ok_result_is_nan_or_infinite(
+        e in prop::array::uniform5(-300.0..300.0_f64),
+        scale in -300.0..300.0_f64,
+        dwell in -300.0..3.0_f64,
+    ) {
+        let p = e.map(|x| 10f64.powf(x));
+        all_finite(p[0], p[1], p[2], p[3], p[4], 10f64.powf(scale), 10f64.powf(dwell));
+    }
+
+    #[test]
+    fn no_ok_result_is_nan_or_infinite_near_the_paper(
+        e in prop::array::uniform5(-30.0..30.0_f64),
+        dwell in -300.0..3.0_f64,
+    ) {
+        let base = [0.2, 0.85, 0.1, 71.34, 254.47];
+        let p: Vec<f64> = base.iter().zip(e).map(|(b, x)| b * 10f64.powf(x)).collect();
+        all_finite(p[0], p[1], p[2], p[3], p[4], 1.0, 10f64.powf(dwell));
+    }
+}
+
+#[test]
+fn spectrum_is_never_nan() {
+    let big = 1e308_f64;
+    for m in [
+        Matrix4::from_element(big),
+        Matrix4::new(
+            big, -big, 0.0, 1.0, big, big, 1.0, 0.0, 0.0, 0.0, -big, big, 0.0, 0.0, -big, -big,
+        ),
+        Matrix4::from_diagonal(&Vector4::new(-big, big, 1e-308, -1.0)),
+    ] {
+        if let Some(s) = spectrum(&m) {
+            assert!(s
+                .eigenvalues
+                .iter()
+                .all(|z| z.re.is_finite() && z.im.is_finite()));
+            assert!(s.decay_rate.is_finite());
+        }
+    }
+    // a diagonal matrix near the top of the range keeps its eigenvalues
+    // (the small ones to the precision left after scaling by 2^-1024)
+    let d = Matrix4::from_diagonal(&Vector4::new(-1e308, 1e307, -3.0, 2.0));
+    let s = spectrum(&d).unwrap();
+    let mut re: Vec<f64> = s.eigenvalues.iter().map(|z| z.re).collect();
+    re.sort_by(f64::total_cmp);
+    for (got, want) in re.iter().zip([-1e308, -3.0, 2.0, 1e307]) {
+        assert!((got - want).abs() <= 1e-12 * want.abs(), "{got} vs {want}");
+    }
+}
