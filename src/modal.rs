@@ -82,6 +82,8 @@ pub(crate) struct Block {
     omega: f64,
     /// largest `|λ|` (continuous)
     size: f64,
+    /// how long the oscillating nodes last (50 of their time constants)
+    osc_life: f64,
 }
 
 impl Block {
@@ -102,11 +104,18 @@ impl Block {
                 pc: if complex || sep == 0.0 { pc } else { 1.0 / sep },
                 omega: nodes[0].im.abs(),
                 size: nodes[0].abs().max(nodes[1].abs()),
+                osc_life: 50.0 / -nodes[0].re.max(nodes[1].re),
             },
             Time::Sampled => {
                 let logs = nodes.map(|z| z.log1p());
                 let log_rho = logs[0].0.max(logs[1].0);
                 let omega = logs[0].1.abs().max(logs[1].1.abs());
+                // a negative real node alternates (arg π) only while it lasts
+                let osc_life = logs
+                    .iter()
+                    .filter(|l| l.1 != 0.0)
+                    .map(|l| 50.0 / -l.0)
+                    .fold(0.0, f64::max);
                 Self {
                     nodes,
                     n,
@@ -115,6 +124,7 @@ impl Block {
                     pc,
                     omega,
                     size: 0.0,
+                    osc_life,
                 }
             }
         }
@@ -568,9 +578,13 @@ impl Norms {
 /// that the response has decayed.
 const MAX_WINDOWS: u32 = 48;
 
-/// Most grid points per evaluation; past them the envelope bounds the rest
-/// (sound, looser for a loop that rings for thousands of periods).
-const MAX_POINTS: u32 = 8192;
+/// Most evaluations of the eight functions per call (grid points, window
+/// boundaries, root-finding steps): past them the envelope bounds the rest.
+/// That keeps every call's time bounded whatever the loop, at the price of
+/// a looser, still sound, bound for the rare loop that needs more: one
+/// ringing for hundreds of periods, or with time constants spread over
+/// dozens of decades.
+const MAX_POINTS: u32 = 4096;
 
 /// Streaming state of one signal along the grid.
 struct Track {
@@ -587,6 +601,8 @@ struct Track {
     segments: f64,
     /// critical point found in the current grid interval: `(t, |f|)`
     pending: Option<(f64, f64)>,
+    /// evaluations spent locating zeros and extrema
+    work: u32,
     window_max: f64,
     windows: f64,
     windows_seen: f64,
@@ -608,6 +624,7 @@ impl Track {
             sup: f.abs(),
             segments: 0.0,
             pending: None,
+            work: 0,
             window_max: f.abs(),
             windows: 0.0,
             windows_seen: 0.0,
@@ -699,8 +716,7 @@ pub(crate) fn norms<const K: usize>(
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
     // oscillating blocks: at most π/4 rad of phase per step while they last
-    let osc =
-        |b: &Block, t: f64| (b.omega > 0.0 && t < 50.0 / b.rate).then(|| pi / (4.0 * b.omega));
+    let osc = |b: &Block, t: f64| (b.omega > 0.0 && t < b.osc_life).then(|| pi / (4.0 * b.omega));
     let mut next_k: u32 = 1;
     let mut windows_open = dwell.is_some();
 
@@ -708,7 +724,7 @@ pub(crate) fn norms<const K: usize>(
     let mut points: u32 = 0;
     while t < t_end {
         points += 1;
-        if points > MAX_POINTS {
+        if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
             t_end = t;
             break;
         }
@@ -730,6 +746,7 @@ pub(crate) fn norms<const K: usize>(
                     break;
                 }
                 let basis = lp.basis(tb);
+                points += 1;
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
                     if let Some((tc, fc)) = track.pending {
                         if tc < tb {
@@ -784,8 +801,24 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
     let mut left = (t0, track.f);
     // a critical point inside: record it, and look for zeros on each side
     if (track.df < 0.0) != (df1 < 0.0) && track.df != 0.0 {
-        let (c, bc) = root(lp, &s.df, &s.ddf, (t0, track.df), (t1, df1));
+        let (c, bc) = root(
+            lp,
+            &s.df,
+            &s.ddf,
+            (t0, track.df),
+            (t1, df1),
+            &mut track.work,
+        );
         let fc = s.f.at(&bc);
+        // the peak found, plus what an extremum misplaced by the Newton
+        // distance |f'/f''| may hide (|f'|·δ)
+        let (d1, d2) = (s.df.at(&bc).abs(), s.ddf.at(&bc).abs());
+        let hidden = if d2 > 0.0 {
+            d1 * d1 / d2
+        } else {
+            d1 * (t1 - t0)
+        };
+        track.sup = track.sup.max(fc.abs() + hidden + d1 * 1.5e-8 * t1);
         if !s.peak_only {
             zero_between(lp, track, s, left, (c, fc));
         }
@@ -808,25 +841,33 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
 /// the zero.
 fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64, f64)) {
     if a.1 != 0.0 && (a.1 < 0.0) != (b.1 < 0.0) {
-        let (_, bz) = root(lp, &s.f, &s.df, a, b);
+        let (_, bz) = root(lp, &s.f, &s.df, a, b, &mut track.work);
         let int = s.int.at(&bz);
-        track.l1 += (int - track.seg_int).abs();
+        // a zero misplaced by the Newton distance δ = |f/f'| lowers the sum
+        // by at most 2(|f|δ + |f'|δ²)
+        let (f, d) = (s.f.at(&bz).abs(), s.df.at(&bz).abs());
+        let lost = if d > 0.0 {
+            4.0 * f * f / d
+        } else {
+            2.0 * f * (b.0 - a.0)
+        };
+        track.l1 += (int - track.seg_int).abs() + lost + 2.0 * f * 1.5e-8 * b.0;
         track.seg_int = int;
         track.segments += 1.0;
     }
 }
 
-/// A root of `m` in `[a, b]` where `m(a) = fa` and `m(b)` have opposite
-/// signs, with the basis at the root: Newton's method on `dm` kept inside
-/// the shrinking bracket. Tolerance `√ε` relative: a misplaced zero or
-/// extremum changes the norms only in second order (and the antiderivative
-/// differences stay exact wherever the zero is placed within it).
+/// A root of `m` in `[a, b]` where `m(a) = fa` and `m(b) = fb` have
+/// opposite signs, with the basis at the root: Newton's method on `dm` kept
+/// inside the shrinking bracket, to `√ε` relative. What a misplaced root
+/// costs is added back by the callers.
 fn root(
     lp: &Loop,
     m: &Modal,
     dm: &Modal,
     (a, fa): (f64, f64),
     (b, fb): (f64, f64),
+    work: &mut u32,
 ) -> (f64, [f64; 8]) {
     // √ε
     let tol = 1.490_116_119_384_765_6e-8 * b;
@@ -838,6 +879,7 @@ fn root(
     }
     let mut bx = lp.basis(x);
     for _ in 0..100 {
+        *work += 1;
         let f = m.at(&bx);
         if f == 0.0 {
             break;

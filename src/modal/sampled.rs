@@ -36,7 +36,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
     let osc = |b: &super::Block, k: u64| {
-        (b.omega > 1e-300 && (k as f64) < 50.0 / b.rate).then(|| {
+        (b.omega > 1e-300 && (k as f64) < b.osc_life).then(|| {
             let s = pi / (4.0 * b.omega);
             if s < 1.0 {
                 1
@@ -51,7 +51,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut points: u32 = 0;
     while k < k_end {
         points += 1;
-        if points > MAX_POINTS {
+        if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
             k_end = k;
             break;
         }
@@ -75,6 +75,7 @@ pub(crate) fn sequence_norms<const K: usize>(
                     break;
                 }
                 let basis = lp.basis_at(kb);
+                points += 1;
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
                     if let Some((kc, fc)) = track.pending {
                         if kc <= kb as f64 {
@@ -129,8 +130,9 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
     // the forward difference changes sign: hⱼ at the first such j is an
     // extremum
     if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 {
-        let j = first_change(lp, &s.df, k0, k1, track.df < 0.0);
+        let j = first_change(lp, &s.df, k0, k1, track.df < 0.0, &mut track.work);
         if j < k1 {
+            track.work += 1;
             let fc = s.f.at(&lp.basis_at(j));
             if !s.peak_only {
                 zero_between(lp, track, s, left, (j, fc));
@@ -160,7 +162,8 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
 /// Closes the run of one sign at the first sample of the other sign.
 fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64, f64)) {
     if (a.1 < 0.0) != (b.1 < 0.0) {
-        let m = first_change(lp, &s.f, a.0, b.0, a.1 < 0.0);
+        let m = first_change(lp, &s.f, a.0, b.0, a.1 < 0.0, &mut track.work);
+        track.work += 1;
         let int = s.int.at(&lp.basis_at(m));
         track.l1 += (int - track.seg_int).abs();
         track.seg_int = int;
@@ -170,9 +173,17 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64
 
 /// The first `j` in `(lo, hi]` where `m` leaves the sign class
 /// `negative` it has at `lo` (it has left it by `hi`), by bisection.
-fn first_change(lp: &Loop, m: &super::Modal, lo: u64, hi: u64, negative: bool) -> u64 {
+fn first_change(
+    lp: &Loop,
+    m: &super::Modal,
+    lo: u64,
+    hi: u64,
+    negative: bool,
+    work: &mut u32,
+) -> u64 {
     let (mut lo, mut hi) = (lo, hi);
     while hi - lo > 1 {
+        *work += 1;
         let mid = lo + (hi - lo) / 2;
         if (m.at(&lp.basis_at(mid)) < 0.0) == negative {
             lo = mid;
