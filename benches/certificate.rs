@@ -1,86 +1,100 @@
-//! Cost of a full certificate for one channel (all uniform bounds plus the
-//! saturation-compatibility test, one call), against a fixed-step baseline
-//! computing just one of its integrals.
+//! Cost of a full certificate for one channel (the saturation-compatibility
+//! test: three impulse responses with dwell windows plus six transient
+//! peaks, one call), continuous and sampled, against the method the crate
+//! used before issue 8, in the same run.
 //!
 //! `cargo bench --bench certificate`
 //!
-//! The baseline propagates `e^{Φt}B` exactly on a uniform grid and applies
-//! the trapezoid rule to `|e(t)|` for the paper's stiff Section 4.1 loop
-//! (poles from −10 to −10⁴): the step must resolve the fast pole, the
-//! horizon the slow one. Its error against the certificate's value is
-//! printed once, so the ratio compares like with like.
+//! The old method lives in `benches/old/` (a copy of the modal decoupling
+//! with pole-collision extrapolation and of the sample-by-sample sums, as of
+//! commit d8fa1d8), timed on the same loops for the same nine norms. The
+//! old sampled method is timed on the slow loop with a single sample
+//! (criterion's minimum is ten): one call takes seconds.
+//!
+//! Cases: the paper's robot (angular channel, Section 5), the stiff Section
+//! 4.1 loop (observer poles at −500 and −10⁴), and the worst kind of valid
+//! loop for the old sampled method: `ω_c = 1.5e-4` rad/s at `T = 0.01` s.
 
-use adrc::{ClosedLoop, DisturbanceClass, SaturationQuery, VelocityConfig};
+mod old;
+
+use adrc::{ClosedLoop, DisturbanceClass, SampledLoop, SaturationQuery, VelocityConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{RowVector4, Vector4};
 use std::hint::black_box;
-
-fn uniform_grid_l1(lp: &ClosedLoop<f64>, dt: f64, end: f64) -> f64 {
-    // e^{Φ dt} by a long Taylor series (‖Φ dt‖ ≤ 0.02 here)
-    let a = lp.phi() * dt;
-    let mut step = nalgebra::Matrix4::identity();
-    let mut term = nalgebra::Matrix4::identity();
-    for i in 1..20 {
-        term = term * a / f64::from(i);
-        step += term;
-    }
-    let row = RowVector4::new(0.0, 1.0, 0.0, 0.0);
-    let mut v: Vector4<f64> = lp.input();
-    let mut prev = (row * v)[0].abs();
-    let mut sum = 0.0;
-    let n = (end / dt) as usize;
-    for _ in 0..n {
-        v = step * v;
-        let now = (row * v)[0].abs();
-        sum += 0.5 * dt * (prev + now);
-        prev = now;
-    }
-    sum
-}
+use std::time::Instant;
 
 fn bench(c: &mut Criterion) {
-    let d2 = DisturbanceClass::RateAndJumps {
+    let class = DisturbanceClass::RateAndJumps {
         rate: 10.0,
         jump: 1.0,
         dwell: std::f64::consts::PI,
     };
-    let stiff = ClosedLoop::new(0.2, 82.0, 800.0, 10_500.0, 1e6).unwrap();
-    let robot = VelocityConfig::<f64>::paper_experiment()
-        .angular
-        .closed_loop()
-        .unwrap();
     let query = |limit| SaturationQuery {
-        class: d2,
+        class,
         disturbance_bound: Some(2.0),
         input_limit: limit,
         initial_error: 1.0,
         initial_estimation_error: [0.01, 0.01],
     };
+    let robot_numbers = (0.2, 0.85, 0.1, 71.34, 254.47);
+    let stiff_numbers = (0.2, 82.0, 800.0, 10_500.0, 1e6);
+    let robot = VelocityConfig::<f64>::paper_experiment()
+        .angular
+        .closed_loop()
+        .unwrap();
+    let stiff = ClosedLoop::new(0.2, 82.0, 800.0, 10_500.0, 1e6).unwrap();
+    let old = |(b, kp, ki, l, eta)| old::OldClosed::new(b, kp, ki, l, eta);
+    let (old_robot, old_stiff) = (old(robot_numbers), old(stiff_numbers));
+    let dwell = Some(std::f64::consts::PI);
 
-    let exact = stiff
-        .ultimate_bounds(&DisturbanceClass::BoundedRate { rate: 1.0 })
-        .unwrap()
-        .tracking;
-    let (dt, end) = (2e-6, 5.0);
-    let naive = uniform_grid_l1(&stiff, dt, end);
-    eprintln!(
-        "baseline ∫|e| with dt = {dt} s over {end} s: {naive:.9e}, certificate {exact:.9e}, \
-         relative difference {:.1e}",
-        (naive - exact).abs() / exact
-    );
+    let robot_sampled = VelocityConfig::<f64>::paper_experiment()
+        .angular
+        .sampled_loop()
+        .unwrap();
+    let old_robot_sampled = old::OldSampled::new(robot_sampled.matrix(), 0.01, 0.85, 0.1);
+    // dwell π at T = 0.01: windows of ⌈π/T⌉ − 1 = 314 samples
+    let window = Some(314);
+    let (wc, wo, t) = (1.5e-4, 10.0, 0.01);
+    let (kp, ki) = (2.0 * wc, wc * wc);
+    let slow = SampledLoop::new(1.0, kp, ki, t, 2.0 * wo * t, wo * wo * t);
+    let old_slow = old::OldSampled::new(slow.matrix(), t, kp, ki);
 
-    let mut group = c.benchmark_group("certificate");
-    group.bench_function("section_4_1_stiff_loop", |b| {
-        b.iter(|| black_box(stiff.compatibility(black_box(&query(5.0))).unwrap()))
-    });
-    group.bench_function("paper_robot_angular", |b| {
+    let mut g = c.benchmark_group("certificate");
+    g.bench_function("continuous_robot_new", |b| {
         b.iter(|| black_box(robot.compatibility(black_box(&query(24.17))).unwrap()))
     });
-    group.sample_size(10);
-    group.bench_function("baseline_uniform_grid_one_integral", |b| {
-        b.iter(|| black_box(uniform_grid_l1(black_box(&stiff), dt, end)))
+    g.bench_function("continuous_robot_old", |b| {
+        b.iter(|| black_box(old_robot.compatibility_norms(black_box(dwell))))
     });
-    group.finish();
+    g.bench_function("continuous_stiff_new", |b| {
+        b.iter(|| black_box(stiff.compatibility(black_box(&query(5.0))).unwrap()))
+    });
+    g.bench_function("continuous_stiff_old", |b| {
+        b.iter(|| black_box(old_stiff.compatibility_norms(black_box(dwell))))
+    });
+    g.bench_function("sampled_robot_new", |b| {
+        b.iter(|| {
+            black_box(
+                robot_sampled
+                    .compatibility(black_box(&query(24.17)))
+                    .unwrap(),
+            )
+        })
+    });
+    g.bench_function("sampled_robot_old", |b| {
+        b.iter(|| black_box(old_robot_sampled.compatibility_norms(black_box(window))))
+    });
+    g.bench_function("sampled_slow_new", |b| {
+        b.iter(|| black_box(slow.compatibility(black_box(&query(24.17))).unwrap()))
+    });
+    g.finish();
+
+    // the old method on the slow loop: one call, timed by hand
+    let start = Instant::now();
+    black_box(old_slow.compatibility_norms(window));
+    eprintln!(
+        "certificate/sampled_slow_old: one call {:.2} s",
+        start.elapsed().as_secs_f64()
+    );
 }
 
 criterion_group!(benches, bench);

@@ -403,9 +403,9 @@ impl Loop {
     }
 
     /// Bounds on `|f|` from `t` on and on what `|f|` adds up to from `t`
-    /// on (integral or sum), from the envelopes of the eight functions.
-    fn envelope(&self, m: &Modal, t: f64) -> (f64, f64) {
-        let tails = self.tails(t);
+    /// on (integral or sum), from the envelopes `tails` (of [`Loop::tails`]
+    /// at `t`) of the eight functions.
+    fn envelope(m: &Modal, tails: &[(f64, f64); 8]) -> (f64, f64) {
         let sup: [f64; 8] = core::array::from_fn(|i| tails[i].0);
         let sum: [f64; 8] = core::array::from_fn(|i| tails[i].1);
         (m.size(&sup), m.size(&sum))
@@ -418,7 +418,7 @@ impl Loop {
     /// `g` the gap between the decay rates, `|ψ(t)| ≤ K_f K_s/g^{n_f+1} ·
     /// t^{n_s}/n_s! e^{−a_s t}` (sampled: `g = ρ_s − ρ_f`), which stays tight
     /// when the two blocks' time scales are far apart.
-    fn tails(&self, t: f64) -> [(f64, f64); 8] {
+    pub(crate) fn tails(&self, t: f64) -> [(f64, f64); 8] {
         let (a, d) = (&self.a, &self.d);
         let p0 = |_: &Block| [(1.0, 0u32), (1.0, 0)];
         let p1 = |b: &Block| [(1.0, 1u32), (b.pc, 0)];
@@ -653,13 +653,13 @@ impl Track {
         lp: &Loop,
         s: &Signal,
         last_int: f64,
-        end: f64,
+        tails: &[(f64, f64); 8],
         dwell: Option<f64>,
         windowed: bool,
         windows_open: bool,
     ) -> Norms {
-        let (env_f, tail_f) = lp.envelope(&s.f, end);
-        let (_, tail_df) = lp.envelope(&s.df, end);
+        let (env_f, tail_f) = Loop::envelope(&s.f, tails);
+        let (_, tail_df) = Loop::envelope(&s.df, tails);
         let (r_f, r_f1) = lp.rounding(&s.f);
         let (_, r_df1) = lp.rounding(&s.df);
         let (r_int, _) = lp.rounding(&s.int);
@@ -779,13 +779,14 @@ pub(crate) fn norms<const K: usize>(
     }
 
     let b_end = lp.basis(t_end);
+    let tails = lp.tails(t_end);
     core::array::from_fn(|i| {
         let s = &signals[i];
         tracks[i].finish(
             lp,
             s,
             s.int.at(&b_end),
-            t_end,
+            &tails,
             dwell,
             i < windowed,
             windows_open,

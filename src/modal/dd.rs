@@ -62,6 +62,9 @@ struct Subset<S> {
 pub(crate) struct Nodes<S> {
     nodes: [S; 4],
     sub: [Subset<S>; 16],
+    /// the subset of the conjugate nodes (the same mask when closed under
+    /// conjugation): its divided difference is the conjugate
+    conj: [u8; 16],
 }
 
 impl<S: Scalar> Nodes<S> {
@@ -110,7 +113,15 @@ impl<S: Scalar> Nodes<S> {
                 conj,
             }
         });
-        Self { nodes, sub }
+        // each node's conjugate among the nodes (itself when real)
+        let partner: [usize; 4] =
+            core::array::from_fn(|i| (0..4).find(|&j| nodes[j] == nodes[i].conj()).unwrap_or(i));
+        let conj = core::array::from_fn(|mask| {
+            (0..4)
+                .filter(|i| mask & (1 << i) != 0)
+                .fold(0u8, |m, i| m | (1 << partner[i]))
+        });
+        Self { nodes, sub, conj }
     }
 }
 
@@ -133,6 +144,14 @@ impl<'a, S: Scalar> Table<'a, S> {
     pub(crate) fn get(&mut self, mask: u8) -> S {
         if let Some(v) = self.memo[usize::from(mask)] {
             return v;
+        }
+        let twin = self.nodes.conj[usize::from(mask)];
+        if twin != mask {
+            if let Some(v) = self.memo[usize::from(twin)] {
+                let v = v.conj();
+                self.memo[usize::from(mask)] = Some(v);
+                return v;
+            }
         }
         let v = self.compute(mask);
         self.memo[usize::from(mask)] = Some(v);

@@ -108,13 +108,14 @@ pub(crate) fn sequence_norms<const K: usize>(
     }
     let b_end = lp.basis_at(k_end);
     let dwell = dwell.map(|n| n as f64);
+    let tails = lp.tails(k_end as f64);
     Some(core::array::from_fn(|i| {
         let s = &signals[i];
         tracks[i].finish(
             lp,
             s,
             s.int.at(&b_end),
-            k_end as f64,
+            &tails,
             dwell,
             i < windowed,
             windows_open,
