@@ -57,7 +57,8 @@ struct Subset<S> {
     conj: Option<usize>,
 }
 
-/// Four nodes with their subsets' geometry, computed once per loop.
+/// Four nodes (two per block, a complex pair as `(z, z̄)`) with their
+/// subsets' geometry, computed once per loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Nodes<S> {
     nodes: [S; 4],
@@ -113,9 +114,16 @@ impl<S: Scalar> Nodes<S> {
                 conj,
             }
         });
-        // each node's conjugate among the nodes (itself when real)
-        let partner: [usize; 4] =
-            core::array::from_fn(|i| (0..4).find(|&j| nodes[j] == nodes[i].conj()).unwrap_or(i));
+        // each node's conjugate: its block partner when the block's pair is
+        // complex, itself when real (a permutation, so masks map to masks)
+        let partner: [usize; 4] = core::array::from_fn(|i| {
+            let other = i ^ 1;
+            if !nodes[i].is_real() && nodes[other] == nodes[i].conj() {
+                other
+            } else {
+                i
+            }
+        });
         let conj = core::array::from_fn(|mask| {
             (0..4)
                 .filter(|i| mask & (1 << i) != 0)
