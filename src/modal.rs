@@ -197,6 +197,13 @@ impl Modal {
         self.k.iter().zip(b).map(|(k, b)| k * b).sum()
     }
 
+    /// `Σ |kᵢ|·sᵢ` and `Σ kaᵢ·sᵢ` for per-function sizes `s`.
+    fn sizes(&self, s: &[f64; 8]) -> (f64, f64) {
+        let value = self.k.iter().zip(s).map(|(k, s)| k.abs() * s).sum();
+        let error = self.ka.iter().zip(s).map(|(ka, s)| ka * s).sum();
+        (value, error)
+    }
+
     /// `Σ |kᵢ|·sᵢ` for per-function sizes `s`, with the coefficients'
     /// rounding bounds included.
     fn size(&self, s: &[f64; 8]) -> f64 {
@@ -259,6 +266,11 @@ pub(crate) struct Loop {
     /// in real arithmetic when all four are real
     nodes: Nodes<C>,
     real: Option<Nodes<f64>>,
+    /// when the two blocks' poles are well apart: `X` with `A X − X D = −C`
+    /// and `|X|` inflated by its solve's conditioning. Then
+    /// `Mᵗ = T diag(f(A), f(D)) T⁻¹`, `T = [[I, X], [0, I]]`, and a signal
+    /// needs only the four block functions (no coupling functions).
+    decoupled: Option<(M2, M2)>,
     /// rounding budget per unit term size
     budget: f64,
 }
@@ -323,7 +335,29 @@ impl Loop {
                     ])
                 }),
             budget: KAPPA * f64::EPSILON * cond,
+            decoupled: decoupling(&ba, &bd, a, c, d),
         };
+        // the decoupled form is faster; keep it only when its rounding is
+        // no worse than the coupled form's on the unit responses
+        let mut lp = lp;
+        if lp.decoupled.is_some() {
+            let coupled = Self {
+                decoupled: None,
+                ..lp
+            };
+            // every unit response, from every unit start
+            let worse = (0..16).any(|n| {
+                let (mut c, mut s0) = (R4::zeros(), V4::zeros());
+                c[n / 4] = 1.0;
+                s0[n % 4] = 1.0;
+                let cost = |lp: &Self| lp.rounding(&lp.signal(&c, &s0).f).1;
+                let (d, c) = (cost(&lp), cost(&coupled));
+                d.is_nan() || d > 2.0 * c
+            });
+            if worse {
+                lp = coupled;
+            }
+        }
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
             && young.iter().all(|(s, l)| s.is_finite() && l.is_finite())
             && lp.budget.is_finite();
@@ -336,9 +370,10 @@ impl Loop {
 
     /// The eight functions at time `t` (continuous) or sample `k`.
     fn basis_with(&self, kernel: Kernel) -> [f64; 8] {
+        let blocks_only = self.decoupled.is_some();
         match &self.real {
-            Some(nodes) => combine(Table::new(nodes, kernel)),
-            None => combine(Table::new(&self.nodes, kernel)),
+            Some(nodes) => combine(Table::new(nodes, kernel), blocks_only),
+            None => combine(Table::new(&self.nodes, kernel), blocks_only),
         }
     }
 
@@ -353,6 +388,30 @@ impl Loop {
     fn modal(&self, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
         let split = |c: &R4| (RowVector2::new(c[0], c[1]), RowVector2::new(c[2], c[3]));
         let vsplit = |s: &V4| (Vector2::new(s[0], s[1]), Vector2::new(s[2], s[3]));
+        if let Some((x, xa)) = self.decoupled {
+            // h = c₁ f(A)(z₀ − X x₀) + (c₁X + c₂) f(D) x₀
+            // `sign` −1 for the values, +1 for the absolute-value bounds
+            let block = |c: &R4, s0: &V4, x: &M2, sign: f64, na: &M2, nd: &M2| {
+                let (c1, c2) = split(c);
+                let (z0, x0) = vsplit(s0);
+                let vc = z0 + x * x0 * sign;
+                let wo = c1 * x + c2;
+                [
+                    (c1 * vc)[0],
+                    (c1 * na * vc)[0],
+                    (wo * x0)[0],
+                    (wo * nd * x0)[0],
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ]
+            };
+            let k = block(c, s0, &x, -1.0, &self.a.n, &self.d.n);
+            let [na, _, nd] = self.abs;
+            let ka = block(ca, sa, &xa, 1.0, &na, &nd).map(|v| 8.0 * f64::EPSILON * v);
+            return Modal { k, ka };
+        }
         let (c1, c2) = split(c);
         let (z0, x0) = vsplit(s0);
         let (na, cc, nd) = (self.a.n, self.c, self.d.n);
@@ -469,11 +528,14 @@ impl Loop {
         ]
     }
 
-    /// Rounding bounds of a signal's values and of its integral (or sum).
+    /// Rounding bounds of a signal's values and of its integral (or sum):
+    /// the functions' own rounding (the budget times the terms' size) plus
+    /// the coefficients' (their bounds `ka` times the functions' sizes).
     fn rounding(&self, m: &Modal) -> (f64, f64) {
         let sup: [f64; 8] = core::array::from_fn(|i| self.young[i].0);
         let sum: [f64; 8] = core::array::from_fn(|i| self.young[i].1);
-        (self.budget * m.size(&sup), self.budget * m.size(&sum))
+        let ((vs, es), (vl, el)) = (m.sizes(&sup), m.sizes(&sum));
+        (self.budget * (vs + es) + es, self.budget * (vl + el) + el)
     }
 
     /// Time scales: `(slowest decay rate, fastest scale)`.
@@ -485,10 +547,23 @@ impl Loop {
 }
 
 /// The eight functions from the divided differences at the subsets of
-/// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`).
-fn combine<S: Scalar>(mut tab: Table<'_, S>) -> [f64; 8] {
+/// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`); with `blocks_only`
+/// the four block functions, the coupling ones left at zero.
+fn combine<S: Scalar>(mut tab: Table<'_, S>, blocks_only: bool) -> [f64; 8] {
     let mut g = |m: u8| tab.get(m);
     let half = 0.5;
+    if blocks_only {
+        return [
+            (g(1) + g(2)).real() * half,
+            g(3).real(),
+            (g(4) + g(8)).real() * half,
+            g(12).real(),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
+    }
     [
         (g(1) + g(2)).real() * half,
         g(3).real(),
@@ -541,6 +616,70 @@ fn tail_sampled(kc: f64, n: u32, rho: f64, a: f64, k: f64) -> (f64, f64) {
     let first = kc * binom * exp(-(k - nf) * a);
     let q = (k + 1.0) * rho / (k + 1.0 - nf);
     (first, first / (1.0 - q))
+}
+
+/// The decoupling `X` (`A X − X D = −C`) when every pole of one block is at
+/// least 1 % of the largest pole magnitude away from every pole of the
+/// other (sampled: of the nodes `μ − 1`) and the solve is well conditioned
+/// (`cond ≤ 10⁶`), with `|X|` inflated by its possible error for the
+/// rounding bounds; `None` otherwise, and then the coupling functions carry
+/// the signal. This is a speed path only: both forms are exact, and each
+/// carries its own rounding budget.
+fn decoupling(ba: &Block, bd: &Block, a: &M2, c: &M2, d: &M2) -> Option<(M2, M2)> {
+    let size = ba
+        .nodes
+        .iter()
+        .chain(&bd.nodes)
+        .map(|z| z.abs())
+        .fold(0.0, f64::max);
+    let dist = ba
+        .nodes
+        .iter()
+        .flat_map(|x| bd.nodes.iter().map(move |y| (*x - *y).abs()))
+        .fold(f64::INFINITY, f64::min);
+    if dist.is_nan() || dist < 1e-2 * size || dist <= 0.0 {
+        return None;
+    }
+    let (x, cond) = sylvester(a, d, &(-c))?;
+    // a non-normal block can make the Sylvester operator far worse
+    // conditioned than the poles' distance suggests: then the coupling
+    // functions are the safer form
+    if cond.is_nan() || cond > 1e6 {
+        return None;
+    }
+    // |δX| ≤ 16 cond ε ‖X‖: carried into the coefficients' rounding bounds
+    // (which are 8ε times the absolute-value products)
+    let xa = x.abs().add_scalar(2.0 * cond * x.amax());
+    (x.iter().chain(xa.iter()).all(|v| v.is_finite())).then_some((x, xa))
+}
+
+/// Solves `A X − X B = C` for 2×2 matrices through the 4×4 Kronecker
+/// system, with the system's condition number `‖K‖∞‖K⁻¹‖∞`.
+fn sylvester(a: &M2, b: &M2, c: &M2) -> Option<(M2, f64)> {
+    // vec(AX − XB) = (I⊗A − Bᵀ⊗I) vec(X), column-major vec
+    let mut k = M4::zeros();
+    for j in 0..2 {
+        for i in 0..2 {
+            for cj in 0..2 {
+                for ci in 0..2 {
+                    let mut v = 0.0;
+                    if cj == j {
+                        v += a[(i, ci)];
+                    }
+                    if ci == i {
+                        v -= b[(cj, j)];
+                    }
+                    k[(2 * j + i, 2 * cj + ci)] = v;
+                }
+            }
+        }
+    }
+    let inv = k.try_inverse()?;
+    let norm = |m: &M4| m.abs().column_sum().max();
+    let cond = norm(&k) * norm(&inv);
+    let rhs = V4::new(c[(0, 0)], c[(1, 0)], c[(0, 1)], c[(1, 1)]);
+    let v = k.lu().solve(&rhs)?;
+    Some((M2::new(v[0], v[2], v[1], v[3]), cond))
 }
 
 /// `[[a, b], [0, c]]` from 2×2 blocks.
