@@ -337,8 +337,9 @@ impl Loop {
             budget: KAPPA * f64::EPSILON * cond,
             decoupled: decoupling(&ba, &bd, a, c, d),
         };
-        // the decoupled form is faster; keep it only when its rounding is
-        // no worse than the coupled form's on the unit responses
+        // the decoupled form is faster; keep it only when, on every unit
+        // response, its rounding is no worse than the coupled form's or
+        // negligible (1e-10 of the terms' size)
         let mut lp = lp;
         if lp.decoupled.is_some() {
             let coupled = Self {
@@ -350,9 +351,16 @@ impl Loop {
                 let (mut c, mut s0) = (R4::zeros(), V4::zeros());
                 c[n / 4] = 1.0;
                 s0[n % 4] = 1.0;
-                let cost = |lp: &Self| lp.rounding(&lp.signal(&c, &s0).f).1;
-                let (d, c) = (cost(&lp), cost(&coupled));
-                d.is_nan() || d > 2.0 * c
+                // (rounding bound, Σ|kᵢ|·∫|fᵢ| ≥ the norm)
+                let cost = |lp: &Self| {
+                    let f = lp.signal(&c, &s0).f;
+                    let sum: [f64; 8] = core::array::from_fn(|i| lp.young[i].1);
+                    (lp.rounding(&f).1, f.sizes(&sum).0)
+                };
+                let ((d, sd), (c, sc)) = (cost(&lp), cost(&coupled));
+                let fine = d <= 2.0 * c || d <= 1e-10 * sd.min(sc);
+
+                !fine
             });
             if worse {
                 lp = coupled;
