@@ -167,6 +167,62 @@ pub(crate) trait Scalar:
     fn conj(self) -> Self;
     fn real(self) -> f64;
     fn is_real(self) -> bool;
+    fn from_real(x: f64) -> Self;
+    fn imag(self) -> f64;
+}
+
+/// `f[a, b]` in closed form, without cancellation, when the pair is real or
+/// a conjugate pair: for `e^{zt}`, `e^{bt}·t·φ₁((a−b)t)` through `expm1`, or
+/// `e^{σt} sin(ωt)/ω`; for `(1 + z)ᵏ`, `(1+b)ᵏ expm1(k ln((1+a)/(1+b)))/(a − b)`
+/// (both of one sign), or `Im (1+a)ᵏ / Im a`. `None` for any other pair.
+pub(crate) fn pair<S: Scalar>(a: S, b: S, exp_kernel: Option<f64>, k: u64) -> Option<S> {
+    if a.is_real() && b.is_real() {
+        let (hi, lo) = if a.real() >= b.real() {
+            (a.real(), b.real())
+        } else {
+            (b.real(), a.real())
+        };
+        let gap = hi - lo;
+        return Some(S::from_real(match exp_kernel {
+            Some(t) => {
+                if gap == 0.0 {
+                    t * exp(hi * t)
+                } else {
+                    exp(hi * t) * -exp_m1(-gap * t) / gap
+                }
+            }
+            None => {
+                let (x, y) = (1.0 + hi, 1.0 + lo);
+                if k == 0 {
+                    0.0
+                } else if gap == 0.0 {
+                    (k as f64) * C::new(lo, 0.0).pow1p(k - 1).re
+                } else if x > 0.0 && y > 0.0 {
+                    // y^k ((x/y)^k − 1) over x − y, with ln(x/y) = ln1p(gap/y),
+                    // where the powers are close; directly where they are not
+                    let log_ratio = (k as f64) * ln_1p(gap / y);
+                    if log_ratio <= 1.0 {
+                        C::new(lo, 0.0).pow1p(k).re * exp_m1(log_ratio) / gap
+                    } else {
+                        (C::new(hi, 0.0).pow1p(k).re - C::new(lo, 0.0).pow1p(k).re) / gap
+                    }
+                } else {
+                    return None;
+                }
+            }
+        }));
+    }
+    if a == b.conj() && a.imag() != 0.0 {
+        let w = a.imag();
+        return Some(S::from_real(match exp_kernel {
+            Some(t) => {
+                let (sn, _) = sin_cos(w * t);
+                exp(a.real() * t) * sn / w
+            }
+            None => C::new(a.real(), w).pow1p(k).im / w,
+        }));
+    }
+    None
 }
 
 impl Scalar for C {
@@ -193,6 +249,12 @@ impl Scalar for C {
     fn is_real(self) -> bool {
         self.im == 0.0
     }
+    fn from_real(x: f64) -> Self {
+        C::new(x, 0.0)
+    }
+    fn imag(self) -> f64 {
+        self.im
+    }
 }
 
 impl Scalar for f64 {
@@ -218,5 +280,11 @@ impl Scalar for f64 {
     }
     fn is_real(self) -> bool {
         true
+    }
+    fn from_real(x: f64) -> Self {
+        x
+    }
+    fn imag(self) -> f64 {
+        0.0
     }
 }

@@ -14,7 +14,7 @@
 //! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
 //! per subset.
 
-use super::cx::{powi, Scalar};
+use super::cx::{pair, powi, Scalar};
 
 /// Which function the differences are of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -179,6 +179,16 @@ impl<'a, S: Scalar> Table<'a, S> {
                 Kernel::Exp(t) => z.exp_t(t),
                 Kernel::Pow(k) => z.pow1p(k),
             };
+        }
+        if m == 2 {
+            let (a, b) = (self.nodes.nodes[sub.idx[0]], self.nodes.nodes[sub.idx[1]]);
+            let closed = match self.kernel {
+                Kernel::Exp(t) => pair(a, b, Some(t), 0),
+                Kernel::Pow(k) => pair(a, b, None, k),
+            };
+            if let Some(v) = closed {
+                return v;
+            }
         }
         let (far, centre) = (sub.far, sub.centre);
         // `r` bounds the ratio of successive Taylor terms times j (the
