@@ -573,3 +573,43 @@ fn spectrum_is_never_nan() {
         assert!((got - want).abs() <= 1e-12 * want.abs(), "{got} vs {want}");
     }
 }
+
+/// The entry point for loops not of eq. 22's shape takes blocks and rows:
+/// on eq. 22's own blocks it gives the same norms as `ClosedLoop`, and on a
+/// sampled loop's `Φ_d − I` the same as `SampledLoop`.
+#[test]
+fn the_block_entry_point_agrees() {
+    use nalgebra::Matrix2;
+    let (b, kp, ki, l, eta) = (0.2, 0.85, 0.1, 71.34, 254.47);
+    let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
+    let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
+    let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
+    let e = RowVector4::new(0.0, 1.0, 0.0, 0.0);
+    let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+    let [n] = ClosedLoop::block_norms([a1, a2, a3], false, &[(e, input)], None).unwrap();
+    let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+    let got = bounds64(&lp);
+    assert!(
+        (n[0] - got[1][0]).abs() <= 1e-12 * got[1][0],
+        "{n:?} {got:?}"
+    );
+    assert!(
+        (n[1] - got[1][1]).abs() <= 1e-12 * got[1][1],
+        "{n:?} {got:?}"
+    );
+    let sampled = VelocityConfig::<f64>::paper_experiment()
+        .angular
+        .sampled_loop()
+        .unwrap();
+    let delta = sampled.matrix() - Matrix4::identity();
+    let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+    let [n] = ClosedLoop::block_norms(
+        [block(0, 0), block(0, 2), block(2, 2)],
+        true,
+        &[(e, input)],
+        None,
+    )
+    .unwrap();
+    let want = sampled.ultimate_bounds(&VARIATION).unwrap().tracking;
+    assert!((n[1] - want).abs() <= 1e-9 * want, "{n:?} {want}");
+}
