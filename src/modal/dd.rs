@@ -181,13 +181,25 @@ impl<'a, S: Scalar> Table<'a, S> {
             };
         }
         if m == 2 {
-            let (a, b) = (self.nodes.nodes[sub.idx[0]], self.nodes.nodes[sub.idx[1]]);
-            let closed = match self.kernel {
-                Kernel::Exp(t) => pair(a, b, Some(t), 0),
-                Kernel::Pow(k) => pair(a, b, None, k),
+            let (i, j) = (sub.idx[0], sub.idx[1]);
+            let (a, b) = (self.nodes.nodes[i], self.nodes.nodes[j]);
+            // a conjugate pair: Im f(a) / Im a, from the leaf already there
+            if !a.is_real() && a == b.conj() {
+                return S::from_real(self.get(1 << i).imag() / a.imag());
+            }
+            // a real pair close on the function's scale: the expm1 form
+            let scale = match self.kernel {
+                Kernel::Exp(t) => sub.far * t,
+                Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
             };
-            if let Some(v) = closed {
-                return v;
+            if a.is_real() && b.is_real() && scale <= 1.0 {
+                let closed = match self.kernel {
+                    Kernel::Exp(t) => pair(a, b, Some(t), 0),
+                    Kernel::Pow(k) => pair(a, b, None, k),
+                };
+                if let Some(v) = closed {
+                    return v;
+                }
             }
         }
         let (far, centre) = (sub.far, sub.centre);
