@@ -195,10 +195,17 @@ impl<T: RealField + Copy> DisturbanceClass<T> {
         n: &[Norms; 3],
         rate_scale: f64,
     ) -> Result<Bounds<U>, Error> {
+        // a bound beyond the float type's range names the class constant too
+        let parameter = match *self {
+            Self::BoundedRate { .. } => "rate",
+            Self::BoundedVariation { .. } => "variation",
+            Self::RateAndJumps { .. } => "jump",
+        };
+        let into = |x: f64| round_up(x).map_err(|e| Error::new(parameter, e.kind));
         Ok(Bounds {
-            estimation: round_up(self.bound(&n[0], rate_scale)?)?,
-            tracking: round_up(self.bound(&n[1], rate_scale)?)?,
-            effort: round_up(self.bound(&n[2], rate_scale)?)?,
+            estimation: into(self.bound(&n[0], rate_scale)?)?,
+            tracking: into(self.bound(&n[1], rate_scale)?)?,
+            effort: into(self.bound(&n[2], rate_scale)?)?,
         })
     }
 }

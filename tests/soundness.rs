@@ -516,9 +516,13 @@ fn the_issues_non_finite_cases_are_refused() {
     assert_eq!(slow.ultimate_bounds(&huge).unwrap_err().parameter, "rate");
     // in f32, a bound beyond f32's range is refused too
     let lp32 = ClosedLoop::new(1e-3_f32, 2e-3, 1e-3, 2e-8, 1e-19).unwrap();
-    assert!(lp32
+    let err = lp32
         .ultimate_bounds(&DisturbanceClass::BoundedRate { rate: 1e36_f32 })
-        .is_err());
+        .unwrap_err();
+    assert_eq!(
+        (err.parameter, err.kind),
+        ("rate", adrc::ErrorKind::NonFinite)
+    );
 }
 
 proptest! {
