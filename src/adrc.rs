@@ -2,8 +2,8 @@
 
 use nalgebra::RealField;
 
-use crate::analysis::{ClosedLoop, SampledLoop};
 use crate::channel::{Channel, ChannelConfig, ChannelOutput};
+use crate::analysis::{ClosedLoop, SampledLoop};
 use crate::error::Error;
 use crate::eso::{Eso, EsoConfig};
 use crate::pi::{finite_pair, Pi, PiConfig, PiGains};
@@ -163,13 +163,6 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         let eso = Eso::new(&self.eso)?;
         let (kp, ki) = self.gains.resolve(self.eso.b)?;
         let (l1, l2) = eso.discrete_gains();
-        Ok(SampledLoop::new(
-            self.eso.b,
-            kp,
-            ki,
-            self.eso.period,
-            l1,
-            l2,
-        ))
+        Ok(SampledLoop::new(self.eso.b, kp, ki, self.eso.period, l1, l2))
     }
 }
