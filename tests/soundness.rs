@@ -617,3 +617,48 @@ fn the_block_entry_point_agrees() {
     let want = sampled.ultimate_bounds(&VARIATION).unwrap().tracking;
     assert!((n[1] - want).abs() <= 1e-9 * want, "{n:?} {want}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The same in f32: every `Ok` is finite in f32 (a bound beyond f32's
+    /// range is refused, not returned as infinity).
+    #[test]
+    fn no_ok_result_is_nan_or_infinite_in_f32(
+        e in prop::array::uniform5(-37.0..37.0_f64),
+        scale in -37.0..37.0_f64,
+        dwell in -37.0..3.0_f64,
+    ) {
+        let p = e.map(|x| 10f64.powf(x) as f32);
+        let (scale, dwell) = (10f64.powf(scale) as f32, 10f64.powf(dwell) as f32);
+        let classes = [
+            DisturbanceClass::BoundedRate { rate: scale },
+            DisturbanceClass::BoundedVariation { variation: scale },
+            DisturbanceClass::RateAndJumps { rate: scale, jump: scale, dwell },
+        ];
+        let query = |class| SaturationQuery {
+            class,
+            disturbance_bound: Some(scale),
+            input_limit: 1.0_f32,
+            initial_error: scale,
+            initial_estimation_error: [scale, scale],
+        };
+        let ok = |b: adrc::Bounds<f32>| b.estimation.is_finite() && b.tracking.is_finite() && b.effort.is_finite();
+        if let Ok(lp) = ClosedLoop::new(p[0], p[1], p[2], p[3], p[4]) {
+            for class in classes {
+                if let Ok(b) = lp.ultimate_bounds(&class) {
+                    prop_assert!(ok(b), "{p:?} {b:?}");
+                }
+                if let Ok(c) = lp.compatibility(&query(class)) {
+                    prop_assert!(ok(c.bounds) && c.peak_error.is_finite(), "{p:?} {c:?}");
+                }
+            }
+        }
+        let sampled = SampledLoop::new(p[0], p[1], p[2], 0.01, p[3] * 0.01, p[4] * 0.01);
+        for class in classes {
+            if let Ok(b) = sampled.ultimate_bounds(&class) {
+                prop_assert!(ok(b), "{p:?} {b:?}");
+            }
+        }
+    }
+}
