@@ -21,16 +21,35 @@ use adrc::{
 use nalgebra::{Matrix4, RowVector4, Vector4};
 use proptest::prelude::*;
 
-/// `(∫|h|, max|h| on the samples)` for `h(t) = c e^{Φt} s₀`.
-fn reference(phi: &Matrix4<f64>, c: &RowVector4<f64>, s0: &Vector4<f64>) -> (f64, f64) {
+/// `M v` on plain arrays (fast in debug builds too).
+fn mul(m: &[[f64; 4]; 4], v: &[f64; 4]) -> [f64; 4] {
+    core::array::from_fn(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] + m[i][3] * v[3])
+}
+
+fn dot(c: &[f64; 4], v: &[f64; 4]) -> f64 {
+    c[0] * v[0] + c[1] * v[1] + c[2] * v[2] + c[3] * v[3]
+}
+
+fn arr(m: &Matrix4<f64>) -> [[f64; 4]; 4] {
+    core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
+}
+
+/// `(∫|h|, max|h| on the samples)` for `h(t) = c e^{Φt} s₀`, for each row
+/// `c` (one propagation of the state for all).
+fn reference<const K: usize>(
+    phi: &Matrix4<f64>,
+    rows: &[RowVector4<f64>; K],
+    s0: &Vector4<f64>,
+) -> [(f64, f64); K] {
     let ev = phi.complex_eigenvalues();
     let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
     let t0 = 1e-4 / fastest;
     let t_end = 70.0 / slowest;
-    let mut s = *s0;
-    let mut h0 = (c * s)[0];
-    let (mut l1, mut sup) = (0.0, h0.abs());
+    let c: [[f64; 4]; K] = rows.map(|r| [r[0], r[1], r[2], r[3]]);
+    let mut s = [s0[0], s0[1], s0[2], s0[3]];
+    let mut h0: [f64; K] = core::array::from_fn(|k| dot(&c[k], &s));
+    let mut out: [(f64, f64); K] = core::array::from_fn(|k| (0.0, h0[k].abs()));
     // [0, t0], then decades
     let mut a = 0.0;
     let mut b = t0;
@@ -45,35 +64,38 @@ fn reference(phi: &Matrix4<f64>, c: &RowVector4<f64>, s0: &Vector4<f64>) -> (f64
         let mut n = 2000.0_f64.max(span * omega / 0.01).ceil() as usize;
         n += n % 2;
         let dt = span / n as f64;
-        let step = (phi * dt).exp();
+        let step = arr(&(phi * dt).exp());
+        let mut fine: Option<[[f64; 4]; 4]> = None;
         let mut i = 0;
         while i < n {
-            let s1 = step * s;
-            let s2 = step * s1;
-            let (h1, h2) = ((c * s1)[0], (c * s2)[0]);
-            if (h0 < 0.0) == (h1 < 0.0) && (h1 < 0.0) == (h2 < 0.0) {
-                l1 += dt / 3.0 * (h0.abs() + 4.0 * h1.abs() + h2.abs());
-            } else {
-                // a zero inside: trapezoids on a step 1000 times finer
-                let fine = (phi * (dt / 1000.0)).exp();
-                let mut x = s;
-                let mut hx = h0;
-                for _ in 0..2000 {
-                    x = fine * x;
-                    let hn = (c * x)[0];
-                    l1 += trapezoid(hx, hn, dt / 1000.0);
-                    hx = hn;
+            let s1 = mul(&step, &s);
+            let s2 = mul(&step, &s1);
+            for k in 0..K {
+                let (h1, h2) = (dot(&c[k], &s1), dot(&c[k], &s2));
+                if (h0[k] < 0.0) == (h1 < 0.0) && (h1 < 0.0) == (h2 < 0.0) {
+                    out[k].0 += dt / 3.0 * (h0[k].abs() + 4.0 * h1.abs() + h2.abs());
+                } else {
+                    // a zero inside: trapezoids on a step 1000 times finer
+                    let fine = *fine.get_or_insert_with(|| arr(&(phi * (dt / 1000.0)).exp()));
+                    let mut x = s;
+                    let mut hx = h0[k];
+                    for _ in 0..2000 {
+                        x = mul(&fine, &x);
+                        let hn = dot(&c[k], &x);
+                        out[k].0 += trapezoid(hx, hn, dt / 1000.0);
+                        hx = hn;
+                    }
                 }
+                out[k].1 = out[k].1.max(h1.abs()).max(h2.abs());
+                h0[k] = h2;
             }
-            sup = sup.max(h1.abs()).max(h2.abs());
             s = s2;
-            h0 = h2;
             i += 2;
         }
         a = b;
         b = (b * 10.0).min(t_end);
     }
-    (l1, sup)
+    out
 }
 
 /// `∫|h|` over one step from linear interpolation, split at a zero.
@@ -97,12 +119,12 @@ fn references(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> [(f64, f64); 3] {
         0.0,     0.0,     -eta, 0.0,
     );
     let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-    [
+    let rows = [
         RowVector4::new(0.0, 0.0, 0.0, 1.0),
         RowVector4::new(0.0, 1.0, 0.0, 0.0),
         RowVector4::new(ki, kp, 0.0, 1.0),
-    ]
-    .map(|c| reference(&phi, &c, &input))
+    ];
+    reference(&phi, &rows, &input)
 }
 
 const RATE: DisturbanceClass<f64> = DisturbanceClass::BoundedRate { rate: 1.0 };
@@ -306,45 +328,38 @@ proptest! {
     }
 }
 
-/// `Σ_{k<K} |c Φ_dᵏ s₀|` and the largest term: lower bounds of the truth.
-fn partial_sums(sampled: &SampledLoop<f64>, c: &RowVector4<f64>, k: usize) -> (f64, f64) {
-    let phi = sampled.matrix();
-    let mut s = Vector4::new(0.0, 0.0, 0.0, 1.0);
-    let (mut sum, mut sup) = (0.0, 0.0_f64);
+/// `Σ_{k<K} |c Φ_dᵏ s₀|` and the largest term for each row: lower bounds
+/// of the truth.
+fn partial_sums(sampled: &SampledLoop<f64>, rows: &[[f64; 4]; 3], k: usize) -> [(f64, f64); 3] {
+    let phi = arr(&sampled.matrix());
+    let mut s = [0.0, 0.0, 0.0, 1.0];
+    let mut out = [(0.0, 0.0_f64); 3];
     for _ in 0..k {
-        let h = (c * s)[0].abs();
-        sum += h;
-        sup = sup.max(h);
-        s = phi * s;
+        for (o, c) in out.iter_mut().zip(rows) {
+            let h = dot(c, &s).abs();
+            o.0 += h;
+            o.1 = o.1.max(h);
+        }
+        s = mul(&phi, &s);
     }
-    (sum, sup)
+    out
 }
 
 fn check_sampled(name: &str, sampled: &SampledLoop<f64>, kp: f64, ki: f64, horizon: usize) {
     let t = sampled.period();
     let rate = sampled.ultimate_bounds(&RATE).unwrap();
     let var = sampled.ultimate_bounds(&VARIATION).unwrap();
-    for (q, c, l1, sup) in [
-        (
-            "x̃₂",
-            RowVector4::new(0.0, 0.0, 0.0, 1.0),
-            rate.estimation,
-            var.estimation,
-        ),
-        (
-            "e",
-            RowVector4::new(0.0, 1.0, 0.0, 0.0),
-            rate.tracking,
-            var.tracking,
-        ),
-        (
-            "u+d",
-            RowVector4::new(ki, kp, 0.0, 1.0),
-            rate.effort,
-            var.effort,
-        ),
+    let rows = [
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [ki, kp, 0.0, 1.0],
+    ];
+    let sums = partial_sums(sampled, &rows, horizon);
+    for (q, (sum, peak), l1, sup) in [
+        ("x̃₂", sums[0], rate.estimation, var.estimation),
+        ("e", sums[1], rate.tracking, var.tracking),
+        ("u+d", sums[2], rate.effort, var.effort),
     ] {
-        let (sum, peak) = partial_sums(sampled, &c, horizon);
         // rate bounds are T·Σ|h|
         let sum = sum * t;
         assert!(
@@ -383,8 +398,9 @@ fn slow_sampled_loop_is_quick_and_right() {
     let elapsed = start.elapsed();
     assert!(elapsed.as_secs_f64() < 0.5, "{elapsed:?}");
     assert!(verdict.worst_input.unwrap().is_finite());
-    // 70 time constants of the slow mode (1/(ω_c T) samples each)
-    let horizon = (70.0 / (wc * t)) as usize;
+    // 30 time constants of the slow mode (1/(ω_c T) samples each): what
+    // is left after them is below 1e-11 of the sum
+    let horizon = (30.0 / (wc * t)) as usize;
     check_sampled("slow", &sampled, kp, ki, horizon);
 }
 
