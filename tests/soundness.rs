@@ -9,8 +9,10 @@
 //! interpolated where `h` changes sign); sampled norms are partial sums of
 //! `|c Φ_dᵏ B|` by plain matrix-vector products, which are lower bounds of
 //! the truth. Stated factors: f64 bounds lie within `[1 − 1e-6, 1 + 1e-4]`
-//! of the quadrature (whose own error is below 1e-7 here) and within
-//! `[1, 1 + 1e-4]` of a partial sum or a sampled peak; f32 bounds, computed
+//! of the quadrature (whose own error is below 1e-7 here) and of its
+//! sampled peak, within `[1 − 1e-8, 1 + 1e-4]` of
+//! a partial sum (lower bounds of the truth but for the rounding of their
+//! many propagation steps); f32 bounds, computed
 //! internally in f64 and rounded up, obey the same factors against the f64
 //! reference of their own (f32) parameters, widened to `1 + 2e-3` above.
 #![cfg(feature = "std")]
@@ -145,9 +147,11 @@ fn check_within(name: &str, got: [[f64; 2]; 3], want: [(f64, f64); 3], below: f6
             "{name} ∫|{q}|: bound {l1:e}, reference {:e}",
             w.0
         );
-        // the reference peak is a maximum over samples: a lower bound
+        // the reference peak is a maximum over propagated samples, whose
+        // rounding (up to 10⁵ steps) put it 1.7e-9 above the 40-digit truth
+        // in a case found by proptest (see `peaks_against_forty_digits`)
         assert!(
-            sup >= w.1 * (1.0 - 1e-12) && sup <= w.1 * (1.0 + above),
+            sup >= w.1 * (1.0 - 1e-6) && sup <= w.1 * (1.0 + above),
             "{name} sup|{q}|: bound {sup:e}, reference {:e}",
             w.1
         );
@@ -362,12 +366,14 @@ fn check_sampled(name: &str, sampled: &SampledLoop<f64>, kp: f64, ki: f64, horiz
     ] {
         // rate bounds are T·Σ|h|
         let sum = sum * t;
+        // partial sums are lower bounds up to the rounding of up to 2·10⁷
+        // matrix-vector products
         assert!(
-            l1 >= sum * (1.0 - 1e-12) && l1 <= sum * (1.0 + 1e-4),
+            l1 >= sum * (1.0 - 1e-8) && l1 <= sum * (1.0 + 1e-4),
             "{name} Σ|{q}|: bound {l1:e}, partial sum {sum:e}"
         );
         assert!(
-            sup >= peak * (1.0 - 1e-12) && sup <= peak * (1.0 + 1e-4),
+            sup >= peak * (1.0 - 1e-8) && sup <= peak * (1.0 + 1e-4),
             "{name} max|{q}|: bound {sup:e}, reference {peak:e}"
         );
     }
@@ -676,5 +682,44 @@ proptest! {
                 prop_assert!(ok(b), "{p:?} {b:?}");
             }
         }
+    }
+}
+
+/// Two loops proptest found where the quadrature's sampled peak came out
+/// above the crate's bound (by 1.7e-9 and 1.1e-11 relative): against an
+/// independent 40-digit evaluation (mpmath: the eigen-decomposition of `Φ`
+/// at 40 digits, the critical point of `e(t)` by bisection), the bounds
+/// are above the truth and within 1e-12 of it; it was the reference that
+/// was off.
+#[test]
+fn peaks_against_forty_digits() {
+    for ([b, kp, ki, l, eta], truth) in [
+        (
+            [
+                51.91033081437578,
+                0.6793793035065178,
+                0.0005614466642209978,
+                3533.1095905349202,
+                46495433.614373975,
+            ],
+            7.595_231_310_513_466_4e-5,
+        ),
+        (
+            [
+                10.36214934833989,
+                0.009002029029786581,
+                0.00003410541764590421,
+                626.6382174979135,
+                826089.3378814412,
+            ],
+            7.585_142_510_721_089_3e-4,
+        ),
+    ] {
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        let sup = lp.ultimate_bounds(&VARIATION).unwrap().tracking;
+        assert!(
+            sup >= truth && sup <= truth * (1.0 + 1e-12),
+            "{sup:e} vs {truth:e}"
+        );
     }
 }
