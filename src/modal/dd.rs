@@ -1,0 +1,295 @@
+//! Divided differences of `z ↦ e^{zt}` (continuous time) and `z ↦ zᵏ`
+//! (sampled time) at any subset of four complex nodes, with no special case
+//! for coinciding nodes.
+//!
+//! A subset whose nodes lie close together, measured on the scale of the
+//! function (`diameter·t ≤ 1/2` for the exponential, `k·diameter ≤ |centre|/4`
+//! for the power), is evaluated by the Taylor series about its centre,
+//! `f[z₁…zₘ] = Σⱼ aⱼ₊ₘ₋₁ hⱼ(z − c)` with `aᵢ` the Taylor coefficients of `f`
+//! and `hⱼ` the complete homogeneous symmetric polynomials: confluent and
+//! nearly confluent nodes are the same case, and the series converges like
+//! `1/j!`. A subset spread wider is split at its two farthest nodes,
+//! `f[S] = (f[S∖{zⱼ}] − f[S∖{zᵢ}])/(zᵢ − zⱼ)`, dividing by at least the
+//! function's own scale, so the difference loses at most a small constant
+//! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
+//! per subset.
+
+use super::cx::{pair, powi, Scalar};
+
+/// Which function the differences are of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Kernel {
+    /// `e^{zt}` at time `t ≥ 0`.
+    Exp(f64),
+    /// `zᵏ` at sample `k`, the nodes given as `δ = z − 1` (sampled loops
+    /// live near `z = 1`, where `z` itself would lose `δ`'s digits).
+    Pow(u64),
+}
+
+/// Most terms of the Taylor series (`1/24! ≈ 1.6e-24`).
+const TERMS: usize = 24;
+
+/// Terms enough for a series majorized by `Σ rʲ/j!`, `r ≤ 1`: the first
+/// `J` with `r^J/J! < 2⁻⁶⁰` (the rest then sums below 2⁻⁵⁹ of the first).
+/// Subsets are expanded only for `r ≤ 1/2` (at most 13 terms).
+fn terms(r: f64) -> usize {
+    let mut bound = 1.0;
+    for j in 1..TERMS {
+        bound *= r / j as f64;
+        if bound < 8.7e-19 {
+            return j + 1;
+        }
+    }
+    TERMS
+}
+
+/// What does not depend on time about each subset of the nodes: its
+/// members, the farthest pair, the centre and the offsets from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Subset<S> {
+    m: usize,
+    idx: [usize; 4],
+    far: f64,
+    pair: (usize, usize),
+    centre: S,
+    u: [S; 4],
+    /// for a single node: the index of its conjugate, if listed before it
+    conj: Option<usize>,
+}
+
+/// Four nodes (two per block, a complex pair as `(z, z̄)`) with their
+/// subsets' geometry, computed once per loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Nodes<S> {
+    nodes: [S; 4],
+    sub: [Subset<S>; 16],
+    /// the subset of the conjugate nodes (the same mask when closed under
+    /// conjugation): its divided difference is the conjugate
+    conj: [u8; 16],
+}
+
+impl<S: Scalar> Nodes<S> {
+    pub(crate) fn new(nodes: [S; 4]) -> Self {
+        let sub = core::array::from_fn(|mask| {
+            let mut idx = [0usize; 4];
+            let mut m = 0;
+            for i in (0..4).filter(|i| mask & (1 << i) != 0) {
+                idx[m] = i;
+                m += 1;
+            }
+            let (mut far, mut pair) = (0.0_f64, (idx[0], idx[1]));
+            let mut centre = S::ZERO;
+            for i in 0..m {
+                centre = centre + nodes[idx[i]];
+                for j in i + 1..m {
+                    let d = (nodes[idx[i]] - nodes[idx[j]]).modulus();
+                    if d > far {
+                        (far, pair) = (d, (idx[i], idx[j]));
+                    }
+                }
+            }
+            let centre = if m > 0 {
+                centre.scale(1.0 / m as f64)
+            } else {
+                S::ZERO
+            };
+            let u = core::array::from_fn(|j| {
+                if j < m {
+                    nodes[idx[j]] - centre
+                } else {
+                    S::ZERO
+                }
+            });
+            let z = nodes[idx[0]];
+            let conj = (m == 1 && !z.is_real())
+                .then(|| (0..idx[0]).find(|&j| nodes[j] == z.conj()))
+                .flatten();
+            Subset {
+                m,
+                idx,
+                far,
+                pair,
+                centre,
+                u,
+                conj,
+            }
+        });
+        // each node's conjugate: its block partner when the block's pair is
+        // complex, itself when real (a permutation, so masks map to masks)
+        let partner: [usize; 4] = core::array::from_fn(|i| {
+            let other = i ^ 1;
+            if !nodes[i].is_real() && nodes[other] == nodes[i].conj() {
+                other
+            } else {
+                i
+            }
+        });
+        let conj = core::array::from_fn(|mask| {
+            (0..4)
+                .filter(|i| mask & (1 << i) != 0)
+                .fold(0u8, |m, i| m | (1 << partner[i]))
+        });
+        Self { nodes, sub, conj }
+    }
+}
+
+pub(crate) struct Table<'a, S> {
+    nodes: &'a Nodes<S>,
+    kernel: Kernel,
+    memo: [Option<S>; 16],
+}
+
+impl<'a, S: Scalar> Table<'a, S> {
+    pub(crate) fn new(nodes: &'a Nodes<S>, kernel: Kernel) -> Self {
+        Self {
+            nodes,
+            kernel,
+            memo: [None; 16],
+        }
+    }
+
+    /// `f[zᵢ : bit i of mask set]`.
+    pub(crate) fn get(&mut self, mask: u8) -> S {
+        if let Some(v) = self.memo[usize::from(mask)] {
+            return v;
+        }
+        let twin = self.nodes.conj[usize::from(mask)];
+        if twin != mask {
+            if let Some(v) = self.memo[usize::from(twin)] {
+                let v = v.conj();
+                self.memo[usize::from(mask)] = Some(v);
+                return v;
+            }
+        }
+        let v = self.compute(mask);
+        self.memo[usize::from(mask)] = Some(v);
+        v
+    }
+
+    fn compute(&mut self, mask: u8) -> S {
+        let sub = &self.nodes.sub[usize::from(mask)];
+        let m = sub.m;
+        if m == 1 {
+            // a node whose conjugate comes first: its conjugate value
+            if let Some(j) = sub.conj {
+                return self.get(1 << j).conj();
+            }
+            let z = self.nodes.nodes[sub.idx[0]];
+            return match self.kernel {
+                Kernel::Exp(t) => z.exp_t(t),
+                Kernel::Pow(k) => z.pow1p(k),
+            };
+        }
+        if m == 2 {
+            let (i, j) = (sub.idx[0], sub.idx[1]);
+            let (a, b) = (self.nodes.nodes[i], self.nodes.nodes[j]);
+            // a conjugate pair: Im f(a) / Im a, from the leaf already there
+            if !a.is_real() && a == b.conj() {
+                return S::from_real(self.get(1 << i).imag() / a.imag());
+            }
+            // a real pair close on the function's scale: the expm1 form
+            let scale = match self.kernel {
+                Kernel::Exp(t) => sub.far * t,
+                Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
+            };
+            if a.is_real() && b.is_real() && scale <= 1.0 {
+                let closed = match self.kernel {
+                    Kernel::Exp(t) => pair(a, b, Some(t), 0),
+                    Kernel::Pow(k) => pair(a, b, None, k),
+                };
+                if let Some(v) = closed {
+                    return v;
+                }
+            }
+        }
+        let (far, centre) = (sub.far, sub.centre);
+        // `r` bounds the ratio of successive Taylor terms times j (the
+        // series is majorized by Σ rʲ/j!)
+        let r = match self.kernel {
+            Kernel::Exp(t) => far * t,
+            Kernel::Pow(k) => {
+                let c = (S::ONE + centre).modulus();
+                if far == 0.0 {
+                    0.0
+                } else if c > 0.0 {
+                    (k as f64) * far / c * 2.0
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
+        if r <= 0.5 {
+            return self.taylor(&sub.u[..m], centre, terms(r));
+        }
+        let (i, j) = sub.pair;
+        let without_j = self.get(mask & !(1 << j));
+        let without_i = self.get(mask & !(1 << i));
+        (without_j - without_i) / (self.nodes.nodes[i] - self.nodes.nodes[j])
+    }
+
+    /// `Σⱼ aⱼ₊ₘ₋₁ hⱼ(u)` about `centre`, `u` the nodes minus the centre.
+    fn taylor(&self, u: &[S], centre: S, terms: usize) -> S {
+        let m = u.len();
+        // complete homogeneous symmetric polynomials h_0..h_{TERMS-1} of
+        // the nodes `w` (already scaled for the exponential); real nodes in
+        // real arithmetic
+        let homogeneous = |w: &[S]| {
+            let mut h = [S::ZERO; TERMS];
+            h[0] = S::ONE;
+            for &wi in w {
+                for j in 1..terms {
+                    h[j] = h[j] + wi * h[j - 1];
+                }
+            }
+            h
+        };
+        match self.kernel {
+            Kernel::Exp(t) => {
+                // aᵢ = e^{ct} tⁱ/i!; with v = u·t (|v| ≤ 1):
+                // f[z] = e^{ct} t^{m−1} Σⱼ hⱼ(v)/(j+m−1)!
+                let v: [S; 4] =
+                    core::array::from_fn(|j| if j < m { u[j].scale(t) } else { S::ZERO });
+                let h = homogeneous(&v[..m]);
+                let mut coef = 1.0;
+                for i in 1..m {
+                    coef /= i as f64;
+                }
+                let mut sum = S::ZERO;
+                for (j, hj) in h.iter().take(terms).enumerate() {
+                    sum = sum + hj.scale(coef);
+                    coef /= (j + m) as f64;
+                }
+                sum * centre.exp_t(t).scale(powi(t, (m - 1) as i32))
+            }
+            Kernel::Pow(k) => {
+                let n0 = (m - 1) as u64;
+                if k < n0 {
+                    return S::ZERO;
+                }
+                let c = S::ONE + centre;
+                if c == S::ZERO {
+                    // all nodes at zero (a diameter of 0): zᵏ[0,…,0] = [k = m−1]
+                    return if k == n0 { S::ONE } else { S::ZERO };
+                }
+                // aᵢ = C(k, i) c^{k−i}, for i = m−1, m, …
+                let mut binom = 1.0;
+                for i in 0..n0 {
+                    binom = binom * (k - i) as f64 / (i + 1) as f64;
+                }
+                let h = homogeneous(u);
+                let mut a = centre.pow1p(k - n0).scale(binom);
+                let inv_c = S::ONE / c;
+                let mut sum = S::ZERO;
+                for (j, hj) in h.iter().take(terms).enumerate() {
+                    sum = sum + a * *hj;
+                    let i = n0 + j as u64; // index of a
+                    if i >= k {
+                        break;
+                    }
+                    a = a * inv_c.scale((k - i) as f64 / (i + 1) as f64);
+                }
+                sum
+            }
+        }
+    }
+}
