@@ -48,7 +48,7 @@ fn bench(c: &mut Criterion) {
 
     let robot_sampled = VelocityConfig::<f64>::paper_experiment()
         .angular
-        .sampled_loop()
+        .sampled_loop(0.01)
         .unwrap();
     let old_robot_sampled = old::OldSampled::new(robot_sampled.matrix(), 0.01, 0.85, 0.1);
     // dwell π at T = 0.01: windows of ⌈π/T⌉ − 1 = 314 samples

@@ -415,9 +415,9 @@ fn sampled_loops_against_partial_sums() {
     for discretization_zoh in [false, true] {
         let mut cfg = VelocityConfig::<f64>::paper_experiment().angular;
         if discretization_zoh {
-            cfg.eso.discretization = adrc::Discretization::ZeroOrderHold;
+            cfg.discretization = adrc::Discretization::ZeroOrderHold;
         }
-        let sampled = cfg.sampled_loop().unwrap();
+        let sampled = cfg.sampled_loop(0.01).unwrap();
         check_sampled("robot angular", &sampled, 0.85, 0.1, 200_000);
     }
     // near-double poles, sampled by hand with a forward-Euler observer
@@ -625,7 +625,7 @@ fn the_block_entry_point_agrees() {
     );
     let sampled = VelocityConfig::<f64>::paper_experiment()
         .angular
-        .sampled_loop()
+        .sampled_loop(0.01)
         .unwrap();
     let delta = sampled.matrix() - Matrix4::identity();
     let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
