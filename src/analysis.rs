@@ -225,7 +225,7 @@ fn finite(parameter: &'static str, x: f64) -> Result<f64, Error> {
 /// The float type's value at or above `x` (f64 → f32 rounds to nearest,
 /// then steps up when that fell below). A bound that does not fit is
 /// refused.
-fn round_up<T: RealField + Copy>(x: f64) -> Result<T, Error> {
+pub(crate) fn round_up<T: RealField + Copy>(x: f64) -> Result<T, Error> {
     let x = finite("bound", x)?;
     let mut r: T = convert(x);
     if r == T::zero() && x > 0.0 {
@@ -247,7 +247,7 @@ fn round_up<T: RealField + Copy>(x: f64) -> Result<T, Error> {
 
 /// The float type's value at or below `x`, for margins and admissible
 /// initial errors (lower bounds).
-fn round_down<T: RealField + Copy>(x: f64) -> Result<T, Error> {
+pub(crate) fn round_down<T: RealField + Copy>(x: f64) -> Result<T, Error> {
     let x = finite("bound", x)?;
     let mut r: T = convert(x);
     for _ in 0..4 {

@@ -13,9 +13,11 @@
 use nalgebra::RealField;
 
 use crate::adrc::AdrcConfig;
-use crate::analysis::{Compatibility, DisturbanceClass, SaturationQuery};
-use crate::error::Error;
+use crate::analysis::{round_down, round_up, Compatibility, DisturbanceClass, SaturationQuery};
+use crate::error::{non_negative, Error};
+use crate::math::to_f64;
 use crate::mixer::TrackMixer;
+use crate::noise::NoiseGains;
 use crate::pi::output_limit;
 use crate::velocity::VelocityConfig;
 
@@ -34,6 +36,9 @@ pub struct Load<T> {
     pub initial_error: T,
     /// Bounds on the initial estimation errors `|x̃₁(0)|`, `|x̃₂(0)|`.
     pub initial_estimation_error: [T; 2],
+    /// Bound `N` on the measurement noise `|n|` of this channel's velocity
+    /// (rad/s or m/s); `0` for none.
+    pub measurement_noise: T,
 }
 
 /// The answer of the controller-level test.
@@ -61,10 +66,16 @@ pub struct TrackCompatibility<T> {
     /// even from zero initial errors, or when the query has no initial
     /// error to scale.
     pub max_initial_error_scale: Option<T>,
-    /// The angular channel's own test, against its bound.
+    /// The angular channel's own test, against its bound, without noise.
     pub angular: Compatibility<T>,
-    /// The linear channel's own test, against its bound.
+    /// The linear channel's own test, against its bound, without noise.
     pub linear: Compatibility<T>,
+    /// The angular channel's noise gains: its noise adds at most
+    /// `input·N` to its input (included in the verdict) and `error·N` to
+    /// `angular.peak_error` and `angular.bounds.tracking`.
+    pub angular_noise: NoiseGains<T>,
+    /// The linear channel's noise gains, likewise.
+    pub linear_noise: NoiseGains<T>,
 }
 
 impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
@@ -85,6 +96,7 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
     ///     disturbance_bound: Some(bound),
     ///     initial_error: 0.1,
     ///     initial_estimation_error: [0.0, 0.0],
+    ///     measurement_noise: 0.005, // rad/s or m/s
     /// };
     /// // 1 N·m and 5 N friction jumps, 2 N·m and 10 N at most
     /// let verdict = config.track_compatibility(&load(1.0, 2.0), &load(5.0, 10.0))?;
@@ -127,25 +139,48 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
         let (zero, one) = (T::zero(), T::one());
         let ang = test(&self.angular, angular, ang_limit, one).map_err(named("angular"))?;
         let lin = test(&self.linear, linear, lin_limit, one).map_err(named("linear"))?;
-        // |τ_track| ≤ a|F| + b|τ|, a = τ_max/F_max, b = τ_max/τ̄max
-        let track = |w_f: T, w_t: T| tau * (w_f / f_max + w_t / t_max);
-        let worst = lin
-            .worst_input
-            .zip(ang.worst_input)
-            .map(|(f, t)| track(f, t));
-        let compatible = ang.compatible && lin.compatible && worst.is_some_and(|w| w < tau);
+        let ang_noise = self
+            .angular
+            .noise_gains(self.period)
+            .map_err(named("angular"))?;
+        let lin_noise = self
+            .linear
+            .noise_gains(self.period)
+            .map_err(named("linear"))?;
+        let noise = |load: &Load<T>, gains: &NoiseGains<T>, ch| {
+            non_negative("measurement_noise", load.measurement_noise)
+                .map(|n| to_f64(n) * to_f64(gains.input))
+                .map_err(named(ch))
+        };
+        let (n_t, n_f) = (
+            noise(angular, &ang_noise, "angular")?,
+            noise(linear, &lin_noise, "linear")?,
+        );
+        // in f64: |τ_track| ≤ a|F| + b|τ|, a = τ_max/F_max, b = τ_max/τ̄max
+        let f = to_f64::<T>;
+        let (f_max, t_max, tau) = (f(f_max), f(t_max), f(tau));
+        let (ang_lim, lin_lim) = (f(ang_limit), f(lin_limit));
+        let track = |w_f: f64, w_t: f64| tau * (w_f / f_max + w_t / t_max);
+        // each channel's worst input with its noise
+        let worst_of = |c: &Compatibility<T>, n: f64| c.worst_input.map(|w| f(w) + n);
+        let (w_t1, w_f1) = (worst_of(&ang, n_t), worst_of(&lin, n_f));
+        let worst = w_f1.zip(w_t1).map(|(wf, wt)| track(wf, wt));
+        let compatible = match (w_t1, w_f1, worst) {
+            (Some(wt), Some(wf), Some(w)) => wt < ang_lim && wf < lin_lim && w < tau,
+            _ => false,
+        };
 
         // every worst input is affine in the scale s of the initial errors,
         // W(s) = W₀ + s (W₁ − W₀): the largest s keeping all three below
         // their limits
         let mut scale = None;
-        if let (Some(f1), Some(t1)) = (lin.worst_input, ang.worst_input) {
+        if let (Some(f1), Some(t1)) = (w_f1, w_t1) {
             let ang0 = test(&self.angular, angular, ang_limit, zero).map_err(named("angular"))?;
             let lin0 = test(&self.linear, linear, lin_limit, zero).map_err(named("linear"))?;
-            if let (Some(f0), Some(t0)) = (lin0.worst_input, ang0.worst_input) {
+            if let (Some(t0), Some(f0)) = (worst_of(&ang0, n_t), worst_of(&lin0, n_f)) {
                 let constraints = [
-                    (t0, t1, ang_limit),
-                    (f0, f1, lin_limit),
+                    (t0, t1, ang_lim),
+                    (f0, f1, lin_lim),
                     (track(f0, t0), track(f1, t1), tau),
                 ];
                 if constraints.iter().all(|&(w0, _, limit)| w0 < limit) {
@@ -153,17 +188,20 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
                         .iter()
                         .filter(|&&(w0, w1, _)| w1 > w0)
                         .map(|&(w0, w1, limit)| (limit - w0) / (w1 - w0))
-                        .reduce(T::min);
+                        .reduce(f64::min);
                 }
             }
         }
+        let worst_track_torque = worst.map(round_up).transpose()?;
         Ok(TrackCompatibility {
             compatible,
-            worst_track_torque: worst,
-            margin: worst.map(|w| tau - w),
-            max_initial_error_scale: scale,
+            worst_track_torque,
+            margin: worst.map(|w| round_down(tau - w)).transpose()?,
+            max_initial_error_scale: scale.map(round_down).transpose()?,
             angular: ang,
             linear: lin,
+            angular_noise: ang_noise,
+            linear_noise: lin_noise,
         })
     }
 }

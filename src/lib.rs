@@ -18,6 +18,7 @@ mod mass;
 mod math;
 mod mixer;
 mod modal;
+mod noise;
 mod pi;
 mod plant;
 #[cfg(feature = "sim")]
@@ -47,6 +48,7 @@ pub use joint::{Load, TrackCompatibility};
 pub use kalman::{KalmanConfig, VelocityKalman};
 pub use mass::{InertiaMargin, InertiaMargins};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
+pub use noise::NoiseGains;
 pub use pi::{Pi, PiConfig, PiGains};
 pub use plant::{Advance, PlantConfig, SaturatedScalarPlant};
 pub use velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};

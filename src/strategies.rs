@@ -507,6 +507,7 @@ fn load(d: &dyn Disturbance<f64>, reference: f64) -> Result<Load<f64>, TestCaseE
         disturbance_bound: profile.magnitude,
         initial_error: reference.abs(),
         initial_estimation_error: [0.0, 0.0],
+        measurement_noise: 0.0,
     })
 }
 

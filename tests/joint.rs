@@ -14,6 +14,7 @@ fn load(class: DisturbanceClass<f64>, bound: f64, initial_error: f64) -> Load<f6
         disturbance_bound: Some(bound),
         initial_error,
         initial_estimation_error: [0.0, 0.0],
+        measurement_noise: 0.0,
     }
 }
 
@@ -132,4 +133,89 @@ proptest! {
         prop_assert!(report.compatible, "{report:?}");
         prop_assert!(report.worst_track <= report.track_bound.unwrap());
     }
+}
+
+/// Measurement noise in the controller-level test: it adds exactly its
+/// gains' share to the track bound, and the robot with bounded noise on
+/// both sensors (and the loads' disturbances) never asks a track for more.
+#[test]
+fn noise_enters_the_track_bound_and_it_holds() {
+    let mut config = VelocityConfig::<f64>::paper_experiment();
+    for ch in [&mut config.angular, &mut config.linear] {
+        // the noise below is bounded but not smooth: no plausibility check
+        ch.plausibility = adrc::Plausibility {
+            max_step: Some(f64::MAX),
+            max_abs: None,
+        };
+    }
+    // the disturbances below: 0 → −1 → +1 N·m and 0 → 4 → −4 N
+    let yaw_class = DisturbanceClass::BoundedVariation { variation: 3.0 };
+    let surge_class = DisturbanceClass::BoundedVariation { variation: 12.0 };
+    let quiet = config
+        .track_compatibility(&load(yaw_class, 1.0, 0.3), &load(surge_class, 4.0, 0.2))
+        .unwrap();
+    let (n_w, n_v) = (0.02, 0.01);
+    let noisy = |l: Load<f64>, n| Load {
+        measurement_noise: n,
+        ..l
+    };
+    let verdict = config
+        .track_compatibility(
+            &noisy(load(yaw_class, 1.0, 0.3), n_w),
+            &noisy(load(surge_class, 4.0, 0.2), n_v),
+        )
+        .unwrap();
+    let controller = VelocityController::new(&config).unwrap();
+    let m = controller.mixer();
+    let added = m.motor_limit()
+        * (verdict.linear_noise.input * n_v / m.force_limit()
+            + verdict.angular_noise.input * n_w / m.torque_limit());
+    let (w0, w1) = (
+        quiet.worst_track_torque.unwrap(),
+        verdict.worst_track_torque.unwrap(),
+    );
+    assert!(
+        (w1 - w0 - added).abs() <= 1e-9 * w1,
+        "{w0} + {added} vs {w1}"
+    );
+    assert!(verdict.compatible, "{verdict:?}");
+
+    // the robot: steps of disturbance, bounded random noise on both sensors
+    let plant = |inertia| {
+        let cfg = PlantConfig {
+            inertia,
+            input_limit: None,
+            panels: 1,
+        };
+        SaturatedScalarPlant::new(&cfg, 0.0).unwrap()
+    };
+    let (mut surge, mut yaw) = (plant(7.7), plant(0.2));
+    let mut controller = controller;
+    let mut seed = 7u64;
+    let mut noise = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut worst = 0.0_f64;
+    for k in 0..3000 {
+        let t = 0.01 * f64::from(k);
+        let out = controller.step(
+            Velocities {
+                linear: 0.2,
+                angular: 0.3,
+            },
+            Velocities {
+                linear: surge.output() + n_v * noise(),
+                angular: yaw.output() + n_w * noise(),
+            },
+        );
+        assert!(!out.tracks.left_saturated && !out.tracks.right_saturated);
+        worst = worst.max(out.tracks.left.abs()).max(out.tracks.right.abs());
+        let (d_f, d_t) = if t < 10.0 { (4.0, -1.0) } else { (-4.0, 1.0) };
+        surge.advance(out.tracks.force, t, 0.01, |_| d_f);
+        yaw.advance(out.tracks.torque, t, 0.01, |_| d_t);
+    }
+    assert!(worst <= w1, "{worst} > {w1}");
 }
