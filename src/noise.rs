@@ -59,7 +59,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     pub fn noise_gains(&self, period: T) -> Result<NoiseGains<T>, Error> {
         let sampled = self.sampled_loop(period)?;
         let rho = sampled.spectral_radius();
-        if !(rho < T::one()) {
+        if rho >= T::one() || !rho.is_finite() {
             let kind = ErrorKind::UnstableDiscretization {
                 spectral_radius: to_f64(rho),
             };
