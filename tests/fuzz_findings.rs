@@ -1,0 +1,150 @@
+//! Minimal reproductions of what the fuzz targets in `fuzz/` found, through
+//! the public API only. Each is ignored until the fix is in `src/`: run
+//! them with `cargo test --all-features --test fuzz_findings -- --ignored`.
+
+use adrc::{
+    Channel, KalmanConfig, PiConfig, PiGains, SaturationPolicy, Velocities, VelocityConfig,
+    VelocityController, VelocityKalman,
+};
+
+const REST: Velocities<f64> = Velocities {
+    linear: 0.0,
+    angular: 0.0,
+};
+
+/// Finding 1: bandwidth gains whose `kI = b·ω_c²` underflows to zero are
+/// accepted, though `kI ≤ 0` is refused as not Hurwitz when given
+/// explicitly: the channel then has no integral action.
+#[test]
+#[ignore = "fuzz finding 1, see report"]
+fn bandwidth_gains_that_underflow_are_refused() {
+    let mut config = VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline();
+    config.linear.controller = PiGains::Bandwidth { omega_c: 1e-170 };
+    if let Ok(controller) = VelocityController::new(&config) {
+        let (kp, ki) = (controller.linear().kp(), controller.linear().ki());
+        assert!(kp > 0.0 && ki > 0.0, "accepted kp = {kp:e}, ki = {ki:e}");
+    }
+    // the same in f32, and for ADRC
+    let mut config = VelocityConfig::<f32>::paper_experiment();
+    config.angular.controller = PiGains::Bandwidth { omega_c: 1e-25 };
+    if let Ok(controller) = VelocityController::new(&config) {
+        let ki = controller.angular().pi().ki();
+        assert!(ki > 0.0, "accepted ki = {ki:e}");
+    }
+}
+
+/// Finding 2: when a track saturates, the channels commit the force and
+/// torque the mixer maps back from the track torques, `D(τ_r − τ_l)/d`; with
+/// a large common part that difference rounds by about `ulp(τ_max)·D/d`,
+/// which can put the committed torque beyond the channel's `output_limit`.
+/// A faulted sample then holds it, so its `output` exceeds the bound.
+#[test]
+#[ignore = "fuzz finding 2, see report"]
+fn held_output_stays_within_the_bound() {
+    let mut worst = 0.0_f32;
+    for k in 0..200 {
+        let mut config = VelocityConfig::<f32>::paper_experiment();
+        config.mixer.policy = SaturationPolicy::YawPriority;
+        config.angular.output_limit = Some(0.1 + 0.001 * k as f32);
+        let mut controller = VelocityController::new(&config).unwrap();
+        let limit = controller.angular().output_limit();
+        // full forward and full turn: the common part fills the tracks
+        let push = Velocities {
+            linear: 1e3,
+            angular: 1e3,
+        };
+        let out = controller.step(push, Velocities::default());
+        worst = worst.max(out.angular.applied.abs() / limit - 1.0);
+        let nan = Velocities {
+            linear: 0.0,
+            angular: f32::NAN,
+        };
+        let out = controller.step(push, nan);
+        assert!(out.angular.faults.measurement);
+        worst = worst.max(out.angular.output.abs() / limit - 1.0);
+    }
+    assert!(
+        worst <= 0.0,
+        "held output beyond the bound by {worst:e} (relative)"
+    );
+}
+
+/// Finding 3: the motor limit (and a channel's `output_limit`) have
+/// no lower bound: a subnormal τ_max is accepted, the derived plausibility
+/// step `4·limit·T/inertia` rounds to zero, and the channel then refuses
+/// every measurement that moves: it is locked out for good.
+#[test]
+#[ignore = "fuzz finding 3, see report"]
+fn a_tiny_bound_is_refused_or_does_not_lock_out() {
+    let mut config = VelocityConfig::<f64>::paper_experiment();
+    config.mixer.torque_limit = 5e-324;
+    locked_out(&config);
+    let mut config = VelocityConfig::<f64>::paper_experiment();
+    config.linear.output_limit = Some(1e-320);
+    locked_out(&config);
+}
+
+fn locked_out(config: &VelocityConfig<f64>) {
+    let Ok(mut controller) = VelocityController::new(config) else {
+        return; // refused: fixed
+    };
+    controller.step(REST, REST);
+    let moved = Velocities {
+        linear: 0.1,
+        angular: 0.0,
+    };
+    let mut out = controller.step(REST, moved);
+    for _ in 0..10_000 {
+        out = controller.step(REST, moved);
+    }
+    assert!(
+        !out.linear.faults.implausible,
+        "a steady 0.1 m/s is still refused after 10,000 samples with {:?} (τ_max {:e})",
+        config.linear.output_limit, config.mixer.torque_limit
+    );
+}
+
+/// Finding 4: a PI reset sets `∫e = applied/kI`, which overflows for an
+/// accepted tiny `kI`; the integral is clamped and the first step after the
+/// reset does not send the torques the reset was given.
+#[test]
+#[ignore = "fuzz finding 4, see report"]
+fn pi_reset_is_bumpless_for_every_accepted_ki() {
+    let mut config = VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline();
+    config.linear.controller = PiGains::Explicit {
+        kp: 200.0,
+        ki: 1e-307,
+    };
+    let Ok(mut controller) = VelocityController::new(&config) else {
+        return; // refused: fixed
+    };
+    controller.reset(REST, 1.0, 1.0).unwrap();
+    let out = controller.step(REST, REST);
+    assert!(
+        (out.tracks.left - 1.0).abs() < 1e-9 && (out.tracks.right - 1.0).abs() < 1e-9,
+        "sent ({}, {}) after reset(0, 1, 1)",
+        out.tracks.left,
+        out.tracks.right
+    );
+}
+
+/// Finding 5: `max_acceleration` has no upper bound, so the prediction
+/// `v += T·a` overflows to infinity while the encoders are out, though the
+/// docs promise an estimate that is always finite.
+#[test]
+#[ignore = "fuzz finding 5, see report"]
+fn kalman_estimate_stays_finite_with_any_max_acceleration() {
+    let config = KalmanConfig {
+        period: 0.01,
+        accel_noise: 0.0098,
+        encoder_noise: 0.01,
+        max_acceleration: Some(f64::MAX),
+    };
+    let Ok(mut kf) = VelocityKalman::new(&config) else {
+        return; // refused: fixed
+    };
+    for k in 0..200 {
+        let v = kf.update(f64::MAX, f64::NAN);
+        assert!(v.is_finite(), "estimate {v} after {} updates", k + 1);
+    }
+}
