@@ -1,11 +1,13 @@
 //! The controller-level certificate: both channels through the same two
 //! motors.
 
+#[cfg(feature = "proptest")]
 use adrc::strategies::{check_controller, disturbances};
 use adrc::{
     DisturbanceClass, Load, PlantConfig, SaturatedScalarPlant, Velocities, VelocityConfig,
     VelocityController,
 };
+#[cfg(feature = "proptest")]
 use proptest::prelude::*;
 
 fn load(class: DisturbanceClass<f64>, bound: f64, initial_error: f64) -> Load<f64> {
@@ -114,6 +116,7 @@ fn bad_loads_are_refused_with_the_channel() {
     assert!(!verdict.compatible && verdict.worst_track_torque.is_none());
 }
 
+#[cfg(feature = "proptest")]
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
 
