@@ -96,11 +96,12 @@ impl<T: RealField + Copy> EsoConfig<T> {
     /// negative or zero `l` or `eta` makes the continuous observer unstable
     /// and is reported as [`ErrorKind::NotHurwitz`].
     pub fn resolved_gains(&self) -> Result<(T, T), Error> {
-        let b = positive("inertia", self.inertia)?;
+        let b = crate::pi::inertia(self.inertia)?;
         match self.observer {
             ObserverGains::Bandwidth { omega_o } => {
                 let w = positive("omega_o", omega_o)?;
-                Ok((convert::<f64, T>(2.0) * w, b * w * w))
+                let (l, eta) = (convert::<f64, T>(2.0) * w, b * w * w);
+                Ok((stabilizing("omega_o", l)?, stabilizing("omega_o", eta)?))
             }
             ObserverGains::Explicit { l, eta } => {
                 // s² + l s + η/b is Hurwitz iff both coefficients are positive

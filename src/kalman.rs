@@ -21,7 +21,7 @@ pub struct KalmanConfig<T> {
     /// encoders cannot see.
     pub encoder_noise: T,
     /// Largest believable `|acceleration|` (m/s²); larger readings are
-    /// skipped like NaN ones. Default 50 m/s² (about 5 g).
+    /// skipped like NaN ones. Default 50 m/s² (about 5 g), at most 10⁶.
     #[cfg_attr(feature = "serde", serde(default))]
     pub max_acceleration: Option<T>,
 }
@@ -92,7 +92,8 @@ impl<T: RealField + Copy> VelocityKalman<T> {
         let sa = ranged("accel_noise", config.accel_noise, 1e3)?;
         let se = ranged("encoder_noise", config.encoder_noise, 1e3)?;
         let max_acceleration = match config.max_acceleration {
-            Some(a) => positive("max_acceleration", a)?,
+            Some(a) => positive("max_acceleration", a)
+                .and_then(|a| within("max_acceleration", a, 0.0, 1e6))?,
             None => convert(50.0),
         };
         let q = period * sa * period * sa;
@@ -113,7 +114,10 @@ impl<T: RealField + Copy> VelocityKalman<T> {
     /// Returns the new estimate.
     pub fn update(&mut self, acceleration: T, encoder_speed: T) -> T {
         if acceleration.is_finite() && acceleration.abs() <= self.max_acceleration {
-            self.v += self.period * acceleration;
+            let v = self.v + self.period * acceleration;
+            if v.is_finite() {
+                self.v = v;
+            }
         }
         self.p = (self.p + self.q).min(self.p_max);
         if encoder_speed.is_finite() {

@@ -42,7 +42,7 @@ pub enum SaturationPolicy {
 ///
 /// The accepted ranges keep every product in the mixer far from overflow
 /// in f32 and f64 and cover any tracked robot: sprocket diameter 1 mm to
-/// 10 m, track spacing 1 cm to 100 m, motor torque up to 10⁶ N·m.
+/// 10 m, track spacing 1 cm to 100 m, motor torque from 10⁻⁶ to 10⁶ N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -164,7 +164,7 @@ impl<T: RealField + Copy> TrackMixer<T> {
             differential: d / (two * spacing),
             force_per_torque: two / d,
             torque_per_torque: spacing / d,
-            limit: ranged("torque_limit", config.torque_limit, 0.0, 1e6)?,
+            limit: ranged("torque_limit", config.torque_limit, 1e-6, 1e6)?,
             policy: config.policy,
         })
     }

@@ -40,11 +40,14 @@ impl<T: RealField + Copy> PiGains<T> {
     /// the tracking-error dynamics `s² + (kP/b)s + kI/b` without asymptotic
     /// stability ([`ErrorKind::NotHurwitz`]).
     pub fn resolve(&self, b: T) -> Result<(T, T), Error> {
-        let b = positive("inertia", b)?;
+        let b = inertia(b)?;
         match *self {
             PiGains::Bandwidth { omega_c } => {
                 let w = positive("omega_c", omega_c)?;
-                Ok((convert::<f64, T>(2.0) * b * w, b * w * w))
+                // products that underflow to zero (or overflow) leave no
+                // stabilizing gain: named as the bandwidth the user set
+                let (kp, ki) = (convert::<f64, T>(2.0) * b * w, b * w * w);
+                Ok((stabilizing("omega_c", kp)?, stabilizing("omega_c", ki)?))
             }
             PiGains::Explicit { kp, ki } => Ok((stabilizing("kp", kp)?, stabilizing("ki", ki)?)),
         }
@@ -202,11 +205,29 @@ impl<T: RealField + Copy> Pi<T> {
         let huge = T::max_value().unwrap_or(T::one());
         let finite_or = |x: T| if x.is_finite() { x } else { huge };
         let four: T = convert(4.0);
+        // the default window: what four times the full input can do in a
+        // period, and never less than 1e-6 (rad/s or m/s), below which a
+        // real sensor's own resolution would lock the channel out
         let derived = if limit < huge {
-            finite_or(four * limit * period / config.inertia)
+            finite_or(four * limit * period / config.inertia).max(convert(1e-6))
         } else {
             huge
         };
+        // a bounded channel needs `2·limit/kI` finite: its integral bound,
+        // and the integral a bumpless reset sets
+        let two_limit: T = convert::<f64, T>(2.0) * limit;
+        if limit < huge && !(two_limit / ki).is_finite() {
+            let name = match config.controller {
+                PiGains::Bandwidth { .. } => "omega_c",
+                PiGains::Explicit { .. } => "ki",
+            };
+            let kind = ErrorKind::OutOfRange {
+                value: to_f64(ki),
+                min: to_f64(two_limit) / f64::MAX,
+                max: f64::MAX,
+            };
+            return Err(Error::new(name, kind));
+        }
         let check = |name, v: Option<T>, default: T| match v {
             Some(v) => positive(name, v),
             None => Ok(default),
@@ -337,8 +358,10 @@ impl<T: RealField + Copy> Pi<T> {
         self.last_y = out.measurement;
         self.last_error = out.error;
         self.window = self.max_step;
+        // what acted, within the channel's bound: the mixer's round trip
+        // may put it an ulp beyond
         let applied = if applied.is_finite() {
-            applied
+            bound(applied, self.limit)
         } else {
             out.output
         };
@@ -449,6 +472,7 @@ pub(crate) fn output_limit<T: RealField + Copy>(
     match (configured, outer) {
         (Some(l), Some(outer)) => {
             positive("output_limit", l)?;
+            crate::error::within("output_limit", l, 1e-9, f64::MAX)?;
             if l > outer {
                 return Err(Error::new(
                     "output_limit",
@@ -461,10 +485,18 @@ pub(crate) fn output_limit<T: RealField + Copy>(
             }
             Ok(l)
         }
-        (Some(l), None) => positive("output_limit", l),
+        (Some(l), None) => positive("output_limit", l)
+            .and_then(|l| crate::error::within("output_limit", l, 1e-9, f64::MAX)),
         (None, Some(outer)) => Ok(outer),
         (None, None) => Ok(T::max_value().unwrap_or(T::one())),
     }
+}
+
+/// The inertia of a channel: finite, within `[10⁻¹², 10¹²]` (kg or
+/// kg·m²), so that no product with a gain or a period leaves the float
+/// type's normal range.
+pub(crate) fn inertia<T: RealField + Copy>(b: T) -> Result<T, Error> {
+    positive("inertia", b).and_then(|b| crate::error::within("inertia", b, 1e-12, 1e12))
 }
 
 /// Run-time check of a bumpless reset's arguments.

@@ -241,10 +241,10 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     where
         C: ChannelConfig<T, Channel = L>,
     {
-        // a velocity loop runs at 1 Hz or faster: a larger value is most
-        // likely a rate in Hz
+        // a velocity loop runs at 1 Hz or faster (a larger value is most
+        // likely a rate in Hz), and no faster than 1 MHz
         let period = positive("period", config.period)
-            .and_then(|t| crate::error::within("period", t, 0.0, 1.0))?;
+            .and_then(|t| crate::error::within("period", t, 1e-6, 1.0))?;
         let mixer = TrackMixer::new(&config.mixer)?;
         plausible_robot(config.linear.inertia(), config.angular.inertia(), &mixer)?;
         let angular = config

@@ -462,6 +462,6 @@ fn inverse_inertias_are_refused_as_implausible() {
     let err = VelocityController::new(&hz).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "`period` = 50 is outside the accepted range (0, 1]"
+        "`period` = 50 is outside the accepted range [0.000001, 1]"
     );
 }

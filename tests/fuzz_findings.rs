@@ -1,6 +1,5 @@
 //! Minimal reproductions of what the fuzz targets in `fuzz/` found, through
-//! the public API only. Each is ignored until the fix is in `src/`: run
-//! them with `cargo test --all-features --test fuzz_findings -- --ignored`.
+//! the public API only; each failed before its fix in `src/`.
 
 use adrc::{
     Channel, KalmanConfig, PiConfig, PiGains, SaturationPolicy, Velocities, VelocityConfig,
@@ -16,7 +15,6 @@ const REST: Velocities<f64> = Velocities {
 /// accepted, though `kI ≤ 0` is refused as not Hurwitz when given
 /// explicitly: the channel then has no integral action.
 #[test]
-#[ignore = "fuzz finding 1, see report"]
 fn bandwidth_gains_that_underflow_are_refused() {
     let mut config = VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline();
     config.linear.controller = PiGains::Bandwidth { omega_c: 1e-170 };
@@ -39,7 +37,6 @@ fn bandwidth_gains_that_underflow_are_refused() {
 /// which can put the committed torque beyond the channel's `output_limit`.
 /// A faulted sample then holds it, so its `output` exceeds the bound.
 #[test]
-#[ignore = "fuzz finding 2, see report"]
 fn held_output_stays_within_the_bound() {
     let mut worst = 0.0_f32;
     for k in 0..200 {
@@ -74,7 +71,6 @@ fn held_output_stays_within_the_bound() {
 /// step `4·limit·T/inertia` rounds to zero, and the channel then refuses
 /// every measurement that moves: it is locked out for good.
 #[test]
-#[ignore = "fuzz finding 3, see report"]
 fn a_tiny_bound_is_refused_or_does_not_lock_out() {
     let mut config = VelocityConfig::<f64>::paper_experiment();
     config.mixer.torque_limit = 5e-324;
@@ -108,7 +104,6 @@ fn locked_out(config: &VelocityConfig<f64>) {
 /// accepted tiny `kI`; the integral is clamped and the first step after the
 /// reset does not send the torques the reset was given.
 #[test]
-#[ignore = "fuzz finding 4, see report"]
 fn pi_reset_is_bumpless_for_every_accepted_ki() {
     let mut config = VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline();
     config.linear.controller = PiGains::Explicit {
@@ -132,7 +127,6 @@ fn pi_reset_is_bumpless_for_every_accepted_ki() {
 /// `v += T·a` overflows to infinity while the encoders are out, though the
 /// docs promise an estimate that is always finite.
 #[test]
-#[ignore = "fuzz finding 5, see report"]
 fn kalman_estimate_stays_finite_with_any_max_acceleration() {
     let config = KalmanConfig {
         period: 0.01,
