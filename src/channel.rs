@@ -29,8 +29,8 @@ pub struct Plausibility<T> {
     /// Largest change of the measurement from one sample to the next (rad/s
     /// or m/s). Default: what four times the channel's full input can do in
     /// one period, `4·output_limit·T/inertia` (the motors plus a
-    /// disturbance three times as strong); none for a channel without a
-    /// bound.
+    /// disturbance three times as strong), and at least `10⁻⁶`; none for a
+    /// channel without a bound.
     #[cfg_attr(feature = "serde", serde(default))]
     pub max_step: Option<T>,
     /// Largest `|measurement|` (rad/s or m/s); default none.
