@@ -420,33 +420,25 @@ impl Loop {
             let ka = block(ca, sa, &xa, 1.0, &na, &nd).map(|v| 8.0 * f64::EPSILON * v);
             return Modal { k, ka };
         }
-        let (c1, c2) = split(c);
-        let (z0, x0) = vsplit(s0);
-        let (na, cc, nd) = (self.a.n, self.c, self.d.n);
-        let k = [
-            (c1 * z0)[0],
-            (c1 * na * z0)[0],
-            (c2 * x0)[0],
-            (c2 * nd * x0)[0],
-            (c1 * cc * x0)[0],
-            (c1 * cc * nd * x0)[0],
-            (c1 * na * cc * x0)[0],
-            (c1 * na * cc * nd * x0)[0],
-        ];
-        let (c1, c2) = split(ca);
-        let (z0, x0) = vsplit(sa);
-        let [na, cc, nd] = self.abs;
-        let ka = [
-            (c1 * z0)[0],
-            (c1 * na * z0)[0],
-            (c2 * x0)[0],
-            (c2 * nd * x0)[0],
-            (c1 * cc * x0)[0],
-            (c1 * cc * nd * x0)[0],
-            (c1 * na * cc * x0)[0],
-            (c1 * na * cc * nd * x0)[0],
-        ]
-        .map(|v| 8.0 * f64::EPSILON * v);
+        // the eight coefficients of c·Mᵗ·s₀ for blocks (A, C, D) in basis
+        // form: the same products on the values and, for the rounding
+        // bound, on their absolute values
+        let coefficients = |c: &R4, s0: &V4, [na, cc, nd]: [M2; 3]| {
+            let (c1, c2) = split(c);
+            let (z0, x0) = vsplit(s0);
+            [
+                (c1 * z0)[0],
+                (c1 * na * z0)[0],
+                (c2 * x0)[0],
+                (c2 * nd * x0)[0],
+                (c1 * cc * x0)[0],
+                (c1 * cc * nd * x0)[0],
+                (c1 * na * cc * x0)[0],
+                (c1 * na * cc * nd * x0)[0],
+            ]
+        };
+        let k = coefficients(c, s0, [self.a.n, self.c, self.d.n]);
+        let ka = coefficients(&ca, &sa, self.abs).map(|v| 8.0 * f64::EPSILON * v);
         Modal { k, ka }
     }
 
