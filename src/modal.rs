@@ -438,7 +438,7 @@ impl Loop {
             ]
         };
         let k = coefficients(c, s0, [self.a.n, self.c, self.d.n]);
-        let ka = coefficients(&ca, &sa, self.abs).map(|v| 8.0 * f64::EPSILON * v);
+        let ka = coefficients(ca, sa, self.abs).map(|v| 8.0 * f64::EPSILON * v);
         Modal { k, ka }
     }
 

@@ -110,9 +110,9 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
     }
 }
 
-/// Refuses inertias and geometry that describe no tracked robot, the slips
-/// of unit that the ranges alone let through: a mass entered as `1/m`, a
-/// yaw inertia as `1/J`, track spacing in centimetres.
+/// Refuses inertias that describe no tracked robot with this mixer, the
+/// slips the ranges alone let through: a mass entered as `1/m`, a yaw
+/// inertia as `1/J` (the mixer refuses track spacing in centimetres).
 fn plausible_robot<T: RealField + Copy>(
     mass: T,
     yaw_inertia: T,
@@ -142,17 +142,13 @@ fn plausible_robot<T: RealField + Copy>(
     let d = to_f64(mixer.spacing());
     if let Some(kind) = implausible(
         "the radius of gyration √(J/m), in track spacings,",
-        libm_sqrt(j / m) / d,
+        nalgebra::ComplexField::sqrt(j / m) / d,
         2.0,
         "`inertia` is the yaw inertia J in kg·m², not b₀ = 1/J",
     ) {
         return Err(Error::new("inertia", kind).in_channel("angular"));
     }
     Ok(())
-}
-
-fn libm_sqrt(x: f64) -> f64 {
-    nalgebra::ComplexField::sqrt(x)
 }
 
 /// Everything one [`VelocityController::step`] did.
