@@ -217,13 +217,19 @@ impl<T: RealField + Copy> Pi<T> {
         // and the integral a bumpless reset sets
         let two_limit: T = convert::<f64, T>(2.0) * limit;
         if limit < huge && !(two_limit / ki).is_finite() {
-            let name = match config.controller {
-                PiGains::Bandwidth { .. } => "omega_c",
-                PiGains::Explicit { .. } => "ki",
+            // the smallest kI, and for bandwidth gains the ω_c giving it
+            let min_ki = to_f64(two_limit) / f64::MAX;
+            let (name, value, min) = match config.controller {
+                PiGains::Bandwidth { omega_c } => (
+                    "omega_c",
+                    to_f64(omega_c),
+                    nalgebra::ComplexField::sqrt(min_ki / to_f64(config.inertia)),
+                ),
+                PiGains::Explicit { .. } => ("ki", to_f64(ki), min_ki),
             };
             let kind = ErrorKind::OutOfRange {
-                value: to_f64(ki),
-                min: to_f64(two_limit) / f64::MAX,
+                value,
+                min,
                 max: f64::MAX,
             };
             return Err(Error::new(name, kind));
