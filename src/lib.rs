@@ -12,13 +12,10 @@ mod conditioning;
 mod disturbance;
 mod error;
 mod eso;
-mod joint;
 mod kalman;
-mod mass;
 mod math;
 mod mixer;
 mod modal;
-mod noise;
 mod pi;
 mod plant;
 #[cfg(feature = "sim")]
@@ -34,8 +31,8 @@ pub use nalgebra;
 
 pub use crate::adrc::{Adrc, AdrcConfig};
 pub use analysis::{
-    spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, Quantity, SampledLoop,
-    SaturationQuery, Spectrum,
+    spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, InertiaMargin, InertiaMargins,
+    Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum, TrackCompatibility,
 };
 pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 pub use conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};
@@ -44,11 +41,8 @@ pub use disturbance::{
 };
 pub use error::{Error, ErrorKind};
 pub use eso::{Discretization, Eso, EsoConfig, ObserverGains};
-pub use joint::{Load, TrackCompatibility};
 pub use kalman::{KalmanConfig, VelocityKalman};
-pub use mass::{InertiaMargin, InertiaMargins};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
-pub use noise::NoiseGains;
 pub use pi::{Pi, PiConfig, PiGains};
 pub use plant::{Advance, PlantConfig, SaturatedScalarPlant};
 pub use velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};

@@ -12,12 +12,12 @@
 
 use nalgebra::RealField;
 
+use super::noise::NoiseGains;
 use crate::adrc::AdrcConfig;
 use crate::analysis::{round_down, round_up, Compatibility, DisturbanceClass, SaturationQuery};
 use crate::error::{non_negative, Error};
 use crate::math::to_f64;
 use crate::mixer::TrackMixer;
-use crate::noise::NoiseGains;
 use crate::pi::output_limit;
 use crate::velocity::VelocityConfig;
 

@@ -77,8 +77,9 @@ pub struct InertiaMargins<T> {
 impl<T: RealField + Copy> AdrcConfig<T> {
     /// The largest intervals of true inertia around [`inertia`](Self::inertia)
     /// (the controller's) for which this channel stays stable, continuous
-    /// and sampled at `period`, decided exactly (see the module docs of
-    /// `mass.rs`: no sampling over the inertia).
+    /// and sampled at `period`, decided exactly from the closed loop's
+    /// characteristic polynomial (the docs of `src/analysis/mass.rs` give
+    /// the method: no sampling over the inertia).
     ///
     /// # Example
     /// ```
