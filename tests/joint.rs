@@ -20,6 +20,16 @@ fn load(class: DisturbanceClass<f64>, bound: f64, initial_error: f64) -> Load<f6
     }
 }
 
+/// One unsaturated channel of the robot, at rest (the mixer saturates).
+fn plant(inertia: f64) -> SaturatedScalarPlant<f64> {
+    let cfg = PlantConfig {
+        inertia,
+        input_limit: None,
+        panels: 1,
+    };
+    SaturatedScalarPlant::new(&cfg, 0.0).unwrap()
+}
+
 const NONE: DisturbanceClass<f64> = DisturbanceClass::BoundedVariation { variation: 0.0 };
 
 /// Each channel passes its own test, the controller-level test refuses,
@@ -56,14 +66,6 @@ fn channels_pass_alone_and_the_tracks_saturate() {
     assert!((worst - by_hand).abs() <= 1e-12 * tau);
 
     // the robot: from rest towards (dv, dw)
-    let plant = |inertia| {
-        let cfg = PlantConfig {
-            inertia,
-            input_limit: None,
-            panels: 1,
-        };
-        SaturatedScalarPlant::new(&cfg, 0.0).unwrap()
-    };
     let (mut surge, mut yaw) = (plant(7.7), plant(0.2));
     let mut controller = controller;
     let mut saturated = 0;
@@ -184,14 +186,6 @@ fn noise_enters_the_track_bound_and_it_holds() {
     assert!(verdict.compatible, "{verdict:?}");
 
     // the robot: steps of disturbance, bounded random noise on both sensors
-    let plant = |inertia| {
-        let cfg = PlantConfig {
-            inertia,
-            input_limit: None,
-            panels: 1,
-        };
-        SaturatedScalarPlant::new(&cfg, 0.0).unwrap()
-    };
     let (mut surge, mut yaw) = (plant(7.7), plant(0.2));
     let mut controller = controller;
     let mut seed = 7u64;

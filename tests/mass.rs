@@ -225,28 +225,31 @@ fn the_papers_robot() {
 
 /// Against 50-digit eigenvalues bisected to the boundary
 /// (`scripts/mass_reference.py`, mpmath): the margins of the paper's linear
-/// channel to twelve digits. (nalgebra's f64 eigenvalues alone cannot
-/// settle these: the heavy robot's two slow poles nearly coincide.)
+/// channel lie inside the true ones, by less than 1e-9 relative.
+/// (nalgebra's f64 eigenvalues alone cannot settle these: the heavy
+/// robot's two slow poles nearly coincide.)
 #[test]
 fn the_papers_linear_margins_match_a_high_precision_reference() {
     let mut cfg = VelocityConfig::<f64>::paper_experiment().linear;
-    let close = |x: f64, want: f64| (x / want - 1.0).abs() < 1e-12;
+    // a lower end at or above the truth, an upper end at or below, close
+    let min_ok = |x: f64, truth: f64| x >= truth && x / truth - 1.0 < 1e-9;
+    let max_ok = |x: f64, truth: f64| x <= truth && 1.0 - x / truth < 1e-9;
     let m = cfg.inertia_margins(0.01).unwrap();
-    assert!(close(m.sampled.min, 0.140_759_990_272_963_47), "{m:?}");
+    assert!(min_ok(m.sampled.min, 0.140_759_990_272_963_47), "{m:?}");
     assert!(
-        close(m.sampled.max.unwrap(), 4_249.288_132_154_894),
+        max_ok(m.sampled.max.unwrap(), 4_249.288_132_154_894),
         "{m:?}"
     );
     assert!(
-        close(m.continuous.max.unwrap(), 4_267.063_234_847_455),
+        max_ok(m.continuous.max.unwrap(), 4_267.063_234_847_454),
         "{m:?}"
     );
     assert_eq!(m.continuous.min, 0.0);
     cfg.discretization = Discretization::ZeroOrderHold;
     let m = cfg.inertia_margins(0.01).unwrap();
-    assert!(close(m.sampled.min, 0.144_462_425_922_412_6), "{m:?}");
+    assert!(min_ok(m.sampled.min, 0.144_462_425_922_412_6), "{m:?}");
     assert!(
-        close(m.sampled.max.unwrap(), 4_237.737_230_740_596),
+        max_ok(m.sampled.max.unwrap(), 4_237.737_230_740_596),
         "{m:?}"
     );
 }

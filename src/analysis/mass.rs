@@ -24,8 +24,9 @@
 //!   of degree two and three, and their positive roots bound the stable
 //!   interval in `β`. Writing the polynomial around `z = 1`, where a heavy
 //!   robot's poles crowd, keeps its coefficients free of cancellation: the
-//!   margins agree with a 50-digit eigenvalue computation to twelve digits
-//!   (`tests/mass.rs`).
+//!   margins agree with a 50-digit eigenvalue computation to ten digits and
+//!   lie inside it (`tests/mass.rs`): the computed ends are moved inward by
+//!   1e-10 relative, so rounding errs on the stable side.
 //!
 //! Everything is computed in f64 from the configuration's values. A mass
 //! that changes while the robot runs is not covered: the margins are for
@@ -174,7 +175,13 @@ fn continuous_margin(g: &Gains) -> Result<(f64, Option<f64>), Error> {
         let r = -gamma / alpha;
         max = Some(hi3.min(r));
     }
-    Ok((lo3.max(0.0), max))
+    Ok(inside((lo3.max(0.0), max)))
+}
+
+/// The computed ends moved inward by 1e-10 relative: a margin is a claim
+/// that everything inside is stable, so its rounding must err inside.
+fn inside((min, max): (f64, Option<f64>)) -> (f64, Option<f64>) {
+    (min * (1.0 + 1e-10), max.map(|m| m * (1.0 - 1e-10)))
 }
 
 /// The stable interval of the sampled loop, decided on its characteristic
@@ -279,7 +286,7 @@ fn sampled_margin(g: &Gains, t: f64, l1: f64, l2: f64) -> Result<(f64, Option<f6
     // b = T/β: a larger β is a lighter robot
     let min = if above.is_finite() { t / above } else { 0.0 };
     let max = (below > 0.0).then(|| t / below);
-    Ok((min, max))
+    Ok(inside((min, max)))
 }
 
 /// The positive real roots of the polynomial `poly` (lowest degree first,
