@@ -55,6 +55,13 @@ pub enum ErrorKind {
         /// The sample period (s).
         period: f64,
     },
+    /// A piece of an inertia range is too wide for its small-gain bound:
+    /// the loop gain from the inertia's deviation (reported) is not below
+    /// one. Split the range into more pieces, or narrow it.
+    RangeTooWide {
+        /// `r·g_{ζw}` of the widest piece (see `InertiaRange`).
+        loop_gain: f64,
+    },
 }
 
 /// A refused configuration or run-time argument: which parameter, and why.
@@ -134,6 +141,11 @@ impl fmt::Display for Error {
                 "`{p}` = {value} makes the loop unstable at the sample period {period} s: \
                  at this period it must be below {}",
                 round_down(max)
+            ),
+            ErrorKind::RangeTooWide { loop_gain } => write!(
+                f,
+                "`{p}`: a piece of the inertia range is too wide to certify (small-gain loop \
+                 gain {loop_gain} is not below 1); split the range into more pieces"
             ),
         }
     }

@@ -32,7 +32,8 @@ pub use nalgebra;
 pub use crate::adrc::{Adrc, AdrcConfig};
 pub use analysis::{
     spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, InertiaMargin, InertiaMargins,
-    Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum, TrackCompatibility,
+    InertiaRange, Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum,
+    TrackCompatibility,
 };
 pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 pub use conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};

@@ -51,12 +51,13 @@ use nalgebra::{
 
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
 use crate::math::to_f64;
-use crate::modal::{cx, norms, sequence_norms, Block, Loop, Norms, Time, M4, R4, V4};
+use crate::modal::{cx, norms, sequence_norms, upper_block, Block, Loop, Norms, Time, M4, R4, V4};
 
 mod compatibility;
 mod continuous;
 mod mass;
 mod noise;
+mod range;
 mod sampled;
 mod tracks;
 
@@ -65,6 +66,7 @@ pub use compatibility::{Compatibility, SaturationQuery};
 pub use continuous::ClosedLoop;
 pub use mass::{InertiaMargin, InertiaMargins};
 pub use noise::NoiseGains;
+pub use range::InertiaRange;
 pub use sampled::SampledLoop;
 pub use tracks::{Load, TrackCompatibility};
 

@@ -180,7 +180,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
     }
 
     /// Validates the class; the dwell in samples (`N`).
-    fn window(&self, class: &DisturbanceClass<T>) -> Result<Option<u64>, Error> {
+    pub(super) fn window(&self, class: &DisturbanceClass<T>) -> Result<Option<u64>, Error> {
         class.validate()?;
         match class.dwell() {
             Some(dwell) => {

@@ -1,0 +1,537 @@
+//! Bounds over a range of true inertia: the loop as it runs, with the
+//! controller built for its nominal inertia `b_c` and the robot's anywhere
+//! in `[min, max]`, with measurement noise.
+//!
+//! # The loop with a mismatched inertia
+//! With the plant `b_p ẏ = u + d` and `β = 1/b_p`, the sampled loop of
+//! [`SampledLoop`] becomes (the controller's rows keep `T/b_c`)
+//!
+//! ```text
+//! sₖ₊₁ = Φ(β) sₖ + B (d̄ₖ₊₁ − d̄ₖ) + B₀(β) nₖ + B₁ nₖ₊₁
+//! Φ(β) = Φ(β_m) + (β − β_m) E c_ζ,   E = [−T², −T, T, 0]ᵀ
+//! ζₖ = uₖ + d̄ₖ = c_ζ sₖ − kP nₖ,     c_ζ = [kI, kP, 0, 1]
+//! ```
+//!
+//! since the plant moves by `Tβζ` per period while the observer expects
+//! `T ζ/b_c`: the inertia enters only through one rank-one term. About a
+//! centre `β_m`, the loop is the fixed loop `Φ(β_m)` driven by the
+//! disturbance, the noise, the initial errors and `wₖ = (βₖ − β_m)ζₖ`.
+//!
+//! # The certificate of one piece
+//! Write `g_{qw} = Σ|c_q Φ(β_m)ᵐ E|`, the peak-to-peak gain from `w` to a
+//! quantity `q`, and `Z₀` the bound on `|ζ|` that the fixed loop gives from
+//! the other inputs. If `|β − β_m| ≤ r` at every sample and `r·g_{ζw} < 1`,
+//! then `|w| ≤ r|ζ|` and (the small-gain theorem for peak-to-peak gains,
+//! e.g. Dahleh & Diaz-Bobillo, *Control of Uncertain Systems*, 1995, ch. 7)
+//!
+//! ```text
+//! |ζ| ≤ Z₀ / (1 − r g_{ζw}),     |q| ≤ Q₀ + r g_{qw} Z₀ / (1 − r g_{ζw})
+//! ```
+//!
+//! for every `βₖ` in the piece, constant or changing at any rate. Each
+//! source (disturbance, initial errors, noise) is carried through this
+//! separately, and the sum bounds the whole. As the pieces shrink, `r → 0`
+//! and the bound tends to the largest exact bound over the piece.
+//!
+//! A range is split into pieces of equal ratio `b_{i+1}/b_i`: with one
+//! piece the bounds hold while the inertia changes at any rate within the
+//! range, with more they hold for an inertia that stays within one piece
+//! (a frozen mass, or one that drifts inside a piece), and are tighter.
+//! The loop's stability over the whole range is first decided exactly
+//! ([`AdrcConfig::inertia_margins`]).
+//!
+//! # How the fixed loop's norms are computed
+//! `Φ(β_m)` is not block triangular when `β_m ≠ 1/b_c`; its real Schur form
+//! `Φ(β_m) − I = Q U Qᵀ` is, after the one reordering a 4×4 may need (a 2×2
+//! block in the middle is moved down past the last 1×1 block), and the
+//! norms of `c Q (I + U)ᵏ Qᵀ s₀` are those of [`SampledLoop`] (the `modal`
+//! method). The Schur form's residual `‖Φ − I − Q U Qᵀ‖` is measured; the
+//! norms are inflated by `1 + 16·residual/rate` (the slowest block's decay
+//! per sample), a first-order estimate of its effect like the rounding
+//! budget, and a residual above `1e-8·rate` is refused as too stiff for f64.
+//! With the controller's own inertia (`r = 0`, `β_m = 1/b_c`) the loop is
+//! block triangular already and no Schur form is taken.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+type M2 = Matrix2<f64>;
+
+use super::*;
+use crate::adrc::AdrcConfig;
+use crate::eso::Eso;
+
+/// Most pieces a range may be split into.
+pub(crate) const MAX_PIECES: usize = 64;
+
+/// A range of true inertia (kg for the linear channel, kg·m² for the
+/// angular one) for the certificates over a range: a robot that carries a
+/// load, or whose inertia is known only within an interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct InertiaRange<T> {
+    /// Lightest true inertia.
+    pub min: T,
+    /// Heaviest true inertia (`≥ min`).
+    pub max: T,
+    /// Pieces of equal ratio the range is split into, `1..=64`. With one
+    /// piece the bounds hold while the inertia changes at any rate inside
+    /// the range; with more they hold for an inertia that stays inside one
+    /// piece, and are tighter.
+    pub pieces: usize,
+}
+
+impl<T: RealField + Copy> InertiaRange<T> {
+    /// An inertia that may change at any rate inside `[min, max]` while the
+    /// robot runs (one piece). The force that changing mass needs (`ṁ·v`
+    /// for collected debris at rest) belongs in the disturbance.
+    #[must_use]
+    pub fn varying(min: T, max: T) -> Self {
+        Self {
+            min,
+            max,
+            pieces: 1,
+        }
+    }
+
+    /// An inertia constant during a run, anywhere in `[min, max]`: split
+    /// into pieces of at most 4 % ratio each, up to 64.
+    #[must_use]
+    pub fn frozen(min: T, max: T) -> Self {
+        let ratio = to_f64(max) / to_f64(min);
+        let n = if ratio.is_finite() && ratio > 1.0 {
+            cx::ceil(cx::ln(ratio) / cx::ln(1.04)).clamp(1.0, MAX_PIECES as f64) as usize
+        } else {
+            1
+        };
+        Self {
+            min,
+            max,
+            pieces: n,
+        }
+    }
+
+    /// The controller's own inertia, exactly (the nominal loop).
+    #[must_use]
+    pub fn nominal(inertia: T) -> Self {
+        Self::varying(inertia, inertia)
+    }
+
+    /// The range in f64 after validation.
+    fn check(&self) -> Result<(f64, f64, usize), Error> {
+        let lo = to_f64(positive("min", self.min)?);
+        let hi = to_f64(positive("max", self.max)?);
+        if lo > hi {
+            return Err(Error::new("min", ErrorKind::Mismatch));
+        }
+        if !(1..=MAX_PIECES).contains(&self.pieces) {
+            return Err(Error::new(
+                "pieces",
+                ErrorKind::OutOfRange {
+                    value: self.pieces as f64,
+                    min: 1.0,
+                    max: MAX_PIECES as f64,
+                },
+            ));
+        }
+        Ok((lo, hi, self.pieces))
+    }
+}
+
+/// What one piece contributes, in f64, every figure an upper bound: the
+/// bounds from each source after the small-gain loop.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Piece {
+    /// from the disturbance, from rest: `|x̃₂|`, `|e|`, `|ζ|`
+    pub(crate) disturbance: [f64; 3],
+    /// from the noise bound: `|x̃₂|`, `|e|`, `|ζ|`
+    pub(crate) noise: [f64; 3],
+    /// per unit initial `e`, `x̃₁`, `x̃₂`: `|ζ|`
+    pub(crate) effort: [f64; 3],
+    /// per unit initial `e`, `x̃₁`, `x̃₂`: `|e|`
+    pub(crate) error: [f64; 3],
+}
+
+/// The pieces of a range, without allocation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pieces {
+    pub(crate) list: [Piece; MAX_PIECES],
+    pub(crate) len: usize,
+}
+
+impl Pieces {
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &Piece> {
+        self.list[..self.len].iter()
+    }
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// The channel's saturation test for the loop as it runs at `period`,
+    /// with the robot's true inertia anywhere in `range` and the velocity
+    /// measured with an error `|n| ≤ noise` (rad/s or m/s): as
+    /// [`SampledLoop::compatibility`], with both included in every figure
+    /// (`bounds` from rest without noise; `transient_effort`, `peak_error`
+    /// and `worst_input` with everything). The method is in the docs of
+    /// `src/analysis/range.rs`: exact stability over the range, then a
+    /// small-gain bound per piece of the range (an upper bound, never an
+    /// estimate from a grid).
+    ///
+    /// # Example
+    /// ```
+    /// use adrc::{DisturbanceClass, InertiaRange, SaturationQuery, VelocityConfig};
+    ///
+    /// let config = VelocityConfig::<f64>::paper_experiment();
+    /// let query = SaturationQuery {
+    ///     class: DisturbanceClass::BoundedVariation { variation: 5.0 },
+    ///     disturbance_bound: Some(5.0),
+    ///     input_limit: 24.0,
+    ///     initial_error: 0.1,
+    ///     initial_estimation_error: [0.0, 0.0],
+    /// };
+    /// // the paper's 7.7 kg robot carrying up to 50 % more, 0.01 m/s noise
+    /// let range = InertiaRange::frozen(7.7, 1.5 * 7.7);
+    /// let c = config.linear.range_compatibility(config.period, &query, 0.01, &range)?;
+    /// let nominal = config.linear.sampled_loop(config.period)?.compatibility(&query)?;
+    /// assert!(c.peak_error >= nominal.peak_error);
+    /// # Ok::<(), adrc::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of the configuration at `period` and of the query; a range
+    /// that is not positive and ordered, or with pieces outside `1..=64`;
+    /// a range not inside the sampled loop's mass margin
+    /// ([`ErrorKind::UnstableDiscretization`]); a piece too wide for the
+    /// small-gain bound ([`ErrorKind::RangeTooWide`]: use more pieces).
+    pub fn range_compatibility(
+        &self,
+        period: T,
+        query: &SaturationQuery<T>,
+        noise: T,
+        range: &InertiaRange<T>,
+    ) -> Result<Compatibility<T>, Error> {
+        let limit = to_f64(positive("input_limit", query.input_limit)?);
+        let [x1, x2] = query.initial_estimation_error;
+        let initial = [
+            to_f64(non_negative("initial_error", query.initial_error)?),
+            to_f64(non_negative("initial_estimation_error", x1)?),
+            to_f64(non_negative("initial_estimation_error", x2)?),
+        ];
+        let d = query
+            .disturbance_bound
+            .map(|d| non_negative("disturbance_bound", d).map(to_f64))
+            .transpose()?;
+        let pieces = self.pieces(period, &query.class, noise, range)?;
+        range_verdict(&pieces, limit, d, initial)
+    }
+
+    /// The pieces of `range`, each certified (module docs).
+    pub(crate) fn pieces(
+        &self,
+        period: T,
+        class: &DisturbanceClass<T>,
+        noise: T,
+        range: &InertiaRange<T>,
+    ) -> Result<Pieces, Error> {
+        let (lo, hi, n) = range.check()?;
+        let noise = to_f64(non_negative("measurement_noise", noise)?);
+        let sampled = self.sampled_loop(period)?;
+        let window = sampled.window(class)?;
+        // stability over the whole range, decided exactly
+        let nominal = to_f64(self.inertia);
+        if lo != nominal || hi != nominal {
+            let margin = self.inertia_margins(period)?.sampled;
+            if !margin.contains(convert(lo), convert(hi)) {
+                let kind = ErrorKind::UnstableDiscretization {
+                    spectral_radius: 1.0,
+                };
+                return Err(Error::new("inertia", kind));
+            }
+        }
+        let eso = Eso::new(&self.eso(), period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let (l1, l2) = eso.discrete_gains();
+        let g = Fixed {
+            t: to_f64(period),
+            beta_c: 1.0 / nominal,
+            kp: to_f64(kp),
+            ki: to_f64(ki),
+            l1: to_f64(l1),
+            l2: to_f64(l2),
+        };
+        let mut out = Pieces {
+            list: [Piece::default(); MAX_PIECES],
+            len: n,
+        };
+        let ratio = hi / lo;
+        for (i, piece) in out.list[..n].iter_mut().enumerate() {
+            let b_a = if i == 0 {
+                lo
+            } else {
+                lo * cx::exp(cx::ln(ratio) * i as f64 / n as f64)
+            };
+            let b_b = if i + 1 == n {
+                hi
+            } else {
+                lo * cx::exp(cx::ln(ratio) * (i + 1) as f64 / n as f64)
+            };
+            // β from 1/b_b to 1/b_a; the nominal piece is centred exactly
+            let (beta_m, r) = if b_a == nominal && b_b == nominal {
+                (g.beta_c, 0.0)
+            } else {
+                let (x, y) = (1.0 / b_b, 1.0 / b_a);
+                let m = 0.5 * (x + y);
+                // the radius rounded up to cover both ends
+                (
+                    m,
+                    (m - x).max(y - m) * (1.0 + 1e-12) + 4.0 * f64::EPSILON * m,
+                )
+            };
+            *piece = g.piece(beta_m, r, class, window, noise)?;
+        }
+        Ok(out)
+    }
+}
+
+/// The fixed parts of the sampled loop, in f64.
+struct Fixed {
+    t: f64,
+    beta_c: f64,
+    kp: f64,
+    ki: f64,
+    l1: f64,
+    l2: f64,
+}
+
+impl Fixed {
+    /// `Φ(β_m) − I` (the module docs' loop) formed from the parameters.
+    fn delta(&self, beta: f64) -> M4 {
+        let (t, kp, ki, l1, l2) = (self.t, self.kp, self.ki, self.l1, self.l2);
+        let tb = t * beta;
+        // T(β − β_c): what the observer misses per unit ζ
+        let miss = t * (beta - self.beta_c);
+        #[rustfmt::skip]
+        let delta = M4::new(
+            -t * tb * ki, t * (1.0 - tb * kp), 0.0, -t * tb,
+            -tb * ki,     -tb * kp,            0.0, -tb,
+            miss * ki,    miss * kp,           -l1, tb,
+            0.0,          0.0,                 -l2, 0.0,
+        );
+        delta
+    }
+
+    /// One piece: centre `β_m`, radius `r`.
+    fn piece<U: RealField + Copy>(
+        &self,
+        beta: f64,
+        r: f64,
+        class: &DisturbanceClass<U>,
+        window: Option<u64>,
+        noise: f64,
+    ) -> Result<Piece, Error> {
+        let (t, kp, ki) = (self.t, self.kp, self.ki);
+        let delta = self.delta(beta);
+        // a form that fails, or a loop that the modal method cannot index,
+        // is refused as not certifiable at this centre
+        let refuse = || Error::new("inertia", ErrorKind::NonFinite);
+        let (q, blocks, residual) = if r == 0.0 {
+            let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+            (M4::identity(), [block(0, 0), block(0, 2), block(2, 2)], 0.0)
+        } else {
+            block_form(&delta).ok_or_else(refuse)?
+        };
+        let [a, c, d] = blocks;
+        let lp = Loop::new(&a, &c, &d, Time::Sampled).ok_or_else(refuse)?;
+        let inflate = inflate_for(&lp, residual)?;
+        let [x2, e, z] = impulse_rows(kp, ki);
+        let phi = delta + M4::identity();
+        // noise: B₀ at nₖ, B₁ at nₖ₊₁ (analysis/noise.rs), with the observer
+        // also missing T(β − β_c)·(−kP n)
+        let tb = t * beta;
+        let b0 = V4::new(
+            t * tb * kp,
+            tb * kp,
+            -self.l1 - t * (beta - self.beta_c) * kp,
+            -self.l2,
+        );
+        let b1 = V4::new(-t, 0.0, 0.0, 0.0);
+        let noise_start = b0 + phi * b1;
+        let w = V4::new(-t * t, -t, t, 0.0);
+        let e4 = V4::new(0.0, 0.0, 0.0, 1.0);
+        let starts = [
+            V4::new(t, 1.0, 0.0, 0.0),
+            V4::new(0.0, 0.0, 1.0, 0.0),
+            V4::new(0.0, 0.0, 0.0, 1.0),
+        ];
+        // every signal in the Schur basis: c Q, Qᵀ s₀
+        let qt = q.transpose();
+        let pairs = [
+            (x2, e4),
+            (e, e4),
+            (z, e4),
+            (x2, w),
+            (e, w),
+            (z, w),
+            (x2, noise_start),
+            (e, noise_start),
+            (z, noise_start),
+            (z, starts[0]),
+            (z, starts[1]),
+            (z, starts[2]),
+            (e, starts[0]),
+            (e, starts[1]),
+            (e, starts[2]),
+        ]
+        .map(|(c, s0): (R4, V4)| (c * q, qt * s0));
+        let signals = pairs.map(|(c, s0)| lp.signal(&c, &s0));
+        if !signals.iter().all(|s| s.finite()) {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        let n = sequence_norms(&lp, &signals, window.map(|n| (n, 3)))
+            .ok_or_else(refuse)?
+            .map(|n| Norms {
+                l1: n.l1 * inflate,
+                sup: n.sup * inflate,
+                windows: n.windows * inflate,
+            });
+        if !n.iter().all(Norms::finite) {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
+        // the small-gain loop
+        let loop_gain = up(r * n[5].l1);
+        if loop_gain.is_nan() || loop_gain >= 1.0 {
+            return Err(Error::new("inertia", ErrorKind::RangeTooWide { loop_gain }));
+        }
+        let amplify = up(1.0 / (1.0 - loop_gain));
+        let gw = [n[3].l1, n[4].l1, n[5].l1];
+        // a source's bounds [x̃₂, e, ζ] in the fixed loop → with the loop
+        let through = |q0: [f64; 3]| -> [f64; 3] {
+            let zeta = up(q0[2] * amplify);
+            [
+                up(q0[0] + up(r * gw[0] * zeta)),
+                up(q0[1] + up(r * gw[1] * zeta)),
+                zeta,
+            ]
+        };
+        let dist = [
+            class.bound(&n[0], t)?,
+            class.bound(&n[1], t)?,
+            class.bound(&n[2], t)?,
+        ];
+        // noise: |h₀| + Σ|c Φᵐ (B₀ + Φ B₁)|, h₀ = c B₁ + D (−T kI − kP for ζ)
+        let direct = (t * ki + kp).abs();
+        let noisy = [
+            up(noise * n[6].l1),
+            up(noise * n[7].l1),
+            up(noise * up(direct + n[8].l1)),
+        ];
+        let unit = |i: usize| through([0.0, n[12 + i].sup, n[9 + i].sup]);
+        let units = [unit(0), unit(1), unit(2)];
+        Ok(Piece {
+            disturbance: through(dist),
+            noise: through(noisy),
+            effort: units.map(|u| u[2]),
+            error: units.map(|u| u[1]),
+        })
+    }
+}
+
+/// `Q` orthogonal and the blocks `[A, C, D]` of `QᵀΔQ = [[A, C], [0, D]]`
+/// (2×2 blocks), with the Schur form's residual relative to `‖Δ‖`.
+fn block_form(delta: &M4) -> Option<(M4, [M2; 3], f64)> {
+    let schur = Schur::try_new(*delta, f64::EPSILON, 10_000)?;
+    let (mut q, mut u) = schur.unpack();
+    if u[(2, 1)] != 0.0 {
+        // blocks of size 1, 2, 1: move the last eigenvalue above the 2×2
+        // block. Its eigenvector in the trailing 3×3 is [x; 1] with
+        // (B − tI)x = −r; a reflector taking e₁ to it reorders the blocks.
+        let b = u.fixed_view::<2, 2>(1, 1).into_owned();
+        let rhs = -Vector2::new(u[(1, 3)], u[(2, 3)]);
+        let x = (b - M2::identity() * u[(3, 3)]).try_inverse()? * rhs;
+        let v = Vector3::new(x[0], x[1], 1.0).normalize();
+        let mut w = v;
+        w[0] += if v[0] >= 0.0 { 1.0 } else { -1.0 };
+        let h = Matrix3::identity() - w * w.transpose() * (2.0 / w.norm_squared());
+        let mut h4 = M4::identity();
+        h4.fixed_view_mut::<3, 3>(1, 1).copy_from(&h);
+        u = h4 * u * h4;
+        q *= h4;
+    }
+    let block = |i, j| u.fixed_view::<2, 2>(i, j).into_owned();
+    let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+    let bt = upper_block(&blocks[0], &blocks[1], &blocks[2]);
+    let residual = (delta - q * bt * q.transpose()).amax();
+    let orth = (q.transpose() * q - M4::identity()).amax();
+    let size = delta.amax();
+    let rel = residual + orth * size;
+    (rel.is_finite() && size > 0.0).then_some((q, blocks, rel))
+}
+
+/// The norms' inflation for a Schur residual `res` (absolute; zero for the
+/// block-triangular loop itself): `1 + 16·res/rate`, refused beyond
+/// `1e-8·rate`.
+fn inflate_for(lp: &Loop, res: f64) -> Result<f64, Error> {
+    let [a, d] = lp.blocks();
+    let rate = a.rate().min(d.rate());
+    let rel = res / rate;
+    if rel.is_finite() && rel <= 1e-8 {
+        Ok(1.0 + 16.0 * rel)
+    } else {
+        Err(Error::new(
+            "inertia",
+            ErrorKind::OutOfRange {
+                value: rel,
+                min: 0.0,
+                max: 1e-8,
+            },
+        ))
+    }
+}
+
+/// The channel verdict from its pieces: the worst piece for every figure.
+pub(crate) fn range_verdict<T: RealField + Copy>(
+    pieces: &Pieces,
+    limit: f64,
+    d: Option<f64>,
+    initial: [f64; 3],
+) -> Result<Compatibility<T>, Error> {
+    let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
+    let dot = |a: [f64; 3]| up(a[0] * initial[0] + a[1] * initial[1] + a[2] * initial[2]);
+    let max = |f: &dyn Fn(&Piece) -> f64| pieces.iter().map(f).fold(0.0, f64::max);
+    let effort = max(&|p| up(p.disturbance[2] + p.noise[2] + dot(p.effort)));
+    let worst_input = d.map(|d| up(d + effort));
+    let margin = worst_input.map(|w| limit - w);
+    // the largest Δ with every piece below the limit
+    let max_initial_error = d.and_then(|d| {
+        pieces
+            .iter()
+            .map(|p| {
+                let rest = [0.0, p.effort[1], p.effort[2]];
+                let room = (limit - up(d + p.disturbance[2] + p.noise[2] + dot(rest)))
+                    * (1.0 - 8.0 * f64::EPSILON);
+                (room > 0.0).then(|| {
+                    if p.effort[0] > 0.0 {
+                        room / up(p.effort[0])
+                    } else {
+                        room
+                    }
+                })
+            })
+            .try_fold(f64::INFINITY, |acc, x| x.map(|x| acc.min(x)))
+    });
+    let opt_down = |x: Option<f64>| x.map(round_down::<T>).transpose();
+    let opt_up = |x: Option<f64>| x.map(round_up::<T>).transpose();
+    Ok(Compatibility {
+        compatible: margin.is_some_and(|m| m > 0.0),
+        worst_input: opt_up(worst_input)?,
+        margin: opt_down(margin)?,
+        max_initial_error: opt_down(max_initial_error)?,
+        bounds: Bounds {
+            estimation: round_up(max(&|p| p.disturbance[0]))?,
+            tracking: round_up(max(&|p| p.disturbance[1]))?,
+            effort: round_up(max(&|p| p.disturbance[2]))?,
+        },
+        transient_effort: round_up(max(&|p| dot(p.effort)))?,
+        peak_error: round_up(max(&|p| up(p.disturbance[1] + p.noise[1] + dot(p.error))))?,
+    })
+}

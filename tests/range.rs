@@ -1,0 +1,319 @@
+//! Certificates over a range of true inertia, against the running
+//! controller on plants of other inertias: the responses of the real
+//! channel (summed or maximised over a fine grid of true inertias, which
+//! shares nothing with the certificate's method) never exceed the bounds,
+//! and come within a stated factor of them.
+
+use adrc::{
+    Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, ErrorKind, InertiaRange,
+    ObserverGains, PiGains, PlantConfig, Plausibility, SaturatedScalarPlant, SaturationQuery,
+    VelocityConfig,
+};
+
+fn unguarded(mut cfg: AdrcConfig<f64>) -> AdrcConfig<f64> {
+    // the impulses below are no sensor's: let them through
+    cfg.plausibility = Plausibility {
+        max_step: Some(f64::MAX),
+        max_abs: None,
+    };
+    cfg.output_limit = None;
+    cfg
+}
+
+/// One sample of the running channel: `(u + d, e, x̃₂)` with `x̃₂ = d − x̂₂`.
+type Sample = (f64, f64, f64);
+
+/// The channel on a plant of inertia `inertia(k)` (held input, the crate's
+/// plant when it is constant), from rest at zero reference, with the
+/// disturbance `d(k)` held over sample `k`, noise `n(k)` on the
+/// measurement and the initial errors `(e, x̃₁)` set by the plant's start.
+fn run(
+    cfg: &AdrcConfig<f64>,
+    t: f64,
+    steps: usize,
+    mut inertia: impl FnMut(usize) -> f64,
+    mut d: impl FnMut(usize) -> f64,
+    mut n: impl FnMut(usize) -> f64,
+) -> Vec<Sample> {
+    let mut channel = Adrc::new(cfg, t).unwrap();
+    let mut y = 0.0;
+    (0..steps)
+        .map(|k| {
+            let out = channel.step(0.0, y + n(k));
+            assert!(!out.faults.any());
+            let (dk, bk) = (d(k), inertia(k));
+            let s = (out.applied + dk, -y, dk - out.disturbance);
+            y += t / bk * (out.applied + dk);
+            s
+        })
+        .collect()
+}
+
+/// The same on the crate's plant (constant inertia), for the cross-check.
+fn run_plant(cfg: &AdrcConfig<f64>, t: f64, steps: usize, inertia: f64, d: f64) -> Vec<Sample> {
+    let mut channel = Adrc::new(cfg, t).unwrap();
+    let plant_cfg = PlantConfig {
+        inertia,
+        input_limit: None,
+        panels: 1,
+    };
+    let mut plant = SaturatedScalarPlant::new(&plant_cfg, 0.0).unwrap();
+    (0..steps)
+        .map(|k| {
+            let y = plant.output();
+            let out = channel.step(0.0, y);
+            let s = (out.applied + d, -y, d - out.disturbance);
+            plant.advance(out.applied, k as f64 * t, t, |_| d);
+            s
+        })
+        .collect()
+}
+
+fn bandwidth(b: f64, wc: f64, wo: f64, d: Discretization) -> AdrcConfig<f64> {
+    AdrcConfig {
+        inertia: b,
+        controller: PiGains::Bandwidth { omega_c: wc },
+        observer: ObserverGains::Bandwidth { omega_o: wo },
+        discretization: d,
+        output_limit: None,
+        plausibility: Plausibility::default(),
+    }
+}
+
+/// Channels, their period and the range of true inertia certified.
+fn cases() -> Vec<(AdrcConfig<f64>, f64, f64, f64)> {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    vec![
+        (paper.angular, 0.01, 0.2, 0.3),
+        (paper.linear, 0.01, 7.7, 1.5 * 7.7),
+        (
+            bandwidth(45.0, 3.0, 15.0, Discretization::ZeroOrderHold),
+            0.02,
+            40.0,
+            70.0,
+        ),
+        (
+            bandwidth(0.2, 10.0, 40.0, Discretization::ForwardEuler),
+            0.01,
+            0.15,
+            0.25,
+        ),
+        (
+            bandwidth(
+                2.5,
+                10.0,
+                10.0 * (1.0 + 1e-9),
+                Discretization::ZeroOrderHold,
+            ),
+            0.01,
+            2.0,
+            3.5,
+        ),
+    ]
+}
+
+fn query(class: DisturbanceClass<f64>) -> SaturationQuery<f64> {
+    SaturationQuery {
+        class,
+        disturbance_bound: Some(0.0),
+        input_limit: 1e9,
+        initial_error: 0.0,
+        initial_estimation_error: [0.0, 0.0],
+    }
+}
+
+/// With the controller's own inertia the range test is the sampled test.
+#[test]
+fn the_nominal_range_is_the_sampled_test() {
+    for (cfg, t, _, _) in cases() {
+        let q = SaturationQuery {
+            class: DisturbanceClass::RateAndJumps {
+                rate: 0.5,
+                jump: 1.0,
+                dwell: 0.5,
+            },
+            disturbance_bound: Some(2.0),
+            input_limit: 1e3,
+            initial_error: 0.1,
+            initial_estimation_error: [0.01, 0.2],
+        };
+        let old = cfg.sampled_loop(t).unwrap().compatibility(&q).unwrap();
+        let new = cfg
+            .range_compatibility(t, &q, 0.0, &InertiaRange::nominal(cfg.inertia))
+            .unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+        assert!(close(old.peak_error, new.peak_error), "{old:?}\n{new:?}");
+        assert!(close(old.worst_input.unwrap(), new.worst_input.unwrap()));
+        assert!(close(old.bounds.tracking, new.bounds.tracking));
+        assert!(close(old.bounds.estimation, new.bounds.estimation));
+        assert!(close(old.transient_effort, new.transient_effort));
+        assert!(close(
+            old.max_initial_error.unwrap(),
+            new.max_initial_error.unwrap()
+        ));
+        // noise adds the noise gains' share
+        let n = 0.01;
+        let noisy = cfg
+            .range_compatibility(t, &q, n, &InertiaRange::nominal(cfg.inertia))
+            .unwrap();
+        let gains = cfg.noise_gains(t).unwrap();
+        let added = noisy.worst_input.unwrap() - new.worst_input.unwrap();
+        assert!(
+            close(added, gains.input * n),
+            "{added} vs {}",
+            gains.input * n
+        );
+        let added = noisy.peak_error - new.peak_error;
+        assert!((added - gains.error * n).abs() <= 1e-9 * noisy.peak_error);
+    }
+}
+
+/// For every true inertia on a fine grid of the range, the running
+/// controller's worst response to a disturbance step (the bounded-variation
+/// bound's witness), its summed impulse response (the bounded-rate gain)
+/// and its summed noise response stay below the range certificate, and the
+/// grid's worst comes within 6 % of it (frozen pieces).
+#[test]
+fn range_bounds_hold_on_every_plant_and_are_close() {
+    for (cfg, t, lo, hi) in cases() {
+        let cfg = unguarded(cfg);
+        let range = InertiaRange::frozen(lo, hi);
+        let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
+        let rate = DisturbanceClass::BoundedRate { rate: 1.0 };
+        let by_var = cfg
+            .range_compatibility(t, &query(var), 0.0, &range)
+            .unwrap();
+        let by_rate = cfg
+            .range_compatibility(t, &query(rate), 0.0, &range)
+            .unwrap();
+        let by_noise = cfg
+            .range_compatibility(t, &query(var), 1.0, &range)
+            .unwrap();
+        let noise_u = by_noise.worst_input.unwrap() - by_var.worst_input.unwrap();
+        // the slowest mode sets the horizon
+        let steps = 400_000;
+        let (mut step_u, mut step_e, mut step_x) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let (mut l1_u, mut l1_e, mut n_u) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for i in 0..=24 {
+            let b = lo * (hi / lo).powf(f64::from(i) / 24.0);
+            let step = run(&cfg, t, steps, |_| b, |_| 1.0, |_| 0.0);
+            step_u = step.iter().fold(step_u, |m, s| m.max(s.0.abs()));
+            step_e = step.iter().fold(step_e, |m, s| m.max(s.1.abs()));
+            step_x = step.iter().fold(step_x, |m, s| m.max(s.2.abs()));
+            // the step response is the impulse response of Δd̄; at rate 1
+            // each increment is at most T, so T·Σ|h| is the rate gain
+            let sum = |f: fn(&Sample) -> f64| step.iter().map(|s| f(s).abs()).sum::<f64>();
+            l1_u = l1_u.max(t * sum(|s| s.0));
+            l1_e = l1_e.max(t * sum(|s| s.1));
+            let imp = run(
+                &cfg,
+                t,
+                steps,
+                |_| b,
+                |_| 0.0,
+                |k| f64::from(u8::from(k == 0)),
+            );
+            n_u = n_u.max(imp.iter().map(|s| s.0.abs()).sum::<f64>());
+        }
+        let pairs = [
+            ("step |u + d|", step_u, by_var.bounds.effort),
+            ("step |e|", step_e, by_var.bounds.tracking),
+            ("step |x̃₂|", step_x, by_var.bounds.estimation),
+            ("rate |u + d|", l1_u, by_rate.bounds.effort),
+            ("rate |e|", l1_e, by_rate.bounds.tracking),
+            ("noise |u|", n_u, noise_u),
+        ];
+        for (what, reached, bound) in pairs {
+            eprintln!(
+                "{:>8.3}..{:<8.3} {what}: reached {reached:.6e}, bound {bound:.6e}, ratio {:.4}",
+                lo,
+                hi,
+                bound / reached
+            );
+            assert!(
+                reached <= bound * (1.0 + 1e-9),
+                "{what}: {reached} > {bound}"
+            );
+            assert!(bound <= 1.06 * reached, "{what}: {bound} ≫ {reached}");
+        }
+        // the crate's plant agrees with the hand-written one
+        let a = run_plant(&cfg, t, 2000, hi, 1.0);
+        let b = run(&cfg, t, 2000, |_| hi, |_| 1.0, |_| 0.0);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x.1 - y.1).abs() <= 1e-9 * (1.0 + y.1.abs()));
+        }
+    }
+}
+
+/// One piece holds while the inertia jumps about inside the range at every
+/// sample: the running controller on such a plant stays below it.
+#[test]
+fn a_varying_inertia_stays_within_the_one_piece_bound() {
+    for (cfg, t, lo, hi) in cases() {
+        let cfg = unguarded(cfg);
+        let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
+        let q = query(var);
+        let one = cfg
+            .range_compatibility(t, &q, 0.0, &InertiaRange::varying(lo, hi))
+            .unwrap();
+        let frozen = cfg
+            .range_compatibility(t, &q, 0.0, &InertiaRange::frozen(lo, hi))
+            .unwrap();
+        assert!(one.bounds.tracking >= frozen.bounds.tracking);
+        let mut seed = 3u64;
+        let mut coin = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 63) == 1
+        };
+        for period in [1_usize, 7, 50] {
+            let mut b = lo;
+            let steps = 100_000;
+            let out = run(
+                &cfg,
+                t,
+                steps,
+                |k| {
+                    if k % period == 0 {
+                        b = if coin() { lo } else { hi };
+                    }
+                    b
+                },
+                |_| 1.0,
+                |_| 0.0,
+            );
+            let e = out.iter().fold(0.0_f64, |m, s| m.max(s.1.abs()));
+            let u = out.iter().fold(0.0_f64, |m, s| m.max(s.0.abs()));
+            assert!(e <= one.bounds.tracking, "{e} > {}", one.bounds.tracking);
+            assert!(u <= one.bounds.effort, "{u} > {}", one.bounds.effort);
+        }
+    }
+}
+
+#[test]
+fn bad_ranges_are_refused() {
+    let cfg = VelocityConfig::<f64>::paper_experiment().linear;
+    let q = query(DisturbanceClass::BoundedVariation { variation: 1.0 });
+    let err = |r: InertiaRange<f64>| cfg.range_compatibility(0.01, &q, 0.0, &r).unwrap_err();
+    assert_eq!(err(InertiaRange::frozen(-1.0, 2.0)).parameter, "min");
+    assert_eq!(
+        err(InertiaRange::frozen(3.0, 2.0)).kind,
+        ErrorKind::Mismatch
+    );
+    let mut r = InertiaRange::frozen(7.0, 8.0);
+    r.pieces = 0;
+    assert_eq!(err(r).parameter, "pieces");
+    // beyond the mass margin (stable from about 0.141 kg)
+    let e = err(InertiaRange::frozen(0.1, 8.0));
+    assert!(matches!(e.kind, ErrorKind::UnstableDiscretization { .. }));
+    // one piece over a hundredfold range is too wide for the small gain
+    let e = err(InertiaRange::varying(1.0, 100.0));
+    assert!(matches!(e.kind, ErrorKind::RangeTooWide { .. }), "{e:?}");
+    assert_eq!(
+        cfg.range_compatibility(0.01, &q, -1.0, &InertiaRange::nominal(7.7))
+            .unwrap_err()
+            .parameter,
+        "measurement_noise"
+    );
+}
