@@ -508,6 +508,7 @@ fn load(d: &dyn Disturbance<f64>, reference: f64) -> Result<Load<f64>, TestCaseE
         initial_error: reference.abs(),
         initial_estimation_error: [0.0, 0.0],
         measurement_noise: 0.0,
+        inertia: None,
     })
 }
 

@@ -17,6 +17,7 @@ fn load(class: DisturbanceClass<f64>, bound: f64, initial_error: f64) -> Load<f6
         initial_error,
         initial_estimation_error: [0.0, 0.0],
         measurement_noise: 0.0,
+        inertia: None,
     }
 }
 

@@ -317,3 +317,236 @@ fn bad_ranges_are_refused() {
         "measurement_noise"
     );
 }
+
+#[cfg(feature = "proptest")]
+mod property {
+    use super::unguarded;
+    use adrc::strategies::disturbances;
+    use adrc::{
+        Adrc, Channel, Disturbance, DisturbanceClass, InertiaRange, Load, PlantConfig,
+        SaturatedScalarPlant, SaturationQuery, Velocities, VelocityConfig, VelocityController,
+    };
+    use proptest::prelude::*;
+
+    fn plant(inertia: f64) -> SaturatedScalarPlant<f64> {
+        let cfg = PlantConfig {
+            inertia,
+            input_limit: None,
+            panels: 8,
+        };
+        SaturatedScalarPlant::new(&cfg, 0.0).unwrap()
+    }
+
+    /// Bounded noise from a seed, uniform in `[−n, n]`.
+    fn noise(seed: u64, n: f64) -> impl FnMut() -> f64 {
+        let mut s = seed | 1;
+        move || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            n * (((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0)
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// The paper's linear channel on the crate's plant, its true mass
+        /// drawn from the certified range, a disturbance of the class and
+        /// bounded noise: no sample's true error or input exceeds the range
+        /// certificate.
+        #[test]
+        fn a_channel_stays_within_its_range_bounds(
+            d in disturbances(DisturbanceClass::RateAndJumps { rate: 2.0, jump: 5.0, dwell: 0.5 }, 10.0).unwrap(),
+            share in 0.0..=1.0_f64,
+            reference in -0.5..0.5_f64,
+            seed in any::<u64>(),
+        ) {
+            let config = VelocityConfig::<f64>::paper_experiment();
+            let cfg = unguarded(config.linear);
+            let (t, n) = (config.period, 0.01);
+            let (lo, hi) = (7.7, 1.5 * 7.7);
+            let profile = d.profile();
+            let query = SaturationQuery {
+                class: profile.class().unwrap(),
+                disturbance_bound: profile.magnitude,
+                input_limit: 1e6,
+                initial_error: reference.abs(),
+                initial_estimation_error: [0.0, 0.0],
+            };
+            let c = cfg.range_compatibility(t, &query, n, &InertiaRange::frozen(lo, hi)).unwrap();
+            let mut channel = Adrc::new(&cfg, t).unwrap();
+            let mut robot = plant(lo * (hi / lo).powf(share));
+            let mut noise = noise(seed, n);
+            for k in 0..3000 {
+                let y = robot.output();
+                let out = channel.step(reference, y + noise());
+                prop_assert!(!out.faults.any());
+                prop_assert!((reference - y).abs() <= c.peak_error, "|e| {} > {}", (reference - y).abs(), c.peak_error);
+                prop_assert!(out.applied.abs() <= c.worst_input.unwrap());
+                let time = t * f64::from(k);
+                robot.advance(out.applied, time, t, |s| d.value(s));
+            }
+        }
+
+        /// The robot carrying up to 50 % more mass and yaw inertia than its
+        /// controller assumes, noisy sensors and disturbances of the
+        /// classes: when the controller-level verdict over the ranges says
+        /// the motors cannot saturate, no track does, and no track torque
+        /// exceeds its bound.
+        #[test]
+        fn the_loaded_robot_never_saturates_when_certified(
+            d_tau in disturbances(DisturbanceClass::RateAndJumps { rate: 0.5, jump: 1.0, dwell: 0.5 }, 3.0).unwrap(),
+            d_force in disturbances(DisturbanceClass::RateAndJumps { rate: 2.0, jump: 5.0, dwell: 0.5 }, 10.0).unwrap(),
+            shares in (0.0..=1.0_f64, 0.0..=1.0_f64),
+            v in -0.3..0.3_f64,
+            w in -0.5..0.5_f64,
+            seed in any::<u64>(),
+        ) {
+            let mut config = VelocityConfig::<f64>::paper_experiment();
+            config.angular = unguarded(config.angular);
+            config.linear = unguarded(config.linear);
+            let (n_w, n_v) = (0.02, 0.01);
+            let (j, m) = (config.angular.inertia, config.linear.inertia);
+            let load = |d: &dyn Disturbance<f64>, r: f64, n: f64, b: f64| {
+                let p = d.profile();
+                Load {
+                    class: p.class().unwrap(),
+                    disturbance_bound: p.magnitude,
+                    initial_error: r.abs(),
+                    initial_estimation_error: [0.0, 0.0],
+                    measurement_noise: n,
+                    inertia: Some(InertiaRange::frozen(b, 1.5 * b)),
+                }
+            };
+            let verdict = config
+                .track_compatibility(&load(&d_tau, w, n_w, j), &load(&d_force, v, n_v, m))
+                .unwrap();
+            let mut controller = VelocityController::new(&config).unwrap();
+            let (mut yaw, mut surge) = (plant(j * 1.5_f64.powf(shares.0)), plant(m * 1.5_f64.powf(shares.1)));
+            let (mut nw, mut nv) = (noise(seed, n_w), noise(seed ^ 0x5555, n_v));
+            let reference = Velocities { linear: v, angular: w };
+            let mut saturated = 0;
+            let mut worst = 0.0_f64;
+            for k in 0..2000 {
+                let t = config.period * f64::from(k);
+                let out = controller.step(
+                    reference,
+                    Velocities { linear: surge.output() + nv(), angular: yaw.output() + nw() },
+                );
+                saturated += usize::from(out.tracks.left_saturated || out.tracks.right_saturated);
+                worst = worst.max(out.tracks.left.abs()).max(out.tracks.right.abs());
+                yaw.advance(out.tracks.torque, t, config.period, |s| d_tau.value(s));
+                surge.advance(out.tracks.force, t, config.period, |s| d_force.value(s));
+            }
+            if verdict.compatible {
+                prop_assert_eq!(saturated, 0, "{:?}", verdict);
+                prop_assert!(worst <= verdict.worst_track_torque.unwrap());
+            }
+        }
+    }
+
+    /// The verdict above is not vacuous: the loads it draws are certified
+    /// at their largest, so every case checks the robot.
+    #[test]
+    fn the_loaded_robot_is_certified_for_the_drawn_loads() {
+        let config = VelocityConfig::<f64>::paper_experiment();
+        let (j, m) = (config.angular.inertia, config.linear.inertia);
+        let load = |class, bound, r: f64, n, b: f64| Load {
+            class,
+            disturbance_bound: Some(bound),
+            initial_error: r,
+            initial_estimation_error: [0.0, 0.0],
+            measurement_noise: n,
+            inertia: Some(InertiaRange::frozen(b, 1.5 * b)),
+        };
+        let verdict = config
+            .track_compatibility(
+                &load(
+                    DisturbanceClass::RateAndJumps {
+                        rate: 0.5,
+                        jump: 1.0,
+                        dwell: 0.5,
+                    },
+                    3.0,
+                    0.5,
+                    0.02,
+                    j,
+                ),
+                &load(
+                    DisturbanceClass::RateAndJumps {
+                        rate: 2.0,
+                        jump: 5.0,
+                        dwell: 0.5,
+                    },
+                    10.0,
+                    0.3,
+                    0.01,
+                    m,
+                ),
+            )
+            .unwrap();
+        eprintln!("{verdict:?}");
+        assert!(verdict.compatible);
+    }
+}
+
+/// The paper's experimental tuning (Section 5) on the robot carrying 50 %
+/// more mass and yaw inertia, with its sensors' noise (four times the RMS)
+/// and the loads of the README: the figures the README quotes.
+#[test]
+fn the_papers_robot_carrying_half_again() {
+    use adrc::Load;
+    let config = VelocityConfig::<f64>::paper_experiment();
+    let (j, m) = (config.angular.inertia, config.linear.inertia);
+    let load = |jump: f64, bound: f64, noise: f64, range| Load {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 0.5 * jump,
+            jump,
+            dwell: 1.0,
+        },
+        disturbance_bound: Some(bound),
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+        measurement_noise: noise,
+        inertia: range,
+    };
+    let (n_w, n_v) = (4.0 * 0.07_f64.to_radians(), 4.0 * 0.005);
+    let mut rows = Vec::new();
+    for (name, ang, lin) in [
+        ("nominal", None, None),
+        (
+            "+50 %, frozen",
+            Some(InertiaRange::frozen(j, 1.5 * j)),
+            Some(InertiaRange::frozen(m, 1.5 * m)),
+        ),
+        (
+            "+50 %, varying",
+            Some(InertiaRange::varying(j, 1.5 * j)),
+            Some(InertiaRange::varying(m, 1.5 * m)),
+        ),
+    ] {
+        let v = config
+            .track_compatibility(&load(1.0, 2.0, n_w, ang), &load(5.0, 10.0, n_v, lin))
+            .unwrap();
+        eprintln!(
+            "{name:>15}: angular |e| ≤ {:.4} rad/s, |τ| ≤ {:.3} N·m; linear |e| ≤ {:.4} m/s, \
+             |F| ≤ {:.2} N; track ≤ {:.4} of {:.4} N·m; compatible {}",
+            v.angular.peak_error,
+            v.angular.worst_input.unwrap(),
+            v.linear.peak_error,
+            v.linear.worst_input.unwrap(),
+            v.worst_track_torque.unwrap(),
+            1.25,
+            v.compatible
+        );
+        rows.push(v);
+    }
+    // a heavier robot moves less per newton: its bounds grow, and the
+    // varying-mass certificate is the more conservative
+    assert!(rows[1].linear.peak_error > rows[0].linear.peak_error);
+    assert!(rows[2].linear.peak_error >= rows[1].linear.peak_error);
+    assert!(rows.iter().all(|v| v.compatible));
+    let margins = config.linear.inertia_margins(config.period).unwrap();
+    assert!(margins.sampled.contains(m, 1.5 * m));
+}
