@@ -550,3 +550,37 @@ fn the_papers_robot_carrying_half_again() {
     let margins = config.linear.inertia_margins(config.period).unwrap();
     assert!(margins.sampled.contains(m, 1.5 * m));
 }
+
+/// In f32 the certificate is the f64 one of the f32 parameters, rounded up:
+/// never below the f64 figure of the same configuration by more than the
+/// f32 parameters' own rounding.
+#[test]
+fn f32_range_bounds_match_f64() {
+    let c64 = VelocityConfig::<f64>::paper_experiment().linear;
+    let c32 = VelocityConfig::<f32>::paper_experiment().linear;
+    let q64 = query(DisturbanceClass::BoundedRate { rate: 1.0 });
+    let q32 = SaturationQuery {
+        class: DisturbanceClass::BoundedRate { rate: 1.0_f32 },
+        disturbance_bound: Some(0.0),
+        input_limit: 1e9,
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+    };
+    let q64 = SaturationQuery {
+        initial_error: 0.1,
+        ..q64
+    };
+    let a = c64
+        .range_compatibility(0.01, &q64, 0.01, &InertiaRange::frozen(7.7, 11.55))
+        .unwrap();
+    let b = c32
+        .range_compatibility(0.01_f32, &q32, 0.01, &InertiaRange::frozen(7.7, 11.55))
+        .unwrap();
+    for (x, y) in [
+        (a.peak_error, f64::from(b.peak_error)),
+        (a.worst_input.unwrap(), f64::from(b.worst_input.unwrap())),
+        (a.bounds.tracking, f64::from(b.bounds.tracking)),
+    ] {
+        assert!((x - y).abs() <= 1e-5 * x, "{x} vs {y}");
+    }
+}
