@@ -62,6 +62,18 @@ pub enum ErrorKind {
         /// `r·g_{ζw}` of the widest piece (see `InertiaRange`).
         loop_gain: f64,
     },
+    /// No tuning on the tuner's grid meets every constraint: the one that
+    /// fails, and the best figure the others allow. For `Motors` and
+    /// `Noise`, the smallest share of the motor limit any tuning takes;
+    /// for `ErrorTarget`, the smallest certified `|e|` of the channel named
+    /// (rad/s or m/s); for `InertiaRange`, the range's ratio `max/min`,
+    /// over which no tuning of the grid is certified.
+    Infeasible {
+        /// The constraint no tuning meets.
+        constraint: crate::tune::Constraint,
+        /// The best that can be had.
+        best: f64,
+    },
 }
 
 /// A refused configuration or run-time argument: which parameter, and why.
@@ -146,6 +158,11 @@ impl fmt::Display for Error {
                 f,
                 "`{p}`: a piece of the inertia range is too wide to certify (small-gain loop \
                  gain {loop_gain} is not below 1); split the range into more pieces"
+            ),
+            ErrorKind::Infeasible { constraint, best } => write!(
+                f,
+                "`{p}` cannot be met: no tuning satisfies the {constraint:?} constraint \
+                 (the best the others allow: {best})"
             ),
         }
     }

@@ -22,6 +22,7 @@ mod plant;
 pub mod sim;
 #[cfg(feature = "proptest")]
 pub mod strategies;
+mod tune;
 mod velocity;
 
 /// The linear-algebra crate of the public API (`Matrix4`, `Vector4`,
@@ -46,4 +47,5 @@ pub use kalman::{KalmanConfig, VelocityKalman};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use pi::{Pi, PiConfig, PiGains};
 pub use plant::{Advance, PlantConfig, SaturatedScalarPlant};
+pub use tune::{Bandwidths, ChannelRequest, Constraint, Goal, Tuning, TuningRequest};
 pub use velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};

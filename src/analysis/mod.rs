@@ -66,6 +66,7 @@ pub use compatibility::{Compatibility, SaturationQuery};
 pub use continuous::ClosedLoop;
 pub use mass::{InertiaMargin, InertiaMargins};
 pub use noise::NoiseGains;
+pub(crate) use range::range_verdict;
 pub use range::InertiaRange;
 pub use sampled::SampledLoop;
 pub use tracks::{Load, TrackCompatibility};

@@ -1,0 +1,461 @@
+//! Certified tuning: bandwidth gains for both channels that make every
+//! certificate hold over the robot's whole inertia range, chosen for the
+//! smallest certified error or the least motor effort.
+//!
+//! # The search
+//! Each channel is tuned in bandwidth form (`ω_c`, `ω_o`, the peers'
+//! parametrisation), built for the harmonic mean of its inertia range (the
+//! centre of the range in `1/inertia`, where the mismatch enters the loop).
+//! A fixed grid, deterministic: `ω_c T` on 16 geometric steps from 0.002 to
+//! 0.8 (below the bound `2(√2 − 1)` at which the PI recursion turns
+//! unstable) and `ω_o/ω_c ∈ {2, 3, 4, 6, 10}` with `ω_o T < 1.9`. Every
+//! candidate is certified by [`AdrcConfig::range_compatibility`] over its
+//! channel's range with its load and noise: exact stability over the range
+//! first, then the small-gain bounds. A pair of candidates is feasible when
+//!
+//! - the motors never saturate: `W_F/F_max + W_τ/τ̄max < 1`, the worst
+//!   inputs `W` with disturbance, initial errors and noise (the track
+//!   torque of eqs. 10-11 is at most `τ_max` times that sum);
+//! - the noise takes at most `noise_share` of the motor:
+//!   `N_F/F_max + N_τ/τ̄max ≤ noise_share`, `N` the noise's part of `W`.
+//!
+//! Among feasible pairs, [`Goal::SmallestError`] takes the smallest
+//! certified worst track-speed error `|e_v| + (D/2)|e_ω|` (m/s, `D` the
+//! track spacing) and [`Goal::MeetError`] the least motor share
+//! `W_F/F_max + W_τ/τ̄max` with each channel's certified `|e|` within its
+//! target. The chosen pair is certified again through
+//! [`VelocityConfig::track_compatibility`], and the constraint with the
+//! least slack there is reported as binding.
+
+use nalgebra::{convert, RealField};
+
+use crate::adrc::AdrcConfig;
+use crate::analysis::{range_verdict, InertiaRange, Load, TrackCompatibility};
+use crate::channel::Plausibility;
+use crate::conditioning::ConditioningConfig;
+use crate::error::{non_negative, positive, Error, ErrorKind};
+use crate::eso::{Discretization, ObserverGains};
+use crate::math::to_f64;
+use crate::mixer::{MixerConfig, TrackMixer};
+use crate::modal::cx;
+use crate::pi::PiGains;
+use crate::velocity::VelocityConfig;
+
+/// Steps of `ω_c T` on the grid.
+const OMEGA_STEPS: usize = 16;
+/// Ratios `ω_o/ω_c` on the grid.
+const RATIOS: [f64; 5] = [2.0, 3.0, 4.0, 6.0, 10.0];
+const CANDIDATES: usize = OMEGA_STEPS * RATIOS.len();
+
+/// What one channel of the robot meets, for the tuner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(deserialize = "T: serde::Deserialize<'de> + Default")
+    )
+)]
+pub struct ChannelRequest<T> {
+    /// The robot's true inertia for this channel (kg or kg·m²): from an
+    /// identification run, or from empty to fully loaded.
+    pub inertia: InertiaRange<T>,
+    /// The disturbance, noise and initial errors it must withstand (its
+    /// `inertia` field is replaced by the range above).
+    pub load: Load<T>,
+}
+
+/// What the tuner optimises.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+pub enum Goal<T> {
+    /// The smallest certified worst track-speed error `|e_v| + (D/2)|e_ω|`.
+    SmallestError,
+    /// Each channel's certified `|e|` within its target, with the least
+    /// motor share.
+    MeetError {
+        /// Target for `|e_ω|` (rad/s).
+        angular: T,
+        /// Target for `|e_v|` (m/s).
+        linear: T,
+    },
+}
+
+/// A tuning request: the robot, its loop rate, and what it must withstand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(deserialize = "T: serde::Deserialize<'de> + Default")
+    )
+)]
+pub struct TuningRequest<T> {
+    /// Controller period `T` (s).
+    pub period: T,
+    /// Observer discretization of both channels.
+    pub discretization: Discretization,
+    /// Track geometry and motor limit.
+    pub mixer: MixerConfig<T>,
+    /// Reference and command conditioning, copied into the configuration.
+    pub conditioning: ConditioningConfig<T>,
+    /// The angular channel (yaw rate, rad/s; inertia `J`).
+    pub angular: ChannelRequest<T>,
+    /// The linear channel (speed, m/s; mass `m`).
+    pub linear: ChannelRequest<T>,
+    /// The largest share of the motor limit that measurement noise may take
+    /// (`0..1`; 0.1 leaves 90 % for the disturbance and the manoeuvres).
+    pub noise_share: T,
+    /// What to optimise.
+    pub goal: Goal<T>,
+}
+
+/// A constraint of the tuning problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Constraint {
+    /// The motors' limit: a faster tuning would ask the tracks for more
+    /// torque than they have (disturbance, initial errors and noise).
+    Motors,
+    /// The noise share: a faster observer would put more noise into the
+    /// tracks than allowed.
+    Noise,
+    /// The sample period: the bandwidths are at the end of what the
+    /// recursion accepts at this period.
+    Period,
+    /// The inertia range: a faster tuning is unstable or cannot be
+    /// certified somewhere in the range.
+    InertiaRange,
+    /// The error targets of [`Goal::MeetError`].
+    ErrorTarget,
+}
+
+/// The bandwidths of one tuned channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Bandwidths<T> {
+    /// Controller bandwidth `ω_c` (rad/s): `kP = 2ω_c·b`, `kI = ω_c²·b`.
+    pub omega_c: T,
+    /// Observer bandwidth `ω_o` (rad/s): `l = 2ω_o`, `η = ω_o²·b`.
+    pub omega_o: T,
+}
+
+/// A certified tuning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Tuning<T> {
+    /// The controller configuration to run (`no_std`).
+    pub config: VelocityConfig<T>,
+    /// The angular channel's bandwidths.
+    pub angular: Bandwidths<T>,
+    /// The linear channel's bandwidths.
+    pub linear: Bandwidths<T>,
+    /// The controller-level certificate of `config` over both inertia
+    /// ranges, with the request's loads: every figure it states holds for
+    /// every inertia in the ranges.
+    pub certificate: TrackCompatibility<T>,
+    /// The certified worst track-speed error `|e_v| + (D/2)|e_ω|` (m/s).
+    pub track_speed_error: T,
+    /// `W_F/F_max + W_τ/τ̄max`: the share of the motor limit the worst case
+    /// takes.
+    pub motor_share: T,
+    /// The noise's part of the motor share.
+    pub noise_share: T,
+    /// The constraint with the least slack.
+    pub binding: Constraint,
+}
+
+/// One certified candidate of a channel, in f64.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Candidate {
+    omega_c: f64,
+    omega_o: f64,
+    /// certified `|e|`
+    error: f64,
+    /// worst input as a share of the channel's limit
+    share: f64,
+    /// the noise's part of it
+    noise: f64,
+    /// grid position `(ω_c step, ratio)`
+    at: (usize, usize),
+}
+
+/// What became of a grid point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Status {
+    /// beyond the period's bound
+    Skipped,
+    /// unstable or not certifiable over the inertia range
+    Uncertified,
+    /// certified: its index in the front
+    Certified(usize),
+}
+
+/// The certified candidates of one channel and why the others failed.
+struct Front {
+    list: [Candidate; CANDIDATES],
+    len: usize,
+    status: [[Status; RATIOS.len()]; OMEGA_STEPS],
+}
+
+impl Front {
+    /// The next faster controller bandwidth at the same ratio failed over
+    /// the inertia range.
+    fn range_stops(&self, c: &Candidate) -> bool {
+        let (k, r) = c.at;
+        k + 1 < OMEGA_STEPS && self.status[k + 1][r] == Status::Uncertified
+    }
+}
+
+impl<T: RealField + Copy> TuningRequest<T> {
+    /// Finds the certified tuning (module docs).
+    ///
+    /// # Errors
+    /// Invalid request constants (as the configuration and the loads they
+    /// describe); an unbounded disturbance; and, when no pair on the grid
+    /// meets every constraint, [`ErrorKind::Infeasible`] naming the
+    /// constraint that fails and the best figure that can be had: the
+    /// smallest motor share over all candidates when the motors cannot
+    /// carry even the slowest tuning, the smallest noise share, or the
+    /// smallest certified error per channel when a target is missed.
+    pub fn tune(&self) -> Result<Tuning<T>, Error> {
+        let period = positive("period", self.period)?;
+        let share_max = to_f64(non_negative("noise_share", self.noise_share)?);
+        let mixer = TrackMixer::new(&self.mixer)?;
+        let (f_max, t_max) = (to_f64(mixer.force_limit()), to_f64(mixer.torque_limit()));
+        let half_spacing = 0.5 * to_f64(self.mixer.track_spacing);
+        let named = |ch: &'static str| move |e: Error| e.in_channel(ch);
+        let ang = self.front(&self.angular, t_max).map_err(named("angular"))?;
+        let lin = self.front(&self.linear, f_max).map_err(named("linear"))?;
+
+        // the best feasible pair, and the best of each constraint alone
+        let mut best: Option<(f64, usize, usize)> = None;
+        let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
+        let (mut best_e_ang, mut best_e_lin) = (f64::INFINITY, f64::INFINITY);
+        for (i, a) in ang.list[..ang.len].iter().enumerate() {
+            for (j, l) in lin.list[..lin.len].iter().enumerate() {
+                let share = a.share + l.share;
+                let noise = a.noise + l.noise;
+                least_share = least_share.min(share);
+                if share < 1.0 {
+                    least_noise = least_noise.min(noise);
+                }
+                if !(share < 1.0 && noise <= share_max) {
+                    continue;
+                }
+                best_e_ang = best_e_ang.min(a.error);
+                best_e_lin = best_e_lin.min(l.error);
+                let score = match self.goal {
+                    Goal::SmallestError => l.error + half_spacing * a.error,
+                    Goal::MeetError { angular, linear } => {
+                        if a.error <= to_f64(angular) && l.error <= to_f64(linear) {
+                            share
+                        } else {
+                            continue;
+                        }
+                    }
+                };
+                if best.is_none_or(|(s, _, _)| score < s) {
+                    best = Some((score, i, j));
+                }
+            }
+        }
+        let infeasible =
+            |constraint, best: f64| Error::new("goal", ErrorKind::Infeasible { constraint, best });
+        let Some((_, i, j)) = best else {
+            for (front, ch, req) in [
+                (&ang, "angular", &self.angular),
+                (&lin, "linear", &self.linear),
+            ] {
+                if front.len == 0 {
+                    let ratio = to_f64(req.inertia.max) / to_f64(req.inertia.min);
+                    return Err(infeasible(Constraint::InertiaRange, ratio).in_channel(ch));
+                }
+            }
+            if least_share >= 1.0 {
+                return Err(infeasible(Constraint::Motors, least_share));
+            }
+            if least_noise > share_max {
+                return Err(infeasible(Constraint::Noise, least_noise));
+            }
+            let (ch, best) = match self.goal {
+                Goal::MeetError { angular, .. } if best_e_ang > to_f64(angular) => {
+                    ("angular", best_e_ang)
+                }
+                _ => ("linear", best_e_lin),
+            };
+            return Err(infeasible(Constraint::ErrorTarget, best).in_channel(ch));
+        };
+        let (a, l) = (ang.list[i], lin.list[j]);
+        let config = self.config(&a, &l)?;
+        let certificate =
+            config.track_compatibility(&self.load(&self.angular), &self.load(&self.linear))?;
+        let (wa, wl) = (
+            certificate
+                .angular
+                .worst_input
+                .ok_or(Error::new("disturbance_bound", ErrorKind::NonFinite))?,
+            certificate
+                .linear
+                .worst_input
+                .ok_or(Error::new("disturbance_bound", ErrorKind::NonFinite))?,
+        );
+        let motor_share = to_f64(wa) / t_max + to_f64(wl) / f_max;
+        let track_speed_error = to_f64(certificate.linear.peak_error)
+            + half_spacing * to_f64(certificate.angular.peak_error);
+        // slack of each constraint at the chosen pair, relative
+        let t = to_f64(period);
+        let period_slack = (1.0 - a.omega_o.max(l.omega_o) * t / 1.9)
+            .min(1.0 - a.omega_c.max(l.omega_c) * t / 0.8);
+        let mut slacks = [
+            (Constraint::Motors, 1.0 - motor_share),
+            (
+                Constraint::Noise,
+                if share_max > 0.0 {
+                    1.0 - (a.noise + l.noise) / share_max
+                } else {
+                    0.0
+                },
+            ),
+            (Constraint::Period, period_slack),
+        ];
+        if let Goal::MeetError { angular, linear } = self.goal {
+            slacks[2] = (
+                Constraint::ErrorTarget,
+                (1.0 - a.error / to_f64(angular)).min(1.0 - l.error / to_f64(linear)),
+            );
+        }
+        let mut binding = slacks
+            .iter()
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or(Constraint::Motors, |s| s.0);
+        // a faster controller failed over the range, and nothing else is
+        // close to binding
+        if (ang.range_stops(&a) || lin.range_stops(&l)) && slacks.iter().all(|s| s.1 > 0.05) {
+            binding = Constraint::InertiaRange;
+        }
+        Ok(Tuning {
+            config,
+            angular: Bandwidths {
+                omega_c: convert(a.omega_c),
+                omega_o: convert(a.omega_o),
+            },
+            linear: Bandwidths {
+                omega_c: convert(l.omega_c),
+                omega_o: convert(l.omega_o),
+            },
+            certificate,
+            track_speed_error: crate::analysis::round_up(track_speed_error)?,
+            motor_share: crate::analysis::round_up(motor_share)?,
+            noise_share: crate::analysis::round_up(a.noise + l.noise)?,
+            binding,
+        })
+    }
+
+    fn load(&self, ch: &ChannelRequest<T>) -> Load<T> {
+        Load {
+            inertia: Some(ch.inertia),
+            ..ch.load
+        }
+    }
+
+    /// The channel's configuration for bandwidths `(ω_c, ω_o)`.
+    fn channel(&self, ch: &ChannelRequest<T>, omega_c: f64, omega_o: f64) -> AdrcConfig<T> {
+        let (lo, hi) = (ch.inertia.min, ch.inertia.max);
+        let two: T = convert(2.0);
+        AdrcConfig {
+            // the harmonic mean: the range's centre in 1/inertia
+            inertia: two * lo * hi / (lo + hi),
+            controller: PiGains::Bandwidth {
+                omega_c: convert(omega_c),
+            },
+            observer: ObserverGains::Bandwidth {
+                omega_o: convert(omega_o),
+            },
+            discretization: self.discretization,
+            output_limit: None,
+            plausibility: Plausibility::default(),
+        }
+    }
+
+    fn config(&self, a: &Candidate, l: &Candidate) -> Result<VelocityConfig<T>, Error> {
+        Ok(VelocityConfig {
+            period: self.period,
+            angular: self.channel(&self.angular, a.omega_c, a.omega_o),
+            linear: self.channel(&self.linear, l.omega_c, l.omega_o),
+            mixer: self.mixer,
+            conditioning: self.conditioning,
+        })
+    }
+
+    /// Every grid candidate of one channel, certified.
+    fn front(&self, ch: &ChannelRequest<T>, limit: f64) -> Result<Front, Error> {
+        let t = to_f64(self.period);
+        let load = &ch.load;
+        let d = load
+            .disturbance_bound
+            .map(|d| non_negative("disturbance_bound", d).map(to_f64))
+            .transpose()?
+            .ok_or(Error::new("disturbance_bound", ErrorKind::NonFinite))?;
+        let [x1, x2] = load.initial_estimation_error;
+        let initial = [
+            to_f64(non_negative("initial_error", load.initial_error)?),
+            to_f64(non_negative("initial_estimation_error", x1)?),
+            to_f64(non_negative("initial_estimation_error", x2)?),
+        ];
+        let mut front = Front {
+            list: [Candidate::default(); CANDIDATES],
+            len: 0,
+            status: [[Status::Skipped; RATIOS.len()]; OMEGA_STEPS],
+        };
+        for k in 0..OMEGA_STEPS {
+            // ω_c T from 0.002 to 0.8, geometric
+            let wct = 0.002 * cx::exp(cx::ln(400.0) * k as f64 / (OMEGA_STEPS - 1) as f64);
+            for (r, ratio) in RATIOS.into_iter().enumerate() {
+                if wct * ratio >= 1.9 {
+                    continue;
+                }
+                let (wc, wo) = (wct / t, wct * ratio / t);
+                let cfg = self.channel(ch, wc, wo);
+                let pieces = match cfg.pieces(
+                    self.period,
+                    &load.class,
+                    load.measurement_noise,
+                    &ch.inertia,
+                ) {
+                    Ok(p) => p,
+                    Err(e) => match e.kind {
+                        ErrorKind::UnstableDiscretization { .. }
+                        | ErrorKind::RangeTooWide { .. }
+                        | ErrorKind::TooFastForPeriod { .. }
+                        | ErrorKind::NotHurwitz => {
+                            front.status[k][r] = Status::Uncertified;
+                            continue;
+                        }
+                        _ => return Err(e),
+                    },
+                };
+                let c = range_verdict::<f64>(&pieces, limit, Some(d), initial)?;
+                let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
+                front.status[k][r] = Status::Certified(front.len);
+                front.list[front.len] = Candidate {
+                    omega_c: wc,
+                    omega_o: wo,
+                    error: c.peak_error,
+                    share: c.worst_input.unwrap_or(f64::INFINITY) / limit,
+                    noise: noise / limit,
+                    at: (k, r),
+                };
+                front.len += 1;
+            }
+        }
+        Ok(front)
+    }
+}
