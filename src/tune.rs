@@ -172,46 +172,44 @@ pub struct Tuning<T> {
     pub binding: Constraint,
 }
 
-/// One certified candidate of a channel, in f64.
+/// A channel's certified figures for one grid point, in f64.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct Candidate {
-    omega_c: f64,
-    omega_o: f64,
+struct Figures {
     /// certified `|e|`
     error: f64,
     /// worst input as a share of the channel's limit
     share: f64,
     /// the noise's part of it
     noise: f64,
+}
+
+/// One grid point of a channel: its bandwidths, its figures at the
+/// controller's own inertia (lower bounds of its figures over any range
+/// that contains it) and, once computed, over the range.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Candidate {
+    omega_c: f64,
+    omega_o: f64,
     /// grid position `(ω_c step, ratio)`
     at: (usize, usize),
+    nominal: Figures,
+    /// `None` until computed; `Some(None)` when not certified over the range
+    range: Option<Option<Figures>>,
 }
 
-/// What became of a grid point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Status {
-    /// beyond the period's bound
-    Skipped,
-    /// unstable or not certifiable over the inertia range
-    Uncertified,
-    /// certified: its index in the front
-    Certified(usize),
-}
-
-/// The certified candidates of one channel and why the others failed.
+/// The grid points of one channel that are stable at its own inertia.
 struct Front {
     list: [Candidate; CANDIDATES],
     len: usize,
-    status: [[Status; RATIOS.len()]; OMEGA_STEPS],
 }
 
-impl Front {
-    /// The next faster controller bandwidth at the same ratio failed over
-    /// the inertia range.
-    fn range_stops(&self, c: &Candidate) -> bool {
-        let (k, r) = c.at;
-        k + 1 < OMEGA_STEPS && self.status[k + 1][r] == Status::Uncertified
-    }
+/// What the search needs of one channel.
+struct Side<'a, T> {
+    request: &'a ChannelRequest<T>,
+    limit: f64,
+    d: f64,
+    initial: [f64; 3],
+    front: Front,
 }
 
 impl<T: RealField + Copy> TuningRequest<T> {
@@ -232,51 +230,101 @@ impl<T: RealField + Copy> TuningRequest<T> {
         let (f_max, t_max) = (to_f64(mixer.force_limit()), to_f64(mixer.torque_limit()));
         let half_spacing = 0.5 * to_f64(self.mixer.track_spacing);
         let named = |ch: &'static str| move |e: Error| e.in_channel(ch);
-        let ang = self.front(&self.angular, t_max).map_err(named("angular"))?;
-        let lin = self.front(&self.linear, f_max).map_err(named("linear"))?;
-
-        // the best feasible pair, and the best of each constraint alone
+        let mut ang = self.side(&self.angular, t_max).map_err(named("angular"))?;
+        let mut lin = self.side(&self.linear, f_max).map_err(named("linear"))?;
+        let target = match self.goal {
+            Goal::SmallestError => [f64::INFINITY; 2],
+            Goal::MeetError { angular, linear } => [
+                to_f64(positive("angular", angular)?),
+                to_f64(positive("linear", linear)?),
+            ],
+        };
+        // a pair's score, and whether its figures meet every constraint
+        let judge = |a: &Figures, l: &Figures| {
+            let share = a.share + l.share;
+            let feasible = share < 1.0
+                && a.noise + l.noise <= share_max
+                && a.error <= target[0]
+                && l.error <= target[1];
+            let score = match self.goal {
+                Goal::SmallestError => l.error + half_spacing * a.error,
+                Goal::MeetError { .. } => share,
+            };
+            (score, feasible)
+        };
+        // Branch and bound: the nominal figures bound the range figures
+        // from below (the nominal inertia lies in the range), so the pair
+        // with the least nominal score is certified over the ranges first,
+        // and the search stops when no unexamined pair's nominal score can
+        // beat the best certified one.
+        let mut examined = [[false; CANDIDATES]; CANDIDATES];
         let mut best: Option<(f64, usize, usize)> = None;
-        let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
-        let (mut best_e_ang, mut best_e_lin) = (f64::INFINITY, f64::INFINITY);
-        for (i, a) in ang.list[..ang.len].iter().enumerate() {
-            for (j, l) in lin.list[..lin.len].iter().enumerate() {
-                let share = a.share + l.share;
-                let noise = a.noise + l.noise;
-                least_share = least_share.min(share);
-                if share < 1.0 {
-                    least_noise = least_noise.min(noise);
-                }
-                if !(share < 1.0 && noise <= share_max) {
-                    continue;
-                }
-                best_e_ang = best_e_ang.min(a.error);
-                best_e_lin = best_e_lin.min(l.error);
-                let score = match self.goal {
-                    Goal::SmallestError => l.error + half_spacing * a.error,
-                    Goal::MeetError { angular, linear } => {
-                        if a.error <= to_f64(angular) && l.error <= to_f64(linear) {
-                            share
-                        } else {
-                            continue;
-                        }
+        let slack = 1.0 - 1e-9;
+        loop {
+            let mut next: Option<(f64, usize, usize)> = None;
+            for (i, a) in ang.front.list[..ang.front.len].iter().enumerate() {
+                for (j, l) in lin.front.list[..lin.front.len].iter().enumerate() {
+                    if examined[i][j]
+                        || matches!(a.range, Some(None))
+                        || matches!(l.range, Some(None))
+                    {
+                        continue;
                     }
-                };
-                if best.is_none_or(|(s, _, _)| score < s) {
-                    best = Some((score, i, j));
+                    let lower = |f: &Figures| Figures {
+                        error: f.error * slack,
+                        share: f.share * slack,
+                        noise: f.noise * slack,
+                    };
+                    let (score, feasible) = judge(&lower(&a.nominal), &lower(&l.nominal));
+                    if feasible && next.is_none_or(|(s, _, _)| score < s) {
+                        next = Some((score, i, j));
+                    }
                 }
+            }
+            let Some((lower, i, j)) = next else { break };
+            if best.is_some_and(|(s, _, _)| lower >= s) {
+                break;
+            }
+            examined[i][j] = true;
+            let (Some(fa), Some(fl)) = (self.certify(&mut ang, i)?, self.certify(&mut lin, j)?)
+            else {
+                continue;
+            };
+            let (score, feasible) = judge(&fa, &fl);
+            if feasible && best.is_none_or(|(s, _, _)| score < s) {
+                best = Some((score, i, j));
             }
         }
         let infeasible =
             |constraint, best: f64| Error::new("goal", ErrorKind::Infeasible { constraint, best });
         let Some((_, i, j)) = best else {
-            for (front, ch, req) in [
-                (&ang, "angular", &self.angular),
-                (&lin, "linear", &self.linear),
-            ] {
-                if front.len == 0 {
-                    let ratio = to_f64(req.inertia.max) / to_f64(req.inertia.min);
+            // what can be had: every grid point certified over its range
+            let mut all = [[None; CANDIDATES]; 2];
+            for (side, out) in [(&mut ang, 0), (&mut lin, 1)] {
+                for i in 0..side.front.len {
+                    all[out][i] = self.certify(side, i)?;
+                }
+            }
+            for (side, ch, out) in [(&ang, "angular", 0), (&lin, "linear", 1)] {
+                if all[out][..side.front.len].iter().all(Option::is_none) {
+                    let r = &side.request.inertia;
+                    let ratio = to_f64(r.max) / to_f64(r.min);
                     return Err(infeasible(Constraint::InertiaRange, ratio).in_channel(ch));
+                }
+            }
+            let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
+            let mut least_error = [f64::INFINITY; 2];
+            for a in all[0][..ang.front.len].iter().flatten() {
+                for l in all[1][..lin.front.len].iter().flatten() {
+                    let share = a.share + l.share;
+                    least_share = least_share.min(share);
+                    if share < 1.0 {
+                        least_noise = least_noise.min(a.noise + l.noise);
+                        if a.noise + l.noise <= share_max {
+                            least_error[0] = least_error[0].min(a.error);
+                            least_error[1] = least_error[1].min(l.error);
+                        }
+                    }
                 }
             }
             if least_share >= 1.0 {
@@ -285,15 +333,18 @@ impl<T: RealField + Copy> TuningRequest<T> {
             if least_noise > share_max {
                 return Err(infeasible(Constraint::Noise, least_noise));
             }
-            let (ch, best) = match self.goal {
-                Goal::MeetError { angular, .. } if best_e_ang > to_f64(angular) => {
-                    ("angular", best_e_ang)
-                }
-                _ => ("linear", best_e_lin),
+            let (ch, best) = if least_error[0] > target[0] {
+                ("angular", least_error[0])
+            } else {
+                ("linear", least_error[1])
             };
             return Err(infeasible(Constraint::ErrorTarget, best).in_channel(ch));
         };
-        let (a, l) = (ang.list[i], lin.list[j]);
+        let (a, l) = (ang.front.list[i], lin.front.list[j]);
+        // the chosen pair was certified over its ranges in the search
+        let (Some(fa), Some(fl)) = (a.range.flatten(), l.range.flatten()) else {
+            return Err(Error::new("goal", ErrorKind::NonFinite));
+        };
         let config = self.config(&a, &l)?;
         let certificate =
             config.track_compatibility(&self.load(&self.angular), &self.load(&self.linear))?;
@@ -319,17 +370,17 @@ impl<T: RealField + Copy> TuningRequest<T> {
             (
                 Constraint::Noise,
                 if share_max > 0.0 {
-                    1.0 - (a.noise + l.noise) / share_max
+                    1.0 - (fa.noise + fl.noise) / share_max
                 } else {
                     0.0
                 },
             ),
             (Constraint::Period, period_slack),
         ];
-        if let Goal::MeetError { angular, linear } = self.goal {
+        if let Goal::MeetError { .. } = self.goal {
             slacks[2] = (
                 Constraint::ErrorTarget,
-                (1.0 - a.error / to_f64(angular)).min(1.0 - l.error / to_f64(linear)),
+                (1.0 - fa.error / target[0]).min(1.0 - fl.error / target[1]),
             );
         }
         let mut binding = slacks
@@ -338,7 +389,17 @@ impl<T: RealField + Copy> TuningRequest<T> {
             .map_or(Constraint::Motors, |s| s.0);
         // a faster controller failed over the range, and nothing else is
         // close to binding
-        if (ang.range_stops(&a) || lin.range_stops(&l)) && slacks.iter().all(|s| s.1 > 0.05) {
+        let stops = |side: &mut Side<'_, T>, c: &Candidate| -> Result<bool, Error> {
+            let (k, r) = c.at;
+            match side.front.list[..side.front.len]
+                .iter()
+                .position(|x| x.at == (k + 1, r))
+            {
+                Some(n) => Ok(self.certify(side, n)?.is_none()),
+                None => Ok(false),
+            }
+        };
+        if (stops(&mut ang, &a)? || stops(&mut lin, &l)?) && slacks.iter().all(|s| s.1 > 0.05) {
             binding = Constraint::InertiaRange;
         }
         Ok(Tuning {
@@ -354,7 +415,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
             certificate,
             track_speed_error: crate::analysis::round_up(track_speed_error)?,
             motor_share: crate::analysis::round_up(motor_share)?,
-            noise_share: crate::analysis::round_up(a.noise + l.noise)?,
+            noise_share: crate::analysis::round_up(fa.noise + fl.noise)?,
             binding,
         })
     }
@@ -395,8 +456,9 @@ impl<T: RealField + Copy> TuningRequest<T> {
         })
     }
 
-    /// Every grid candidate of one channel, certified.
-    fn front(&self, ch: &ChannelRequest<T>, limit: f64) -> Result<Front, Error> {
+    /// One channel's grid points that are stable at its own inertia, with
+    /// their nominal figures.
+    fn side<'a>(&self, ch: &'a ChannelRequest<T>, limit: f64) -> Result<Side<'a, T>, Error> {
         let t = to_f64(self.period);
         let load = &ch.load;
         let d = load
@@ -410,10 +472,15 @@ impl<T: RealField + Copy> TuningRequest<T> {
             to_f64(non_negative("initial_estimation_error", x1)?),
             to_f64(non_negative("initial_estimation_error", x2)?),
         ];
-        let mut front = Front {
-            list: [Candidate::default(); CANDIDATES],
-            len: 0,
-            status: [[Status::Skipped; RATIOS.len()]; OMEGA_STEPS],
+        let mut side = Side {
+            request: ch,
+            limit,
+            d,
+            initial,
+            front: Front {
+                list: [Candidate::default(); CANDIDATES],
+                len: 0,
+            },
         };
         for k in 0..OMEGA_STEPS {
             // ω_c T from 0.002 to 0.8, geometric
@@ -422,40 +489,64 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 if wct * ratio >= 1.9 {
                     continue;
                 }
-                let (wc, wo) = (wct / t, wct * ratio / t);
-                let cfg = self.channel(ch, wc, wo);
-                let pieces = match cfg.pieces(
-                    self.period,
-                    &load.class,
-                    load.measurement_noise,
-                    &ch.inertia,
-                ) {
-                    Ok(p) => p,
-                    Err(e) => match e.kind {
-                        ErrorKind::UnstableDiscretization { .. }
-                        | ErrorKind::RangeTooWide { .. }
-                        | ErrorKind::TooFastForPeriod { .. }
-                        | ErrorKind::NotHurwitz => {
-                            front.status[k][r] = Status::Uncertified;
-                            continue;
-                        }
-                        _ => return Err(e),
-                    },
-                };
-                let c = range_verdict::<f64>(&pieces, limit, Some(d), initial)?;
-                let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
-                front.status[k][r] = Status::Certified(front.len);
-                front.list[front.len] = Candidate {
-                    omega_c: wc,
-                    omega_o: wo,
-                    error: c.peak_error,
-                    share: c.worst_input.unwrap_or(f64::INFINITY) / limit,
-                    noise: noise / limit,
-                    at: (k, r),
-                };
-                front.len += 1;
+                let (omega_c, omega_o) = (wct / t, wct * ratio / t);
+                let cfg = self.channel(ch, omega_c, omega_o);
+                let nominal = InertiaRange::nominal(cfg.inertia);
+                if let Some(nominal) = self.figures(&side, &cfg, &nominal)? {
+                    side.front.list[side.front.len] = Candidate {
+                        omega_c,
+                        omega_o,
+                        at: (k, r),
+                        nominal,
+                        range: None,
+                    };
+                    side.front.len += 1;
+                }
             }
         }
-        Ok(front)
+        Ok(side)
+    }
+
+    /// Grid point `i`'s figures over its channel's range (computed once);
+    /// `None` when it is not certified there.
+    fn certify(&self, side: &mut Side<'_, T>, i: usize) -> Result<Option<Figures>, Error> {
+        if let Some(f) = side.front.list[i].range {
+            return Ok(f);
+        }
+        let c = side.front.list[i];
+        let cfg = self.channel(side.request, c.omega_c, c.omega_o);
+        let f = self.figures(side, &cfg, &side.request.inertia)?;
+        side.front.list[i].range = Some(f);
+        Ok(f)
+    }
+
+    /// A configuration's certified figures over `range`; `None` when it is
+    /// unstable or not certifiable there.
+    fn figures(
+        &self,
+        side: &Side<'_, T>,
+        cfg: &AdrcConfig<T>,
+        range: &InertiaRange<T>,
+    ) -> Result<Option<Figures>, Error> {
+        let load = &side.request.load;
+        let pieces = match cfg.pieces(self.period, &load.class, load.measurement_noise, range) {
+            Ok(p) => p,
+            Err(e) => {
+                return match e.kind {
+                    ErrorKind::UnstableDiscretization { .. }
+                    | ErrorKind::RangeTooWide { .. }
+                    | ErrorKind::TooFastForPeriod { .. }
+                    | ErrorKind::NotHurwitz => Ok(None),
+                    _ => Err(e),
+                }
+            }
+        };
+        let c = range_verdict::<f64>(&pieces, side.limit, Some(side.d), side.initial)?;
+        let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
+        Ok(Some(Figures {
+            error: c.peak_error,
+            share: c.worst_input.unwrap_or(f64::INFINITY) / side.limit,
+            noise: noise / side.limit,
+        }))
     }
 }
