@@ -301,8 +301,8 @@ impl<T: RealField + Copy> TuningRequest<T> {
             // what can be had: every grid point certified over its range
             let mut all = [[None; CANDIDATES]; 2];
             for (side, out) in [(&mut ang, 0), (&mut lin, 1)] {
-                for i in 0..side.front.len {
-                    all[out][i] = self.certify(side, i)?;
+                for (i, slot) in all[out][..side.front.len].iter_mut().enumerate() {
+                    *slot = self.certify(side, i)?;
                 }
             }
             for (side, ch, out) in [(&ang, "angular", 0), (&lin, "linear", 1)] {
