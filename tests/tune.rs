@@ -90,7 +90,7 @@ fn drive(
     };
     // jumps of ±1 N·m and ±5 N every second on a drift of 0.25 N·m/s and 1.25 N/s
     let d = |t: f64, jump: f64, rate: f64| {
-        let level = if (t as u64) % 2 == 0 {
+        let level = if (t as u64).is_multiple_of(2) {
             0.5 * jump
         } else {
             -0.5 * jump
