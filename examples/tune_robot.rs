@@ -1,0 +1,100 @@
+//! Tune your own robot: its mass, yaw inertia, track geometry, motor limit
+//! and loop rate in; a certified configuration out, as TOML, with what the
+//! certificate guarantees in words.
+//!
+//! `cargo run --example tune_robot --features serde`
+//!
+//! Edit the numbers in `main` (or fill them from an identification run:
+//! the inertia ranges are what the tuner certifies over).
+
+use adrc::{
+    ChannelRequest, ConditioningConfig, Discretization, DisturbanceClass, Goal, InertiaRange, Load,
+    MixerConfig, SaturationPolicy, TuningRequest,
+};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // the robot: 45 kg empty, up to 60 kg full of debris; yaw inertia
+    // 2.5 kg·m² empty, 3.4 full; tracks 0.5 m apart on 0.12 m sprockets;
+    // 12 N·m per motor; the loop at 50 Hz
+    let (mass, yaw) = ((45.0, 60.0), (2.5, 3.4));
+    let request = TuningRequest {
+        period: 0.02,
+        discretization: Discretization::ZeroOrderHold,
+        mixer: MixerConfig {
+            sprocket_diameter: 0.12,
+            track_spacing: 0.5,
+            torque_limit: 12.0,
+            policy: SaturationPolicy::YawPriority,
+        },
+        conditioning: ConditioningConfig::default(),
+        angular: ChannelRequest {
+            inertia: InertiaRange::frozen(yaw.0, yaw.1),
+            load: Load {
+                // ground friction on the turn: jumps of up to 5 N·m at least
+                // 0.5 s apart, drifting by 2 N·m/s, never beyond 15 N·m
+                class: DisturbanceClass::RateAndJumps {
+                    rate: 2.0,
+                    jump: 5.0,
+                    dwell: 0.5,
+                },
+                disturbance_bound: Some(15.0),
+                initial_error: 0.2, // rad/s
+                initial_estimation_error: [0.0, 0.0],
+                measurement_noise: 0.01, // rad/s, the gyro
+                inertia: None,
+            },
+        },
+        linear: ChannelRequest {
+            inertia: InertiaRange::frozen(mass.0, mass.1),
+            load: Load {
+                // drag: jumps of up to 20 N, 5 N/s drift, never beyond 60 N
+                class: DisturbanceClass::RateAndJumps {
+                    rate: 5.0,
+                    jump: 20.0,
+                    dwell: 0.5,
+                },
+                disturbance_bound: Some(60.0),
+                initial_error: 0.2, // m/s
+                initial_estimation_error: [0.0, 0.0],
+                measurement_noise: 0.02, // m/s, encoders
+                inertia: None,
+            },
+        },
+        noise_share: 0.1,
+        goal: Goal::SmallestError,
+    };
+    let tuning = request.tune()?;
+    let c = &tuning.certificate;
+    let text = toml::to_string(&tuning.config)?;
+    // what is printed is what a controller loads
+    let back: VelocityConfig<f64> = toml::from_str(&text)?;
+    VelocityController::new(&back)?;
+    println!("# certified tuning: paste into your configuration file");
+    println!("{text}");
+    println!(
+        "# angular: ω_c = {:.3} rad/s, ω_o = {:.3} rad/s; linear: ω_c = {:.3} rad/s, ω_o = {:.3} rad/s",
+        tuning.angular.omega_c, tuning.angular.omega_o, tuning.linear.omega_c, tuning.linear.omega_o
+    );
+    println!(
+        "For every mass from {} to {} kg and yaw inertia from {} to {} kg·m², constant during a run,",
+        mass.0, mass.1, yaw.0, yaw.1
+    );
+    println!("every disturbance of the classes above, sensor errors within their bounds and");
+    println!("initial errors up to 0.2, sampled at {} s:", request.period);
+    println!(
+        "  - no track ever asks for more than {:.2} of its {} N·m: the motors never saturate;",
+        c.worst_track_torque.unwrap_or(f64::NAN),
+        request.mixer.torque_limit
+    );
+    println!(
+        "  - the yaw-rate error stays within {:.4} rad/s, the speed error within {:.4} m/s;",
+        c.angular.peak_error, c.linear.peak_error
+    );
+    println!(
+        "  - each track's speed error within {:.4} m/s; noise takes {:.1} % of the motors.",
+        tuning.track_speed_error,
+        100.0 * tuning.noise_share
+    );
+    println!("The tightest constraint: {:?}.", tuning.binding);
+    Ok(())
+}
