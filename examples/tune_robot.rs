@@ -9,7 +9,7 @@
 
 use adrc::{
     ChannelRequest, ConditioningConfig, Discretization, DisturbanceClass, Goal, InertiaRange, Load,
-    MixerConfig, SaturationPolicy, TuningRequest,
+    MixerConfig, SaturationPolicy, TuningRequest, VelocityConfig, VelocityController,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
