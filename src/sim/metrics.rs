@@ -82,3 +82,60 @@ impl Metrics {
         }
     }
 }
+
+/// One field of [`Metrics`], to pick a table's quantity as data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// [`Metrics::pmae`] (m).
+    Pmae,
+    /// [`Metrics::omega_mean`] (rad/s).
+    OmegaMean,
+    /// [`Metrics::v_mean`] (m/s).
+    VMean,
+    /// [`Metrics::omega_mae`] (rad/s).
+    OmegaMae,
+    /// [`Metrics::v_mae`] (m/s).
+    VMae,
+    /// [`Metrics::omega_rms`] (rad/s).
+    OmegaRms,
+    /// [`Metrics::v_rms`] (m/s).
+    VRms,
+}
+
+impl Metrics {
+    /// The value of one metric.
+    #[must_use]
+    pub fn get(&self, metric: Metric) -> f64 {
+        match metric {
+            Metric::Pmae => self.pmae,
+            Metric::OmegaMean => self.omega_mean,
+            Metric::VMean => self.v_mean,
+            Metric::OmegaMae => self.omega_mae,
+            Metric::VMae => self.v_mae,
+            Metric::OmegaRms => self.omega_rms,
+            Metric::VRms => self.v_rms,
+        }
+    }
+
+    /// The field-wise mean of several runs' metrics (summed in the order
+    /// given); all zero for none.
+    #[must_use]
+    pub fn mean(runs: &[Metrics]) -> Self {
+        let mean = |f: fn(&Metrics) -> f64| {
+            if runs.is_empty() {
+                0.0
+            } else {
+                runs.iter().map(f).sum::<f64>() / runs.len() as f64
+            }
+        };
+        Self {
+            pmae: mean(|m| m.pmae),
+            omega_mean: mean(|m| m.omega_mean),
+            v_mean: mean(|m| m.v_mean),
+            omega_mae: mean(|m| m.omega_mae),
+            v_mae: mean(|m| m.v_mae),
+            omega_rms: mean(|m| m.omega_rms),
+            v_rms: mean(|m| m.v_rms),
+        }
+    }
+}

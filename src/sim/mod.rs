@@ -19,15 +19,75 @@
 //! integrated with classic Runge-Kutta at a step much finer than the
 //! controller period; the controllers' outputs are held between samples
 //! (eq. 27).
+//!
+//! The paper's protocols are library code, so they run on any robot and
+//! any list of controllers: [`LabProtocol`] is Section 5.1 (the lab robot
+//! on three grounds, Tables 2-4) and [`SkidProtocol`] Section 4.2 (a skid
+//! drive with a path planner, Table 1). The controllers compared are data,
+//! a list of named configurations ([`Candidate`], [`SkidCandidate`]);
+//! the results give the tables' cells.
+//!
+//! ```no_run
+//! use adrc::sim::{Candidate, LabCase, LabProtocol, Metric};
+//! use adrc::{PiConfig, VelocityConfig};
+//!
+//! let mut protocol = LabProtocol::paper();
+//! protocol.vehicle.mass = 9.0; // your robot
+//! let mut mine = VelocityConfig::<f64>::paper_experiment();
+//! mine.linear.inertia = 9.0;
+//! let candidates = [
+//!     Candidate::new("PI", VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline()),
+//!     Candidate::new("ADRC, m = 9 kg", mine),
+//! ];
+//! let results = protocol.run_all(&candidates, &LabCase::ALL, &[1, 2, 3], 2)?;
+//! for (i, name) in results.names.iter().enumerate() {
+//!     println!("{name}: PMAE {:.3} m", results.average(i).get(Metric::Pmae));
+//! }
+//! # Ok::<(), adrc::Error>(())
+//! ```
 
+mod controllers;
 mod ground;
+mod lab;
+mod log;
 mod metrics;
 mod path;
 mod random;
+mod skid;
+mod slip;
 mod vehicle;
 
+pub use controllers::{Candidate, Controller, ControllerConfig};
 pub use ground::{Ground, ObstacleGround, Patch, Side, SplitGround, UniformGround};
-pub use metrics::{mean_error, pmae, rms, Metrics};
+pub use lab::{LabCase, LabProtocol, LabResults, LabRun};
+pub use log::RunLog;
+pub use metrics::{mean_error, pmae, rms, Metric, Metrics};
 pub use path::{rounded_l, PurePursuit, ReferenceSchedule};
 pub use random::Rng;
+pub use skid::{
+    section4_2_adrc, section4_2_pi, SkidCandidate, SkidCase, SkidProtocol, SkidResults, SkidRun,
+};
+pub use slip::SlipEkf;
 pub use vehicle::{Reading, Sensors, TrackedVehicle, VehicleParams, VehicleState};
+
+use std::vec::Vec;
+
+/// `run` on every job, the jobs split into at most `threads` contiguous
+/// chunks run on their own threads; the results in the jobs' order. A
+/// panic in a job is resumed on the caller's thread.
+fn parallel<J: Sync, R: Send>(jobs: &[J], threads: usize, run: impl Fn(&J) -> R + Sync) -> Vec<R> {
+    if jobs.is_empty() {
+        return Vec::new();
+    }
+    let size = jobs.len().div_ceil(threads.max(1));
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(size)
+            .map(|chunk| scope.spawn(|| chunk.iter().map(&run).collect::<Vec<R>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}

@@ -2,7 +2,7 @@
 
 use super::ground::{Ground, Side};
 use super::random::Rng;
-use crate::{KalmanConfig, VelocityKalman};
+use crate::{KalmanConfig, MixerConfig, SaturationPolicy, VelocityKalman};
 
 const G: f64 = 9.81;
 
@@ -79,6 +79,19 @@ impl VehicleParams {
             track_damping: 2.0,
             torque_limit: 40.0,
             slip_speed: 0.05,
+        }
+    }
+
+    /// The mixer of a controller for this vehicle: its sprocket diameter,
+    /// track spacing and motor limit, saturating each track
+    /// ([`SaturationPolicy::PerTrack`], eq. 12).
+    #[must_use]
+    pub fn mixer(&self) -> MixerConfig<f64> {
+        MixerConfig {
+            sprocket_diameter: self.sprocket_diameter,
+            track_spacing: self.track_spacing,
+            torque_limit: self.torque_limit,
+            policy: SaturationPolicy::PerTrack,
         }
     }
 }
