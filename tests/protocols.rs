@@ -150,3 +150,16 @@ fn a_refused_configuration_is_reported_with_its_parameter() {
         ("period", ErrorKind::NonPositive)
     );
 }
+
+#[test]
+fn a_cell_not_run_is_nan() {
+    let (mut protocol, candidates) = own_robot();
+    protocol.schedule.pieces = [(0.2, 0.3, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)];
+    let r = protocol
+        .run_all(&candidates[..1], &[LabCase::A], &[1], 1)
+        .unwrap();
+    assert!(r.mean(0, LabCase::A).pmae.is_finite());
+    assert!(r.mean(0, LabCase::B).pmae.is_nan());
+    assert!(r.mean(1, LabCase::A).v_rms.is_nan());
+    assert!(r.run(0, LabCase::A, 2).is_none());
+}

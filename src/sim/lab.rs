@@ -281,7 +281,7 @@ impl LabResults {
     }
 
     /// A table cell: the candidate's metrics on `case`, the mean over the
-    /// seeds run.
+    /// seeds run (NaN for a pair not run).
     #[must_use]
     pub fn mean(&self, candidate: usize, case: LabCase) -> Metrics {
         let runs: Vec<Metrics> = self

@@ -118,16 +118,10 @@ impl Metrics {
     }
 
     /// The field-wise mean of several runs' metrics (summed in the order
-    /// given); all zero for none.
+    /// given); NaN for none, a table cell with no run.
     #[must_use]
     pub fn mean(runs: &[Metrics]) -> Self {
-        let mean = |f: fn(&Metrics) -> f64| {
-            if runs.is_empty() {
-                0.0
-            } else {
-                runs.iter().map(f).sum::<f64>() / runs.len() as f64
-            }
-        };
+        let mean = |f: fn(&Metrics) -> f64| runs.iter().map(f).sum::<f64>() / runs.len() as f64;
         Self {
             pmae: mean(|m| m.pmae),
             omega_mean: mean(|m| m.omega_mean),
