@@ -55,6 +55,13 @@ pub enum ErrorKind {
         /// The sample period (s).
         period: f64,
     },
+    /// A logged run does not excite the channel enough to identify it
+    /// ([`Identifier`](crate::Identifier)): the parameter names what is
+    /// missing (`samples`, `applied`, `measured`, ...).
+    NotExcited {
+        /// What the data lack, in words.
+        reason: &'static str,
+    },
 }
 
 /// A refused configuration or run-time argument: which parameter, and why.
@@ -135,6 +142,9 @@ impl fmt::Display for Error {
                  at this period it must be below {}",
                 round_down(max)
             ),
+            ErrorKind::NotExcited { reason } => {
+                write!(f, "the data do not identify the channel (`{p}`): {reason}")
+            }
         }
     }
 }

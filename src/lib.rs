@@ -12,6 +12,7 @@ mod conditioning;
 mod disturbance;
 mod error;
 mod eso;
+mod identify;
 mod kalman;
 mod math;
 mod mixer;
@@ -41,6 +42,7 @@ pub use disturbance::{
 };
 pub use error::{Error, ErrorKind};
 pub use eso::{Discretization, Eso, EsoConfig, ObserverGains};
+pub use identify::{DisturbanceModel, Identified, Identifier};
 pub use kalman::{KalmanConfig, VelocityKalman};
 pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use pi::{Pi, PiConfig, PiGains};
