@@ -180,6 +180,99 @@ fn interval_covers_under_white_noise() {
     assert!(widest < 0.05, "widest {widest}");
 }
 
+/// Closed loop with white measurement noise: the controller's input
+/// depends on the noise of the sample it is computed from. A fit of the
+/// differenced velocity `(y_{k+1} − y_k)/T` on `u_k` then has its regressor
+/// correlated with its noise (`−n_k` in the difference, `−kP·n_k` in the
+/// input), which biases `1/b` upward and `b` downward; the summed form
+/// keeps `n_k` out of the regressors of its own row. Over 20 seeds, the
+/// mean error of the summed fit is within three standard errors of zero,
+/// the differenced fit's is negative by more than three, and the 3σ
+/// intervals miss at most 2 of 20.
+#[cfg(feature = "sim")]
+#[test]
+fn closed_loop_noise_biases_the_differenced_fit_not_the_summed_one() {
+    use adrc::{Channel, ChannelConfig, PiConfig, PiGains};
+    let (b, period, sigma) = (7.7, 0.01, 0.01);
+    let references = schedule(3000, 30, 0.5, 0.3);
+    let (mut summed, mut differenced) = (Vec::new(), Vec::new());
+    let mut misses = 0;
+    for seed in 0..20 {
+        let mut rng = adrc::sim::Rng::new(100 + seed);
+        let mut pi = PiConfig {
+            inertia: b,
+            controller: PiGains::Bandwidth { omega_c: 5.0 },
+            output_limit: None,
+            plausibility: Default::default(),
+        }
+        .build(period, 80.0)
+        .unwrap();
+        let mut plant = SaturatedScalarPlant::new(
+            &PlantConfig {
+                inertia: b,
+                input_limit: Some(80.0),
+                panels: 1,
+            },
+            0.5,
+        )
+        .unwrap();
+        let mut id = Identifier::new(period, DisturbanceModel::Viscous).unwrap();
+        let mut log = Vec::new();
+        for &r in &references {
+            let measured = plant.output() + sigma * rng.normal();
+            let out = pi.step(r, measured);
+            id.push(out.applied, measured).unwrap();
+            log.push((out.applied, measured));
+            let _ = plant.advance(out.applied, 0.0, period, |_| -2.0);
+        }
+        let fit = id.estimate().unwrap();
+        let (lo, hi) = fit.inertia_interval(3.0).unwrap();
+        if !(lo <= b && b <= hi) {
+            misses += 1;
+        }
+        summed.push(fit.inertia / b - 1.0);
+        // ordinary least squares of Δy/T on [u, 1]
+        let rows: Vec<(f64, f64)> = log
+            .windows(2)
+            .map(|w| (w[0].0, (w[1].1 - w[0].1) / period))
+            .collect();
+        let n = rows.len() as f64;
+        let (mu, mz) = (
+            rows.iter().map(|r| r.0).sum::<f64>() / n,
+            rows.iter().map(|r| r.1).sum::<f64>() / n,
+        );
+        let suz: f64 = rows.iter().map(|r| (r.0 - mu) * (r.1 - mz)).sum();
+        let suu: f64 = rows.iter().map(|r| (r.0 - mu) * (r.0 - mu)).sum();
+        differenced.push(suu / suz / b - 1.0);
+        println!(
+            "closed loop seed {seed}: summed b {:.4} [{lo:.4}, {hi:.4}], differenced b {:.4}",
+            fit.inertia,
+            suu / suz
+        );
+    }
+    let stats = |e: &[f64]| {
+        let n = e.len() as f64;
+        let mean = e.iter().sum::<f64>() / n;
+        let sd = (e.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0)).sqrt();
+        (mean, sd / n.sqrt())
+    };
+    let (ms, ss) = stats(&summed);
+    let (md, sd) = stats(&differenced);
+    println!(
+        "mean relative error: summed {:+.3} % ± {:.3} %, differenced {:+.3} % ± {:.3} %; {misses}/20 intervals miss",
+        100.0 * ms,
+        100.0 * ss,
+        100.0 * md,
+        100.0 * sd
+    );
+    assert!(ms.abs() < 3.0 * ss, "summed fit biased: {ms} ± {ss}");
+    assert!(
+        md < -3.0 * sd,
+        "differenced fit not biased low: {md} ± {sd}"
+    );
+    assert!(misses <= 2, "{misses} of 20 intervals miss");
+}
+
 #[test]
 fn data_that_do_not_excite_the_channel_are_refused() {
     let period = 0.01;
@@ -332,10 +425,14 @@ mod robot {
         log
     }
 
-    pub fn identify(data: &[(f64, f64)], model: DisturbanceModel) -> Identified<f64> {
-        let mut id = Identifier::new(0.01, model).unwrap();
+    pub fn identify<T: nalgebra::RealField + Copy>(
+        data: &[(f64, f64)],
+        model: DisturbanceModel,
+    ) -> Identified<T> {
+        let c = nalgebra::convert::<f64, T>;
+        let mut id = Identifier::new(c(0.01), model).unwrap();
         for &(u, y) in data {
-            id.push(u, y).unwrap();
+            id.push(c(u), c(y)).unwrap();
         }
         id.estimate().unwrap()
     }
@@ -377,7 +474,15 @@ mod robot {
         let turning = run(seed, (0.0, 0.0), (1.5, 0.5));
         let both_ways = run(seed, (0.0, 0.3), (0.0, 0.0));
         let case = |name, truth, data: &[(f64, f64)], model| {
-            let fit = identify(data, model);
+            let fit = identify::<f64>(data, model);
+            // the same log in f32: the samples rounded, the fit still in f64
+            let single = identify::<f32>(data, model);
+            assert!(
+                (f64::from(single.inertia) / fit.inertia - 1.0).abs() < 1e-4,
+                "f32 {} vs f64 {}",
+                single.inertia,
+                fit.inertia
+            );
             let interval = fit.inertia_interval(3.0).unwrap();
             println!(
                 "seed {seed} {name}: true b {truth:.4}, estimate {:.4} ({:+.2} %), 3σ interval \
@@ -473,4 +578,91 @@ fn robot_interval_covers_the_truth() {
         }
     }
     assert!(missed.is_empty(), "missed: {missed:?}");
+}
+
+/// Why the linear channel's estimate is off by a few tenths of a percent:
+/// the tracks slip. The same forward runs are identified from four
+/// velocities (the simulator's state, which the estimator never sees in
+/// the other tests): the momentum velocity `(m v + m_t(V_l + V_r))/(m + 2m_t)`,
+/// which the applied force accelerates as one mass, gives `m + 2m_t`
+/// within 0.3 % (what is left: the drivetrain damping acts on the track
+/// speeds, which lead the body by a slip proportional to the force); the
+/// encoders, which see the track speeds and so lead the body, make the
+/// inertia look smaller than the momentum velocity does, in every seed.
+#[cfg(feature = "sim")]
+#[test]
+fn track_slip_explains_the_linear_bias() {
+    use adrc::sim::{Rng, Sensors, TrackedVehicle, UniformGround, VehicleParams, VehicleState};
+    use adrc::{PiGains, Velocities, VelocityConfig, VelocityController};
+    let params = VehicleParams::paper_robot();
+    let (mass, _) = robot::truth();
+    for seed in 1..=5u64 {
+        let mut config = VelocityConfig::<f64, _>::paper_pi_baseline();
+        config.linear.controller = PiGains::Bandwidth { omega_c: 3.0 };
+        config.angular.controller = PiGains::Bandwidth { omega_c: 5.0 };
+        let mut controller = VelocityController::new(&config).unwrap();
+        let mut vehicle = TrackedVehicle::new(params);
+        vehicle.set_state(VehicleState {
+            v: 0.6,
+            tracks: [0.6, 0.6],
+            ..Default::default()
+        });
+        let mut sensors = Sensors::paper(0.01, seed);
+        let mut rng = Rng::new(seed.wrapping_mul(7919) + 1);
+        let ground = UniformGround { friction: 0.6 };
+        let mut ids: Vec<Identifier<f64>> = (0..4)
+            .map(|_| Identifier::new(0.01, DisturbanceModel::Viscous).unwrap())
+            .collect();
+        let mut level = 1.0;
+        for k in 0..3000 {
+            if k % 30 == 0 {
+                level = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            }
+            let reading = sensors.read(&vehicle);
+            let s = *vehicle.state();
+            let out = controller.step(
+                Velocities {
+                    linear: 0.6 + 0.3 * level,
+                    angular: 0.0,
+                },
+                Velocities {
+                    linear: reading.v,
+                    angular: reading.omega,
+                },
+            );
+            let momentum =
+                (params.mass * s.v + params.track_mass * (s.tracks[0] + s.tracks[1])) / mass;
+            for (id, y) in ids
+                .iter_mut()
+                .zip([momentum, s.v, reading.encoder, reading.v])
+            {
+                id.push(out.linear.applied, y).unwrap();
+            }
+            for _ in 0..100 {
+                vehicle.step([out.tracks.left, out.tracks.right], 1e-4, &ground);
+            }
+        }
+        let b: Vec<f64> = ids
+            .iter()
+            .map(|id| id.estimate().unwrap().inertia)
+            .collect();
+        println!(
+            "seed {seed}: true m + 2m_t {mass:.4}; identified from the momentum velocity {:.4} \
+             ({:+.2} %), body velocity {:.4} ({:+.2} %), encoders {:.4} ({:+.2} %), Kalman v {:.4} ({:+.2} %)",
+            b[0],
+            100.0 * (b[0] / mass - 1.0),
+            b[1],
+            100.0 * (b[1] / mass - 1.0),
+            b[2],
+            100.0 * (b[2] / mass - 1.0),
+            b[3],
+            100.0 * (b[3] / mass - 1.0),
+        );
+        assert!(
+            (b[0] / mass - 1.0).abs() < 0.003,
+            "momentum velocity: {}",
+            b[0]
+        );
+        assert!(b[2] < b[0], "encoders {} vs momentum {}", b[2], b[0]);
+    }
 }
