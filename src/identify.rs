@@ -563,8 +563,7 @@ impl<T: RealField + Copy> Identifier<T> {
     /// # Errors
     /// [`ErrorKind::NotExcited`] when the data cannot determine the model:
     /// too few samples for the jackknife (`samples`: at least 64 finite
-    /// ones), an input that is constant or a linear function of time over
-    /// the run (`applied`), a velocity that the summed input explains
+    /// ones), an input that is constant over the run (`applied`), a velocity that the summed input explains
     /// without the viscous term, as a constant velocity is (`measured`), a
     /// velocity that never changes sign under the Coulomb model
     /// (`coulomb`), or a fit with a non-positive inertia or an unstable
@@ -576,7 +575,7 @@ impl<T: RealField + Copy> Identifier<T> {
             ("samples", "the run is a single sample"),
             (
                 "applied",
-                "the input is constant (or a linear function of time) over the run",
+                "the input is constant over the run",
             ),
             (
                 "measured",
