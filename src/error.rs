@@ -74,6 +74,13 @@ pub enum ErrorKind {
         /// The best that can be had.
         best: f64,
     },
+    /// A logged run does not excite the channel enough to identify it
+    /// ([`Identifier`](crate::Identifier)): the parameter names what is
+    /// missing (`samples`, `applied`, `measured`, ...).
+    NotExcited {
+        /// What the data lack, in words.
+        reason: &'static str,
+    },
 }
 
 /// A refused configuration or run-time argument: which parameter, and why.
@@ -164,6 +171,9 @@ impl fmt::Display for Error {
                 "`{p}` cannot be met: no tuning satisfies the {constraint:?} constraint \
                  (the best the others allow: {best})"
             ),
+            ErrorKind::NotExcited { reason } => {
+                write!(f, "the data do not identify the channel (`{p}`): {reason}")
+            }
         }
     }
 }
