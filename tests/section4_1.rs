@@ -149,3 +149,54 @@ fn d2_against_five_and_one() {
     );
     assert!(r.saturated > 0);
 }
+
+/// Section 4.1's design redone by search: with the observer fixed at `A3`
+/// (`l = 10500`, `η = 10⁶`), the gentlest PI gains on a grid (`kP` from 0.1
+/// to 10³, `kI` from 0.1 to 10⁴, 41 geometric steps each) that meet the
+/// certified ultimate bound `|e| ≤ 0.01`: the least `kP` (the gain from
+/// measurement noise to the input at high frequency), then the least `kI`,
+/// beside the paper's hand-tuned gains; the winner is checked in
+/// simulation. (The least certified effort `|u + d|` is no criterion here:
+/// in continuous time without noise it falls as `kP` grows, to the grid's
+/// end.) `cargo test --test section4_1 -- --nocapture redone`
+#[test]
+fn the_papers_design_redone() {
+    let grid = |lo: f64, hi: f64, i: usize| lo * (hi / lo).powf(i as f64 / 40.0);
+    for (name, paper, class, d, period) in [
+        ("D1", (4.2, 4.0), D1, d1 as fn(f64) -> f64, 4e-6),
+        ("D2", (82.0, 800.0), D2, d2, 1.25e-6),
+    ] {
+        let certify = |kp: f64, ki: f64| {
+            ClosedLoop::new(J, kp, ki, FIXED.0, FIXED.1)
+                .and_then(|lp| lp.ultimate_bounds(&class))
+                .ok()
+        };
+        let theirs = certify(paper.0, paper.1).unwrap();
+        let mut best: Option<(f64, f64, adrc::Bounds<f64>)> = None;
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (kp, ki) = (grid(0.1, 1e3, i), grid(0.1, 1e4, j));
+                if let Some(b) = certify(kp, ki) {
+                    if b.tracking <= 0.01 && best.is_none_or(|(p, q, _)| (kp, ki) < (p, q)) {
+                        best = Some((kp, ki, b));
+                    }
+                }
+            }
+        }
+        let (kp, ki, ours) = best.unwrap();
+        eprintln!(
+            "{name}: paper kP {} kI {}: |e| ≤ {:.5}, |u + d| ≤ {:.4}; \
+             searched kP {kp:.3} kI {ki:.3}: |e| ≤ {:.5}, |u + d| ≤ {:.4}",
+            paper.0, paper.1, theirs.tracking, theirs.effort, ours.tracking, ours.effort
+        );
+        assert!(ours.tracking <= 0.01);
+        // the searched gains in the simulated loop: within their bound
+        let r = run(&setup(kp, ki, FIXED, None, 0.0), &d, 12.0, period, 1e-3);
+        let ultimate = r.ultimate(&r.e, 0.5);
+        assert!(
+            ultimate <= ours.tracking,
+            "{name}: {ultimate} > {}",
+            ours.tracking
+        );
+    }
+}
