@@ -61,8 +61,8 @@ pub struct ChannelRequest<T> {
     /// The robot's true inertia for this channel (kg or kg·m²): from an
     /// identification run, or from empty to fully loaded.
     pub inertia: InertiaRange<T>,
-    /// The disturbance, noise and initial errors it must withstand (its
-    /// `inertia` field is replaced by the range above).
+    /// The disturbance, noise and initial errors it must withstand; its
+    /// `inertia` must be `None` (the range above is the one certified).
     pub load: Load<T>,
 }
 
@@ -217,7 +217,10 @@ impl<T: RealField + Copy> TuningRequest<T> {
     ///
     /// # Errors
     /// Invalid request constants (as the configuration and the loads they
-    /// describe); an unbounded disturbance; and, when no pair on the grid
+    /// describe); a `noise_share` above 1 ([`ErrorKind::OutOfRange`]); a
+    /// load that names its own inertia ([`ErrorKind::Mismatch`]: the range
+    /// belongs in [`ChannelRequest::inertia`]); an unbounded disturbance;
+    /// and, when no pair on the grid
     /// meets every constraint, [`ErrorKind::Infeasible`] naming the
     /// constraint that fails and the best figure that can be had: the
     /// smallest motor share over all candidates when the motors cannot
@@ -226,6 +229,20 @@ impl<T: RealField + Copy> TuningRequest<T> {
     pub fn tune(&self) -> Result<Tuning<T>, Error> {
         let period = positive("period", self.period)?;
         let share_max = to_f64(non_negative("noise_share", self.noise_share)?);
+        if share_max > 1.0 {
+            let kind = ErrorKind::OutOfRange {
+                value: share_max,
+                min: 0.0,
+                max: 1.0,
+            };
+            return Err(Error::new("noise_share", kind));
+        }
+        for (ch, req) in [("angular", &self.angular), ("linear", &self.linear)] {
+            // the range is the request's, not the load's: two would disagree
+            if req.load.inertia.is_some() {
+                return Err(Error::new("load.inertia", ErrorKind::Mismatch).in_channel(ch));
+            }
+        }
         let mixer = TrackMixer::new(&self.mixer)?;
         let (f_max, t_max) = (to_f64(mixer.force_limit()), to_f64(mixer.torque_limit()));
         let half_spacing = 0.5 * to_f64(self.mixer.track_spacing);
@@ -346,6 +363,8 @@ impl<T: RealField + Copy> TuningRequest<T> {
             return Err(Error::new("goal", ErrorKind::NonFinite));
         };
         let config = self.config(&a, &l)?;
+        // what is handed back is what a controller accepts
+        crate::velocity::VelocityController::new(&config)?;
         let certificate =
             config.track_compatibility(&self.load(&self.angular), &self.load(&self.linear))?;
         let (wa, wl) = (

@@ -307,8 +307,11 @@ fn bad_ranges_are_refused() {
     // beyond the mass margin (stable from about 0.141 kg)
     let e = err(InertiaRange::frozen(0.1, 8.0));
     assert!(matches!(e.kind, ErrorKind::UnstableDiscretization { .. }));
-    // one piece over a hundredfold range is too wide for the small gain
-    let e = err(InertiaRange::varying(1.0, 100.0));
+    // the angular channel's range given to the linear one
+    let e = err(InertiaRange::frozen(0.2, 0.3));
+    assert!(matches!(e.kind, ErrorKind::Implausible { .. }), "{e:?}");
+    // one piece from 0.8 to 70 kg is too wide for the small gain
+    let e = err(InertiaRange::varying(0.8, 70.0));
     assert!(matches!(e.kind, ErrorKind::RangeTooWide { .. }), "{e:?}");
     assert_eq!(
         cfg.range_compatibility(0.01, &q, -1.0, &InertiaRange::nominal(7.7))

@@ -229,6 +229,17 @@ fn infeasible_requests_name_their_constraint() {
         matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best } if best >= 1.0),
         "{e:?}"
     );
+    // a load that names its own range: which one is meant?
+    let mut r = request(Goal::SmallestError);
+    r.linear.load.inertia = Some(InertiaRange::frozen(7.7, 9.0));
+    let e = kind(r);
+    assert_eq!(
+        (e.channel, e.parameter, e.kind),
+        (Some("linear"), "load.inertia", ErrorKind::Mismatch)
+    );
+    let mut r = request(Goal::SmallestError);
+    r.noise_share = 10.0; // a percentage for a share
+    assert_eq!(kind(r).parameter, "noise_share");
     // no room for noise at all
     let mut r = request(Goal::SmallestError);
     r.noise_share = 0.0;

@@ -199,6 +199,8 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// # Errors
     /// Those of the configuration at `period` and of the query; a range
     /// that is not positive and ordered, or with pieces outside `1..=64`;
+    /// a range more than ten times away from the controller's inertia
+    /// ([`ErrorKind::Implausible`]: the other channel's, or another unit);
     /// a range not inside the sampled loop's mass margin
     /// ([`ErrorKind::UnstableDiscretization`]); a piece too wide for the
     /// small-gain bound ([`ErrorKind::RangeTooWide`]: use more pieces).
@@ -238,6 +240,19 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         let window = sampled.window(class)?;
         // stability over the whole range, decided exactly
         let nominal = to_f64(self.inertia);
+        // a range ten times away from the controller's inertia is the other
+        // channel's, or in another unit
+        let away = (lo / nominal).max(nominal / hi);
+        if away > 10.0 {
+            let kind = ErrorKind::Implausible {
+                what:
+                    "the distance of the inertia range from the controller's inertia, as a factor,",
+                value: away,
+                max: 10.0,
+                hint: "the range of this channel (kg for linear, kg·m² for angular)",
+            };
+            return Err(Error::new("inertia", kind));
+        }
         if lo != nominal || hi != nominal {
             let margin = self.inertia_margins(period)?.sampled;
             if !margin.contains(convert(lo), convert(hi)) {

@@ -160,7 +160,8 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
             .map_err(named("linear"))?;
         // in f64: |τ_track| ≤ a|F| + b|τ|, a = τ_max/F_max, b = τ_max/τ̄max
         let (a, b) = (tau / f_max, tau / t_max);
-        let (w_t, w_f) = (ang.worst(1.0), lin.worst(1.0));
+        let (ang_c, lin_c) = (ang.verdict::<T>()?, lin.verdict::<T>()?);
+        let (w_t, w_f) = (ang_c.worst_input.map(f), lin_c.worst_input.map(f));
         let worst = w_f.zip(w_t).map(|(wf, wt)| a * wf + b * wt);
         let compatible = match (w_t, w_f, worst) {
             (Some(wt), Some(wf), Some(w)) => wt < ang_lim && wf < lin_lim && w < tau,
@@ -204,8 +205,8 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
             worst_track_torque,
             margin: worst.map(|w| round_down(tau - w)).transpose()?,
             max_initial_error_scale: scale.map(round_down).transpose()?,
-            angular: ang.verdict()?,
-            linear: lin.verdict()?,
+            angular: ang_c,
+            linear: lin_c,
             angular_noise: ang_noise,
             linear_noise: lin_noise,
         })
@@ -263,21 +264,6 @@ impl Side {
     /// `(W₀, W₁)` of every piece.
     fn lines(&self, d: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.pieces.iter().map(move |p| self.line(p, d))
-    }
-
-    /// The worst input at scale `s`, `None` for an unbounded disturbance.
-    fn worst(&self, s: f64) -> Option<f64> {
-        let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
-        let d = self.d?;
-        Some(
-            self.pieces
-                .iter()
-                .map(|p| {
-                    let (w0, w1) = self.line(p, d);
-                    up(w0 + s * w1)
-                })
-                .fold(0.0, f64::max),
-        )
     }
 
     fn verdict<T: RealField + Copy>(&self) -> Result<Compatibility<T>, Error> {
