@@ -12,8 +12,16 @@
 
 use std::path::{Path, PathBuf};
 
-use adrc::sim::{LabCase, LabProtocol, LabResults, Metric, SkidCase, SkidProtocol, SkidResults};
+use adrc::sim::{
+    lab_request, Candidate, IdentificationProtocol, LabCase, LabProtocol, LabResults, Metric,
+    SkidCase, SkidProtocol, SkidResults,
+};
 use plotters::prelude::*;
+
+/// The row of the tuner's configuration.
+const CERTIFIED: &str = "ADRC, certified tuning";
+/// The row of the tuning certified over the clean-up's mass range.
+const CERTIFIED_GROWN: &str = "ADRC, certified over +50 %";
 
 /// The paper's values of Tables 2-4 per row name: cases A-C and average.
 fn paper_lab(name: &str, metric: Metric) -> Option<[f64; 4]> {
@@ -46,15 +54,43 @@ fn main() {
     std::fs::create_dir_all(&folder).expect("create the output folder");
     let started = std::time::Instant::now();
 
+    // the certified tuning, made as a user would: an identification run
+    // through the sensors, its 3σ intervals widened by 1 % for the track
+    // slip they do not cover (tests/identify.rs), the lab's loads
+    let ident = IdentificationProtocol::paper();
+    let id = ident.run(1).expect("an identification run");
+    let tune = |growth| {
+        let ranges = id.ranges(3.0, 0.01, growth).expect("identified ranges");
+        lab_request(&ident, ranges)
+            .tune()
+            .expect("a certified tuning")
+    };
+    let (tuned, grown) = (tune(0.0), tune(0.5));
+    println!(
+        "Identified through the sensors: m = {:.3} kg, J = {:.4} kg·m² (the body alone: 7.7, 0.2)",
+        id.linear.inertia, id.angular.inertia
+    );
+    for (what, t) in [("as identified", &tuned), ("over +50 % mass", &grown)] {
+        println!(
+            "certified tuning {what}: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.2}, {:.1} rad/s \
+             (linear); track-speed error ≤ {:.3} m/s, motors ≤ {:.1} %, binding {:?}",
+            t.angular.omega_c,
+            t.angular.omega_o,
+            t.linear.omega_c,
+            t.linear.omega_o,
+            t.track_speed_error,
+            100.0 * t.motor_share,
+            t.binding
+        );
+    }
+    println!();
+
     // Section 5.1: 3 cases × 3 seeds × the candidates; Section 4.2: 2 cases
     // × the candidates; each on two threads
+    let mut candidates = LabProtocol::paper_candidates();
+    candidates.push(Candidate::new(CERTIFIED, tuned.config));
     let lab = LabProtocol::paper()
-        .run_all(
-            &LabProtocol::paper_candidates(),
-            &LabCase::ALL,
-            &[1, 2, 3],
-            2,
-        )
+        .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], 2)
         .expect("valid configurations");
     let skid_protocol = SkidProtocol::paper();
     let skid = skid_protocol
@@ -67,6 +103,7 @@ fn main() {
         lab.candidate("PI").expect("a PI row"),
         lab.candidate("ADRC").expect("an ADRC row"),
     );
+    let certified = lab.candidate(CERTIFIED).expect("the certified row");
     for (title, metric) in [
         ("Table 2: PMAE (m)", Metric::Pmae),
         ("Table 3: mean ω error (rad/s)", Metric::OmegaMean),
@@ -74,12 +111,12 @@ fn main() {
     ] {
         println!("{title}");
         println!(
-            "{:<6} {:>18} {:>18} {:>18} {:>18}",
+            "{:<22} {:>18} {:>18} {:>18} {:>18}",
             "", "Case A", "Case B", "Case C", "Average"
         );
         for (i, name) in lab.names.iter().enumerate() {
             let paper = paper_lab(name, metric).map_or([f64::NAN; 4], |p| p);
-            print!("{name:<6}");
+            print!("{name:<22}");
             let cells = LabCase::ALL
                 .map(|c| lab.mean(i, c).get(metric))
                 .into_iter()
@@ -90,13 +127,14 @@ fn main() {
             println!();
         }
         println!(
-            "ADRC over PI, |average|: {:+.1} %\n",
-            lab.improvement(adrc, pi, metric)
+            "ADRC over PI, |average|: {:+.1} %; certified tuning over PI: {:+.1} %\n",
+            lab.improvement(adrc, pi, metric),
+            lab.improvement(certified, pi, metric)
         );
     }
     println!("Velocity errors a signed mean hides (mean absolute / RMS)");
     println!(
-        "{:<6} {:>24} {:>24} {:>24}",
+        "{:<24} {:>24} {:>24} {:>24}",
         "", "Case A", "Case B", "Case C"
     );
     for (i, name) in lab.names.iter().enumerate() {
@@ -104,13 +142,44 @@ fn main() {
             ("ω", Metric::OmegaMae, Metric::OmegaRms),
             ("v", Metric::VMae, Metric::VRms),
         ] {
-            print!("{name:<4} {label}");
+            print!("{name:<22} {label}");
             for c in LabCase::ALL {
                 let m = lab.mean(i, c);
                 print!(" {:>11.4} / {:>9.4}", m.get(mae), m.get(rms));
             }
             println!();
         }
+    }
+
+    // the clean-up robot: half its mass again in debris over the run, the
+    // tuning certified over that range (the mass changes while it runs, so
+    // the range is one piece: any rate of change)
+    let cleanup = LabProtocol {
+        mass_growth: 0.5,
+        ..LabProtocol::paper()
+    };
+    let mut cleaners = LabProtocol::paper_candidates();
+    cleaners.push(Candidate::new(CERTIFIED_GROWN, grown.config));
+    let clean = cleanup
+        .run_all(&cleaners, &LabCase::ALL, &[1, 2, 3], 2)
+        .expect("valid configurations");
+    println!("\nClean-up: the Section 5.1 protocol while the mass grows by half (7.7 → 11.55 kg)");
+    println!(
+        "{:<30} {:>26} {:>26} {:>26}",
+        "PMAE (m) / RMS v (m/s) / RMS ω", "Case A", "Case B", "Case C"
+    );
+    for (i, name) in clean.names.iter().enumerate() {
+        print!("{name:<30}");
+        for c in LabCase::ALL {
+            let m = clean.mean(i, c);
+            print!(
+                " {:>8.4} / {:>6.4} / {:>6.4}",
+                m.get(Metric::Pmae),
+                m.get(Metric::VRms),
+                m.get(Metric::OmegaRms)
+            );
+        }
+        println!();
     }
 
     println!("\nSection 4.2 protocol: 150 kg skid drive, pure pursuit at 10 Hz on noisy poses, loops at 50 Hz");
@@ -130,6 +199,7 @@ fn main() {
     }
 
     figures(&folder, &lab, &skid, &skid_protocol.path).expect("write the figures");
+    cleanup_figure(&folder, &clean).expect("write the clean-up figure");
     println!(
         "\nfigures written to {} ({:.1} s)",
         folder.display(),
@@ -335,4 +405,42 @@ fn figures(
         )?;
     }
     Ok(())
+}
+
+/// The clean-up scenario, case C, seed 1: the speed each controller
+/// drives while the mass grows, against the reference.
+fn cleanup_figure(folder: &Path, clean: &LabResults) -> Result<(), Box<dyn std::error::Error>> {
+    let runs: Vec<_> = (0..clean.names.len())
+        .rev()
+        .filter_map(|i| clean.run(i, LabCase::C, 1))
+        .collect();
+    let Some(first) = runs.first() else {
+        return Ok(());
+    };
+    let mut lines = vec![(
+        "reference".to_string(),
+        first.log.v.iter().map(|x| x.0).collect::<Vec<_>>(),
+    )];
+    for r in &runs {
+        lines.push((
+            clean.names[r.candidate].clone(),
+            r.log.v.iter().map(|x| x.1).collect(),
+        ));
+    }
+    time_plot(
+        &folder.join("cleanup_velocity_case_c.svg"),
+        "Clean-up, case C: linear velocity while the mass grows 7.7 → 11.55 kg (seed 1)",
+        "v [m/s]",
+        &first.log.t,
+        &lines,
+    )?;
+    let mut paths = vec![("reference".to_string(), first.log.reference.clone())];
+    for r in &runs {
+        paths.push((clean.names[r.candidate].clone(), r.log.path.clone()));
+    }
+    xy_plot(
+        &folder.join("cleanup_path_case_c.svg"),
+        "Clean-up, case C: reference and driven paths (seed 1)",
+        &paths,
+    )
 }

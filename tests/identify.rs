@@ -356,19 +356,15 @@ fn non_finite_samples() {
 mod robot {
     //! The simulated robot driven through its sensors: the estimator sees
     //! only the applied inputs and the sensor readings.
-    use adrc::sim::{Rng, Sensors, TrackedVehicle, UniformGround, VehicleParams, VehicleState};
-    use adrc::{
-        DisturbanceModel, Identified, Identifier, PiGains, Velocities, VelocityConfig,
-        VelocityController,
-    };
+    use adrc::sim::{IdentificationProtocol, VehicleParams};
+    use adrc::{DisturbanceModel, Identified, Identifier};
 
-    /// One identification run: the paper's PI loops, retuned gently (a
-    /// bandwidth of 3 rad/s for v, 5 rad/s for ω, built for the nominal
-    /// 7.7 kg and 0.2 kg·m²), follow references that switch between two
-    /// levels at random every 0.3 s for 30 s: `mean ± step` for each
-    /// channel. The gentle gains keep the track forces below the traction
-    /// limit (`μ m g = 45 N` on this floor), beyond which the tracks spin
-    /// and no inertia model holds.
+    /// One identification run of the library's protocol
+    /// ([`IdentificationProtocol::log`]): gentle PI loops (3 rad/s on v,
+    /// 5 rad/s on ω, built for the nominal 7.7 kg and 0.2 kg·m²) follow
+    /// references that switch between two levels at random every 0.3 s for
+    /// 30 s, `mean ± step` for each channel, below the traction limit
+    /// (`μ m g = 45 N` on this floor).
     pub struct Run {
         /// per sample: (applied F, measured v) and (applied τ, measured ω)
         pub linear: Vec<(f64, f64)>,
@@ -376,53 +372,8 @@ mod robot {
     }
 
     pub fn run(seed: u64, v: (f64, f64), w: (f64, f64)) -> Run {
-        let params = VehicleParams::paper_robot();
-        let mut config = VelocityConfig::<f64, _>::paper_pi_baseline();
-        config.linear.controller = PiGains::Bandwidth { omega_c: 3.0 };
-        config.angular.controller = PiGains::Bandwidth { omega_c: 5.0 };
-        let mut controller = VelocityController::new(&config).unwrap();
-        let period = controller.period();
-        let half = params.track_spacing / 2.0;
-        let mut robot = TrackedVehicle::new(params);
-        robot.set_state(VehicleState {
-            v: v.0,
-            omega: w.0,
-            tracks: [v.0 - w.0 * half, v.0 + w.0 * half],
-            ..Default::default()
-        });
-        let mut sensors = Sensors::paper(period, seed);
-        let mut rng = Rng::new(seed.wrapping_mul(7919) + 1);
-        let ground = UniformGround { friction: 0.6 };
-        let substeps = 100;
-        let h = period / f64::from(substeps);
-        let (mut sv, mut sw) = (1.0, 1.0);
-        let mut log = Run {
-            linear: Vec::new(),
-            angular: Vec::new(),
-        };
-        for k in 0..3000 {
-            if k % 30 == 0 {
-                sv = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-                sw = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            }
-            let reading = sensors.read(&robot);
-            let out = controller.step(
-                Velocities {
-                    linear: v.0 + v.1 * sv,
-                    angular: w.0 + w.1 * sw,
-                },
-                Velocities {
-                    linear: reading.v,
-                    angular: reading.omega,
-                },
-            );
-            log.linear.push((out.linear.applied, reading.v));
-            log.angular.push((out.angular.applied, reading.omega));
-            for _ in 0..substeps {
-                robot.step([out.tracks.left, out.tracks.right], h, &ground);
-            }
-        }
-        log
+        let (linear, angular) = IdentificationProtocol::paper().log(seed, v, w).unwrap();
+        Run { linear, angular }
     }
 
     pub fn identify<T: nalgebra::RealField + Copy>(

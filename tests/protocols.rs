@@ -163,3 +163,52 @@ fn a_cell_not_run_is_nan() {
     assert!(r.mean(1, LabCase::A).v_rms.is_nan());
     assert!(r.run(0, LabCase::A, 2).is_none());
 }
+
+/// The certified row of `tracked_robot`, made from an identification run
+/// through the sensors: the identified inertias are the body's plus the
+/// tracks' (within 1.5 %, never the body's 7.7 kg and 0.2 kg·m²), the
+/// tuning is certified over the ranges, and on case A its path error and
+/// yaw-rate error are below PI's while its speed error is above, as the
+/// README reports.
+#[test]
+fn the_certified_row_from_an_identification_run() {
+    use adrc::sim::{lab_request, IdentificationProtocol, VehicleParams};
+    let ident = IdentificationProtocol::paper();
+    let id = ident.run(1).unwrap();
+    let p = VehicleParams::paper_robot();
+    let half = p.track_spacing / 2.0;
+    let (m, j) = (
+        p.mass + 2.0 * p.track_mass,
+        p.inertia + 2.0 * p.track_mass * half * half,
+    );
+    assert!(
+        (id.linear.inertia / m - 1.0).abs() < 0.015,
+        "{}",
+        id.linear.inertia
+    );
+    assert!(
+        (id.angular.inertia / j - 1.0).abs() < 0.015,
+        "{}",
+        id.angular.inertia
+    );
+    let ranges = id.ranges(3.0, 0.01, 0.0).unwrap();
+    // the truth lies in the widened ranges
+    assert!(ranges.0.min <= j && j <= ranges.0.max);
+    assert!(ranges.1.min <= m && m <= ranges.1.max);
+    let tuning = lab_request(&ident, ranges).tune().unwrap();
+    assert!(tuning.certificate.compatible);
+    let mut candidates = LabProtocol::paper_candidates();
+    candidates.push(Candidate::new("certified", tuning.config));
+    let r = LabProtocol::paper()
+        .run_all(&candidates, &[LabCase::A], &[1, 2, 3], 2)
+        .unwrap();
+    let (pi, ours) = (
+        r.mean(r.candidate("PI").unwrap(), LabCase::A),
+        r.mean(r.candidate("certified").unwrap(), LabCase::A),
+    );
+    assert!(
+        ours.pmae < pi.pmae && ours.omega_rms < pi.omega_rms,
+        "{ours:?} {pi:?}"
+    );
+    assert!(ours.v_rms > pi.v_rms, "{ours:?} {pi:?}");
+}

@@ -55,6 +55,7 @@ mod path;
 mod random;
 mod skid;
 mod slip;
+mod tuning;
 mod vehicle;
 
 pub use controllers::{Candidate, Controller, ControllerConfig};
@@ -68,6 +69,7 @@ pub use skid::{
     section4_2_adrc, section4_2_pi, SkidCandidate, SkidCase, SkidProtocol, SkidResults, SkidRun,
 };
 pub use slip::SlipEkf;
+pub use tuning::{lab_loads, lab_request, Identification, IdentificationProtocol};
 pub use vehicle::{Reading, Sensors, TrackedVehicle, VehicleParams, VehicleState};
 
 use std::vec::Vec;
