@@ -353,7 +353,7 @@ impl Loop {
                 s0[n % 4] = 1.0;
                 // (rounding bound, Σ|kᵢ|·∫|fᵢ| ≥ the norm)
                 let cost = |lp: &Self| {
-                    let f = lp.signal(&c, &s0).f;
+                    let f = lp.modal(&c, &s0, &c.abs(), &s0.abs());
                     let sum: [f64; 8] = core::array::from_fn(|i| lp.young[i].1);
                     (lp.rounding(&f).1, f.sizes(&sum).0)
                 };
@@ -379,6 +379,15 @@ impl Loop {
     /// The eight functions at time `t` (continuous) or sample `k`.
     fn basis_with(&self, kernel: Kernel) -> [f64; 8] {
         let blocks_only = self.decoupled.is_some();
+        if blocks_only {
+            let fast = match &self.real {
+                Some(nodes) => nodes.block(0, kernel).zip(nodes.block(2, kernel)),
+                None => self.nodes.block(0, kernel).zip(self.nodes.block(2, kernel)),
+            };
+            if let Some(((a0, a1), (d0, d1))) = fast {
+                return [a0, a1, d0, d1, 0.0, 0.0, 0.0, 0.0];
+            }
+        }
         match &self.real {
             Some(nodes) => combine(Table::new(nodes, kernel), blocks_only),
             None => combine(Table::new(&self.nodes, kernel), blocks_only),

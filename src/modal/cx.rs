@@ -86,21 +86,25 @@ impl C {
         if k == 0 {
             return Self::ONE;
         }
-        let n = k as f64;
+        self.pow1p_form().pow(k)
+    }
+
+    /// What [`C::pow1p`] computes of `δ` before it takes the power: the
+    /// logarithm of `1 + δ`, once per node instead of once per sample.
+    pub(crate) fn pow1p_form(self) -> Pow1p {
         if self.im == 0.0 {
             let x = 1.0 + self.re;
             if x == 0.0 {
-                return Self::ZERO;
+                return Pow1p::Zero;
             }
             let log = if x > 0.0 { ln_1p(self.re) } else { ln(-x) };
-            let m = exp(n * log);
-            let negative = x < 0.0 && k % 2 == 1;
-            return Self::new(if negative { -m } else { m }, 0.0);
+            return Pow1p::Real {
+                log,
+                alternating: x < 0.0,
+            };
         }
         let (log_r, arg) = self.log1p();
-        let m = exp(n * log_r);
-        let (s, c) = sin_cos(n * arg);
-        Self::new(m * c, m * s)
+        Pow1p::Complex { log_r, arg }
     }
 
     /// `(ln|1 + δ|, arg(1 + δ))`, accurate for small `δ`.
@@ -108,6 +112,40 @@ impl C {
         let (x, y) = (self.re, self.im);
         // |1 + δ|² − 1 = 2x + x² + y²
         (0.5 * ln_1p(2.0 * x + x * x + y * y), atan2(y, 1.0 + x))
+    }
+}
+
+/// `1 + δ` in logarithmic form, for its powers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Pow1p {
+    /// `1 + δ = 0`
+    Zero,
+    /// `1 + δ = ±e^{log}` (negative when `alternating`)
+    Real { log: f64, alternating: bool },
+    /// `1 + δ = e^{log_r + i·arg}`
+    Complex { log_r: f64, arg: f64 },
+}
+
+impl Pow1p {
+    /// `(1 + δ)ᵏ`, exactly as [`C::pow1p`] computes it.
+    pub(crate) fn pow(&self, k: u64) -> C {
+        if k == 0 {
+            return C::ONE;
+        }
+        let n = k as f64;
+        match *self {
+            Pow1p::Zero => C::ZERO,
+            Pow1p::Real { log, alternating } => {
+                let m = exp(n * log);
+                let negative = alternating && k % 2 == 1;
+                C::new(if negative { -m } else { m }, 0.0)
+            }
+            Pow1p::Complex { log_r, arg } => {
+                let m = exp(n * log_r);
+                let (s, c) = sin_cos(n * arg);
+                C::new(m * c, m * s)
+            }
+        }
     }
 }
 
@@ -151,6 +189,64 @@ impl Div for C {
     }
 }
 
+/// `e^{zt}[hi, lo]` for real `hi ≥ lo` given `e_hi = e^{hi·t}`:
+/// `e^{hi·t}·(1 − e^{−gap·t})/gap` through `expm1`.
+pub(crate) fn pair_exp(hi: f64, lo: f64, e_hi: f64, t: f64) -> f64 {
+    let gap = hi - lo;
+    if gap == 0.0 {
+        t * e_hi
+    } else {
+        e_hi * -exp_m1(-gap * t) / gap
+    }
+}
+
+/// A real pair's powers in closed form (the sampled case of [`pair`]), with
+/// what does not depend on `k` computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PowPair {
+    gap: f64,
+    hi: Pow1p,
+    lo: Pow1p,
+    /// `ln(x/y) = ln1p(gap/y)` when `x = 1 + hi` and `y = 1 + lo` are both
+    /// positive
+    log_ratio: Option<f64>,
+}
+
+impl PowPair {
+    /// The pair `hi ≥ lo` (nodes minus one).
+    pub(crate) fn new(hi: f64, lo: f64) -> Self {
+        let gap = hi - lo;
+        let (x, y) = (1.0 + hi, 1.0 + lo);
+        Self {
+            gap,
+            hi: C::new(hi, 0.0).pow1p_form(),
+            lo: C::new(lo, 0.0).pow1p_form(),
+            log_ratio: (x > 0.0 && y > 0.0).then(|| ln_1p(gap / y)),
+        }
+    }
+
+    /// `zᵏ[hi, lo]`, or `None` when the nodes straddle zero.
+    pub(crate) fn at(&self, k: u64) -> Option<f64> {
+        let gap = self.gap;
+        Some(if k == 0 {
+            0.0
+        } else if gap == 0.0 {
+            (k as f64) * self.lo.pow(k - 1).re
+        } else if let Some(l) = self.log_ratio {
+            // y^k ((x/y)^k − 1) over x − y, with ln(x/y) = ln1p(gap/y),
+            // where the powers are close; directly where they are not
+            let log_ratio = (k as f64) * l;
+            if log_ratio <= 1.0 {
+                self.lo.pow(k).re * exp_m1(log_ratio) / gap
+            } else {
+                (self.hi.pow(k).re - self.lo.pow(k).re) / gap
+            }
+        } else {
+            return None;
+        })
+    }
+}
+
 /// What the divided differences need of a number: the complex numbers, and
 /// the reals as a fast path when every node is real.
 pub(crate) trait Scalar:
@@ -163,6 +259,10 @@ pub(crate) trait Scalar:
     fn exp_t(self, t: f64) -> Self;
     /// `(1 + z)ᵏ`
     fn pow1p(self, k: u64) -> Self;
+    /// `(1 + z)` in the logarithmic form of [`Pow1p`]
+    fn pow1p_form(self) -> Pow1p;
+    /// the value of a power taken in [`Pow1p`] form
+    fn from_c(c: C) -> Self;
     fn modulus(self) -> f64;
     fn conj(self) -> Self;
     fn real(self) -> f64;
@@ -182,34 +282,9 @@ pub(crate) fn pair<S: Scalar>(a: S, b: S, exp_kernel: Option<f64>, k: u64) -> Op
         } else {
             (b.real(), a.real())
         };
-        let gap = hi - lo;
         return Some(S::from_real(match exp_kernel {
-            Some(t) => {
-                if gap == 0.0 {
-                    t * exp(hi * t)
-                } else {
-                    exp(hi * t) * -exp_m1(-gap * t) / gap
-                }
-            }
-            None => {
-                let (x, y) = (1.0 + hi, 1.0 + lo);
-                if k == 0 {
-                    0.0
-                } else if gap == 0.0 {
-                    (k as f64) * C::new(lo, 0.0).pow1p(k - 1).re
-                } else if x > 0.0 && y > 0.0 {
-                    // y^k ((x/y)^k − 1) over x − y, with ln(x/y) = ln1p(gap/y),
-                    // where the powers are close; directly where they are not
-                    let log_ratio = (k as f64) * ln_1p(gap / y);
-                    if log_ratio <= 1.0 {
-                        C::new(lo, 0.0).pow1p(k).re * exp_m1(log_ratio) / gap
-                    } else {
-                        (C::new(hi, 0.0).pow1p(k).re - C::new(lo, 0.0).pow1p(k).re) / gap
-                    }
-                } else {
-                    return None;
-                }
-            }
+            Some(t) => pair_exp(hi, lo, exp(hi * t), t),
+            None => return PowPair::new(hi, lo).at(k).map(S::from_real),
         }));
     }
     if a == b.conj() && a.imag() != 0.0 {
@@ -236,6 +311,12 @@ impl Scalar for C {
     }
     fn pow1p(self, k: u64) -> Self {
         C::pow1p(self, k)
+    }
+    fn pow1p_form(self) -> Pow1p {
+        C::pow1p_form(self)
+    }
+    fn from_c(c: C) -> Self {
+        c
     }
     fn modulus(self) -> f64 {
         self.abs()
@@ -268,6 +349,12 @@ impl Scalar for f64 {
     }
     fn pow1p(self, k: u64) -> Self {
         C::new(self, 0.0).pow1p(k).re
+    }
+    fn pow1p_form(self) -> Pow1p {
+        C::new(self, 0.0).pow1p_form()
+    }
+    fn from_c(c: C) -> Self {
+        c.re
     }
     fn modulus(self) -> f64 {
         self.abs()

@@ -14,7 +14,7 @@
 //! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
 //! per subset.
 
-use super::cx::{pair, powi, Scalar};
+use super::cx::{pair, pair_exp, powi, Pow1p, PowPair, Scalar};
 
 /// Which function the differences are of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +55,10 @@ struct Subset<S> {
     u: [S; 4],
     /// for a single node: the index of its conjugate, if listed before it
     conj: Option<usize>,
+    /// for a single node: `1 + z` in logarithmic form (for `zᵏ`)
+    leaf: Pow1p,
+    /// for a real pair: its powers' closed form
+    pow: Option<PowPair>,
 }
 
 /// Four nodes (two per block, a complex pair as `(z, z̄)`) with their
@@ -104,6 +108,15 @@ impl<S: Scalar> Nodes<S> {
             let conj = (m == 1 && !z.is_real())
                 .then(|| (0..idx[0]).find(|&j| nodes[j] == z.conj()))
                 .flatten();
+            let leaf = z.pow1p_form();
+            let pow = (m == 2 && nodes[idx[0]].is_real() && nodes[idx[1]].is_real()).then(|| {
+                let (a, b) = (nodes[idx[0]].real(), nodes[idx[1]].real());
+                if a >= b {
+                    PowPair::new(a, b)
+                } else {
+                    PowPair::new(b, a)
+                }
+            });
             Subset {
                 m,
                 idx,
@@ -112,6 +125,8 @@ impl<S: Scalar> Nodes<S> {
                 centre,
                 u,
                 conj,
+                leaf,
+                pow,
             }
         });
         // each node's conjugate: its block partner when the block's pair is
@@ -133,10 +148,85 @@ impl<S: Scalar> Nodes<S> {
     }
 }
 
+impl<S: Scalar> Nodes<S> {
+    /// A single node's function value, as [`Table::get`] computes it for a
+    /// node whose conjugate is not listed before it.
+    fn leaf(&self, i: usize, kernel: Kernel) -> S {
+        let sub = &self.sub[1 << i];
+        let z = self.nodes[i];
+        match kernel {
+            Kernel::Exp(t) => z.exp_t(t),
+            Kernel::Pow(k) => S::from_c(sub.leaf.pow(k)),
+        }
+    }
+
+    /// `((f(zᵢ) + f(zᵢ₊₁))/2, f[zᵢ, zᵢ₊₁])` for the block of nodes `i`,
+    /// `i + 1`, with the same arithmetic as [`Table`] (so the same bits);
+    /// `None` where the table would take its Taylor series.
+    pub(crate) fn block(&self, i: usize, kernel: Kernel) -> Option<(f64, f64)> {
+        // a node whose conjugate sits in the other block: the table's way
+        if self.sub[1 << i].conj.is_some() {
+            return None;
+        }
+        let fa = self.leaf(i, kernel);
+        let fb = match self.sub[2 << i].conj {
+            Some(j) if j == i => fa.conj(),
+            Some(_) => return None,
+            None => self.leaf(i + 1, kernel),
+        };
+        let p0 = (fa + fb).real() * 0.5;
+        let sub = &self.sub[3 << i];
+        let (a, b) = (self.nodes[i], self.nodes[i + 1]);
+        if !a.is_real() && a == b.conj() {
+            return Some((p0, fa.imag() / a.imag()));
+        }
+        let scale = match kernel {
+            Kernel::Exp(t) => sub.far * t,
+            Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
+        };
+        if a.is_real() && b.is_real() && scale <= 1.0 {
+            let closed = match (kernel, &sub.pow) {
+                // e^{hi·t} is the leaf already there
+                (Kernel::Exp(t), _) => Some(if a.real() >= b.real() {
+                    pair_exp(a.real(), b.real(), fa.real(), t)
+                } else {
+                    pair_exp(b.real(), a.real(), fb.real(), t)
+                }),
+                (Kernel::Pow(k), Some(p)) => p.at(k),
+                (Kernel::Pow(k), None) => pair(a, b, None, k).map(S::real),
+            };
+            if let Some(v) = closed {
+                return Some((p0, v));
+            }
+        }
+        let r = match kernel {
+            Kernel::Exp(t) => sub.far * t,
+            Kernel::Pow(k) => {
+                let c = (S::ONE + sub.centre).modulus();
+                if sub.far == 0.0 {
+                    0.0
+                } else if c > 0.0 {
+                    (k as f64) * sub.far / c * 2.0
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
+        if r <= 0.5 {
+            return None;
+        }
+        // the split at the pair (i, i + 1): f[a, b] = (f(a) − f(b))/(a − b)
+        debug_assert_eq!(sub.pair, (i, i + 1));
+        Some((p0, ((fa - fb) / (a - b)).real()))
+    }
+}
+
 pub(crate) struct Table<'a, S> {
     nodes: &'a Nodes<S>,
     kernel: Kernel,
-    memo: [Option<S>; 16],
+    memo: [S; 16],
+    /// bit `mask` set: `memo[mask]` holds `f[mask]`
+    known: u16,
 }
 
 impl<'a, S: Scalar> Table<'a, S> {
@@ -144,25 +234,25 @@ impl<'a, S: Scalar> Table<'a, S> {
         Self {
             nodes,
             kernel,
-            memo: [None; 16],
+            memo: [S::ZERO; 16],
+            known: 0,
         }
     }
 
     /// `f[zᵢ : bit i of mask set]`.
     pub(crate) fn get(&mut self, mask: u8) -> S {
-        if let Some(v) = self.memo[usize::from(mask)] {
-            return v;
+        let m = usize::from(mask);
+        if self.known & (1 << m) != 0 {
+            return self.memo[m];
         }
-        let twin = self.nodes.conj[usize::from(mask)];
-        if twin != mask {
-            if let Some(v) = self.memo[usize::from(twin)] {
-                let v = v.conj();
-                self.memo[usize::from(mask)] = Some(v);
-                return v;
-            }
-        }
-        let v = self.compute(mask);
-        self.memo[usize::from(mask)] = Some(v);
+        let twin = usize::from(self.nodes.conj[m]);
+        let v = if twin != m && self.known & (1 << twin) != 0 {
+            self.memo[twin].conj()
+        } else {
+            self.compute(mask)
+        };
+        self.memo[m] = v;
+        self.known |= 1 << m;
         v
     }
 
@@ -177,7 +267,7 @@ impl<'a, S: Scalar> Table<'a, S> {
             let z = self.nodes.nodes[sub.idx[0]];
             return match self.kernel {
                 Kernel::Exp(t) => z.exp_t(t),
-                Kernel::Pow(k) => z.pow1p(k),
+                Kernel::Pow(k) => S::from_c(sub.leaf.pow(k)),
             };
         }
         if m == 2 {
@@ -193,9 +283,10 @@ impl<'a, S: Scalar> Table<'a, S> {
                 Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
             };
             if a.is_real() && b.is_real() && scale <= 1.0 {
-                let closed = match self.kernel {
-                    Kernel::Exp(t) => pair(a, b, Some(t), 0),
-                    Kernel::Pow(k) => pair(a, b, None, k),
+                let closed = match (self.kernel, &sub.pow) {
+                    (Kernel::Exp(t), _) => pair(a, b, Some(t), 0),
+                    (Kernel::Pow(k), Some(p)) => p.at(k).map(S::from_real),
+                    (Kernel::Pow(k), None) => pair(a, b, None, k),
                 };
                 if let Some(v) = closed {
                     return v;
