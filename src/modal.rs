@@ -490,8 +490,17 @@ impl Loop {
         let (a, d) = (&self.a, &self.d);
         let p0 = |_: &Block| [(1.0, 0u32), (1.0, 0)];
         let p1 = |b: &Block| [(1.0, 1u32), (b.pc, 0)];
+        // e^{−at} for each decay rate used (the blocks'; the slower one is
+        // the convolutions'), computed once
+        let decay = match self.time {
+            Time::Continuous => [exp(-a.rate * t), exp(-d.rate * t)],
+            Time::Sampled => [0.0; 2],
+        };
         let tail = |k: f64, n: u32, b: (f64, f64)| match self.time {
-            Time::Continuous => tail_continuous(k, n, b.0, t),
+            Time::Continuous => {
+                let e = if b.0 == a.rate { decay[0] } else { decay[1] };
+                tail_continuous(k, n, b.0, t, e)
+            }
             Time::Sampled => tail_sampled(k, n, b.1, b.0, t),
         };
         let least = |x: (f64, f64), y: (f64, f64)| (x.0.min(y.0), x.1.min(y.1));
@@ -585,17 +594,21 @@ fn combine<S: Scalar>(mut tab: Table<'_, S>, blocks_only: bool) -> [f64; 8] {
     ]
 }
 
-/// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`.
-fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
+/// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`, given `e_at = e^{−at}`.
+fn tail_continuous(k: f64, n: u32, a: f64, t: f64, e_at: f64) -> (f64, f64) {
     let nf = f64::from(n);
-    let g = |s: f64| {
-        let mut v = k * exp(-a * s);
+    let g = |s: f64, e: f64| {
+        let mut v = k * e;
         for i in 1..=n {
             v *= s / f64::from(i);
         }
         v
     };
-    let sup = if t * a >= nf { g(t) } else { g(nf / a) };
+    let sup = if t * a >= nf {
+        g(t, e_at)
+    } else {
+        g(nf / a, exp(-a * (nf / a)))
+    };
     // ∫_t^∞ sⁿ/n! e^{−as} ds = e^{−at} Σ_{j≤n} tʲ/j! a^{−(n−j+1)}
     let mut sum = 0.0;
     let mut tj = 1.0;
@@ -605,7 +618,7 @@ fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
         }
         sum += tj / cx::powi(a, (n - j + 1) as i32);
     }
-    (sup, k * exp(-a * t) * sum)
+    (sup, k * e_at * sum)
 }
 
 /// `(sup_{j≥k}, Σ_{j≥k})` of `K C(j, n) ρ^{j−n}` (`a = −ln ρ`); `k` must
@@ -751,6 +764,9 @@ struct Track {
     pending: Option<(f64, f64)>,
     /// evaluations spent locating zeros and extrema
     work: u32,
+    /// a peak-only signal whose envelope from here on is below its peak:
+    /// nothing later can raise it, so it is no longer followed
+    retired: bool,
     window_max: f64,
     windows: f64,
     windows_seen: f64,
@@ -773,6 +789,7 @@ impl Track {
             segments: 0.0,
             pending: None,
             work: 0,
+            retired: false,
             window_max: f.abs(),
             windows: 0.0,
             windows_seen: 0.0,
@@ -844,6 +861,72 @@ impl Track {
     }
 }
 
+/// What the envelope past the grid may add to a norm, relative to the norm
+/// accumulated so far, for the walk to stop early: far below the rounding
+/// of the references the certificates are tested against, and it is added
+/// to the bound, not dropped.
+const NEGLIGIBLE: f64 = 1e-9;
+
+/// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): retires
+/// the peak-only tracks whose envelope is below their peak (their `sup`
+/// can no longer grow: what `finish` adds for `t_end ≥ t` is at most the
+/// envelope at `t`), and tells whether every track is done, that is, what
+/// the envelopes add past `t` to each norm is at most [`NEGLIGIBLE`] of it
+/// (the walk may then end at `t`, `finish` adding the envelopes from `t`).
+fn retire<const K: usize>(
+    tracks: &mut [Track; K],
+    signals: &[Signal; K],
+    b: &[f64; 8],
+    tails: &[(f64, f64); 8],
+    windowed: usize,
+    dwell: Option<f64>,
+) -> bool {
+    let mut done = true;
+    for (i, (track, s)) in tracks.iter_mut().zip(signals).enumerate() {
+        if track.retired {
+            continue;
+        }
+        let (env_f, tail_f) = Loop::envelope(&s.f, tails);
+        if s.peak_only && i >= windowed {
+            if env_f <= track.sup {
+                track.retired = true;
+            } else {
+                done = false;
+            }
+            continue;
+        }
+        let l1 = track.l1 + (s.int.at(b) - track.seg_int).abs();
+        let mut fine = env_f <= track.sup && (s.peak_only || tail_f <= NEGLIGIBLE * l1);
+        if let (true, Some(tau)) = (i < windowed, dwell) {
+            let (_, tail_df) = Loop::envelope(&s.df, tails);
+            let tv = track.tv + (track.f - track.seg_f).abs();
+            fine = fine
+                && tail_df <= NEGLIGIBLE * tv
+                && env_f + tail_f / tau + tail_df <= NEGLIGIBLE * track.windows;
+        }
+        done = done && fine;
+    }
+    done
+}
+
+/// When to look at the envelopes next (each look costs about as much as a
+/// dozen grid points): at one and four slowest time constants, to retire
+/// the peak-only tracks, then from twenty on (where an envelope `K e^{−at}`
+/// falls below [`NEGLIGIBLE`] of a norm) at every 25 % more.
+fn next_look(t: f64, slowest: f64) -> f64 {
+    let x = t * slowest;
+    let next = if x < 1.0 {
+        1.0
+    } else if x < 4.0 {
+        4.0
+    } else if x < 20.0 {
+        20.0
+    } else {
+        1.25 * x
+    };
+    next / slowest
+}
+
 /// Norms of continuous-time `signals`; with `dwell = Some((τ, n))` the
 /// first `n` signals also get their dwell-window sums.
 pub(crate) fn norms<const K: usize>(
@@ -870,6 +953,7 @@ pub(crate) fn norms<const K: usize>(
 
     let mut t = 0.0;
     let mut points: u32 = 0;
+    let mut look = next_look(0.0, slowest);
     while t < t_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -885,7 +969,9 @@ pub(crate) fn norms<const K: usize>(
         next = next.min(t_end);
         let b1 = lp.basis(next);
         for (track, s) in tracks.iter_mut().zip(signals.iter()) {
-            advance(lp, track, s, t, next, &b1);
+            if !track.retired {
+                advance(lp, track, s, t, next, &b1);
+            }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
             loop {
@@ -924,6 +1010,14 @@ pub(crate) fn norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         t = next;
+        if t >= look && t < t_end {
+            look = next_look(t, slowest);
+            let tails = lp.tails(t);
+            if retire(&mut tracks, signals, &b1, &tails, windowed, dwell) {
+                t_end = t;
+                break;
+            }
+        }
     }
 
     let b_end = lp.basis(t_end);

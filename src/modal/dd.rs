@@ -59,6 +59,8 @@ struct Subset<S> {
     leaf: Pow1p,
     /// for a real pair: its powers' closed form
     pow: Option<PowPair>,
+    /// `|1 + centre|`
+    centre_size: f64,
 }
 
 /// Four nodes (two per block, a complex pair as `(z, z̄)`) with their
@@ -127,6 +129,7 @@ impl<S: Scalar> Nodes<S> {
                 conj,
                 leaf,
                 pow,
+                centre_size: (S::ONE + centre).modulus(),
             }
         });
         // each node's conjugate: its block partner when the block's pair is
@@ -202,7 +205,7 @@ impl<S: Scalar> Nodes<S> {
         let r = match kernel {
             Kernel::Exp(t) => sub.far * t,
             Kernel::Pow(k) => {
-                let c = (S::ONE + sub.centre).modulus();
+                let c = sub.centre_size;
                 if sub.far == 0.0 {
                     0.0
                 } else if c > 0.0 {
@@ -299,7 +302,7 @@ impl<'a, S: Scalar> Table<'a, S> {
         let r = match self.kernel {
             Kernel::Exp(t) => far * t,
             Kernel::Pow(k) => {
-                let c = (S::ONE + centre).modulus();
+                let c = sub.centre_size;
                 if far == 0.0 {
                     0.0
                 } else if c > 0.0 {

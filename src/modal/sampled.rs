@@ -7,7 +7,7 @@
 //! work depends on how many decades the loop's time constants span, not on
 //! how many samples its slowest mode lasts.
 
-use super::{Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS};
+use super::{next_look, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS};
 
 /// Largest horizon (in samples) that f64 indexes exactly.
 const MAX_HORIZON: f64 = 4.0e15;
@@ -49,6 +49,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
     let mut points: u32 = 0;
+    let mut look = next_look(0.0, slow_rate);
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -65,7 +66,9 @@ pub(crate) fn sequence_norms<const K: usize>(
         next = next.min(k_end);
         let b1 = lp.basis_at(next);
         for (track, s) in tracks.iter_mut().zip(signals.iter()) {
-            advance(lp, track, s, k, next, &b1);
+            if !track.retired {
+                advance(lp, track, s, k, next, &b1);
+            }
         }
         if let (true, Some(n)) = (windows_open, dwell) {
             loop {
@@ -105,6 +108,15 @@ pub(crate) fn sequence_norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         k = next;
+        if k as f64 >= look && k < k_end {
+            look = next_look(k as f64, slow_rate);
+            let tails = lp.tails(k as f64);
+            let tau = dwell.map(|n| n as f64);
+            if retire(&mut tracks, signals, &b1, &tails, windowed, tau) {
+                k_end = k;
+                break;
+            }
+        }
     }
     let b_end = lp.basis_at(k_end);
     let dwell = dwell.map(|n| n as f64);
@@ -131,7 +143,14 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
     // the forward difference changes sign: hⱼ at the first such j is an
     // extremum
     if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 {
-        let j = first_change(lp, &s.df, k0, k1, track.df < 0.0, &mut track.work);
+        let j = first_change(
+            lp,
+            &s.df,
+            (k0, track.df),
+            (k1, df1),
+            track.df < 0.0,
+            &mut track.work,
+        );
         if j < k1 {
             track.work += 1;
             let fc = s.f.at(&lp.basis_at(j));
@@ -163,7 +182,7 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64
 /// Closes the run of one sign at the first sample of the other sign.
 fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64, f64)) {
     if (a.1 < 0.0) != (b.1 < 0.0) {
-        let m = first_change(lp, &s.f, a.0, b.0, a.1 < 0.0, &mut track.work);
+        let m = first_change(lp, &s.f, a, b, a.1 < 0.0, &mut track.work);
         track.work += 1;
         let int = s.int.at(&lp.basis_at(m));
         track.l1 += (int - track.seg_int).abs();
@@ -172,25 +191,53 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64
     }
 }
 
-/// The first `j` in `(lo, hi]` where `m` leaves the sign class
-/// `negative` it has at `lo` (it has left it by `hi`), by bisection.
+/// A `j` in `(lo, hi]` where `m` has left the sign class `negative` it
+/// has at `lo` while `m` at `j − 1` is still in it (it has left it by
+/// `hi`; `m_lo`, `m_hi` are its values at the ends). Regula falsi on the
+/// integers (the sequence is smooth on the scale of a grid step, so the
+/// secant lands within a sample in a few steps, and two more close the
+/// bracket), with a bisection whenever a step fails to halve the bracket:
+/// never more than about twice the steps of plain bisection.
 fn first_change(
     lp: &Loop,
     m: &super::Modal,
-    lo: u64,
-    hi: u64,
+    (lo, m_lo): (u64, f64),
+    (hi, m_hi): (u64, f64),
     negative: bool,
     work: &mut u32,
 ) -> u64 {
     let (mut lo, mut hi) = (lo, hi);
+    let (mut f_lo, mut f_hi) = (m_lo, m_hi);
+    // which end moved last (for the Illinois step), and whether the last
+    // step at least halved the bracket
+    let mut last_lo: Option<bool> = None;
+    let mut bisect = false;
     while hi - lo > 1 {
         *work += 1;
-        let mid = lo + (hi - lo) / 2;
-        if (m.at(&lp.basis_at(mid)) < 0.0) == negative {
+        let span = hi - lo;
+        let secant = lo as f64 + (span as f64) * (f_lo / (f_lo - f_hi));
+        let mid = if bisect || !secant.is_finite() {
+            lo + span / 2
+        } else {
+            (secant as u64).clamp(lo + 1, hi - 1)
+        };
+        let v = m.at(&lp.basis_at(mid));
+        if (v < 0.0) == negative {
             lo = mid;
+            f_lo = v;
+            if last_lo == Some(true) {
+                f_hi *= 0.5;
+            }
+            last_lo = Some(true);
         } else {
             hi = mid;
+            f_hi = v;
+            if last_lo == Some(false) {
+                f_lo *= 0.5;
+            }
+            last_lo = Some(false);
         }
+        bisect = !bisect && 2 * (hi - lo) > span;
     }
     hi
 }
