@@ -275,6 +275,15 @@ pub(crate) struct Loop {
     budget: f64,
 }
 
+/// What a [`Loop`] may occupy. Loops are built, checked and moved by value
+/// (`Loop::new`, `continuous_loop`, `ClosedLoop`), so several are in stack
+/// frames at once: on the Cortex-M3 of `ci/cortex-m3` (64 KiB of RAM) a
+/// loop of 7.7 kB (per-subset copies of the nodes' power forms) overflowed
+/// the stack into a HardFault, which the run shows as a hang. 4.4 kB before
+/// the power forms were cached, 4.9 kB with them cached per node.
+const LOOP_BYTES: usize = 5 * 1024;
+const _: () = assert!(core::mem::size_of::<Loop>() <= LOOP_BYTES);
+
 impl Loop {
     /// The loop `[[a, c], [0, d]]` (continuous), or the sampled loop whose
     /// `Φ_d − I` is `[[a, c], [0, d]]`. `None` unless both blocks are
@@ -339,31 +348,29 @@ impl Loop {
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
-        // negligible (1e-10 of the terms' size)
+        // negligible (1e-10 of the terms' size); both forms are measured
+        // on this one loop (a coupled copy would be another loop in this
+        // frame, see `LOOP_BYTES`)
         let mut lp = lp;
-        if lp.decoupled.is_some() {
-            let coupled = Self {
-                decoupled: None,
-                ..lp
-            };
+        if let Some(x) = lp.decoupled {
             // every unit response, from every unit start
             let worse = (0..16).any(|n| {
                 let (mut c, mut s0) = (R4::zeros(), V4::zeros());
                 c[n / 4] = 1.0;
                 s0[n % 4] = 1.0;
                 // (rounding bound, Σ|kᵢ|·∫|fᵢ| ≥ the norm)
-                let cost = |lp: &Self| {
-                    let f = lp.modal(&c, &s0, &c.abs(), &s0.abs());
+                let cost = |decoupled: Option<(M2, M2)>| {
+                    let f = lp.modal_as(decoupled, &c, &s0, &c.abs(), &s0.abs());
                     let sum: [f64; 8] = core::array::from_fn(|i| lp.young[i].1);
                     (lp.rounding(&f).1, f.sizes(&sum).0)
                 };
-                let ((d, sd), (c, sc)) = (cost(&lp), cost(&coupled));
+                let ((d, sd), (c, sc)) = (cost(Some(x)), cost(None));
                 let fine = d <= 2.0 * c || d <= 1e-10 * sd.min(sc);
 
                 !fine
             });
             if worse {
-                lp = coupled;
+                lp.decoupled = None;
             }
         }
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
@@ -403,9 +410,15 @@ impl Loop {
     }
 
     fn modal(&self, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
+        self.modal_as(self.decoupled, c, s0, ca, sa)
+    }
+
+    /// [`Loop::modal`] in the decoupled form `decoupled` (or the coupled
+    /// form for `None`) whatever the loop's own.
+    fn modal_as(&self, decoupled: Option<(M2, M2)>, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
         let split = |c: &R4| (RowVector2::new(c[0], c[1]), RowVector2::new(c[2], c[3]));
         let vsplit = |s: &V4| (Vector2::new(s[0], s[1]), Vector2::new(s[2], s[3]));
-        if let Some((x, xa)) = self.decoupled {
+        if let Some((x, xa)) = decoupled {
             // h = c₁ f(A)(z₀ − X x₀) + (c₁X + c₂) f(D) x₀
             // `sign` −1 for the values, +1 for the absolute-value bounds
             let block = |c: &R4, s0: &V4, x: &M2, sign: f64, na: &M2, nd: &M2| {

@@ -201,12 +201,13 @@ pub(crate) fn pair_exp(hi: f64, lo: f64, e_hi: f64, t: f64) -> f64 {
 }
 
 /// A real pair's powers in closed form (the sampled case of [`pair`]), with
-/// what does not depend on `k` computed once.
+/// what does not depend on `k` computed once. The nodes' own logarithmic
+/// forms are not kept here but passed to [`PowPair::at`]: the divided
+/// differences hold them once per node (a pair's copy would double the
+/// loop's size, see `dd::Subset`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PowPair {
     gap: f64,
-    hi: Pow1p,
-    lo: Pow1p,
     /// `ln(x/y) = ln1p(gap/y)` when `x = 1 + hi` and `y = 1 + lo` are both
     /// positive
     log_ratio: Option<f64>,
@@ -219,27 +220,27 @@ impl PowPair {
         let (x, y) = (1.0 + hi, 1.0 + lo);
         Self {
             gap,
-            hi: C::new(hi, 0.0).pow1p_form(),
-            lo: C::new(lo, 0.0).pow1p_form(),
             log_ratio: (x > 0.0 && y > 0.0).then(|| ln_1p(gap / y)),
         }
     }
 
-    /// `zᵏ[hi, lo]`, or `None` when the nodes straddle zero.
-    pub(crate) fn at(&self, k: u64) -> Option<f64> {
+    /// `zᵏ[hi, lo]`, or `None` when the nodes straddle zero; `hi`, `lo`
+    /// are the nodes' [`C::pow1p_form`] (of the pair given to
+    /// [`PowPair::new`], in that order).
+    pub(crate) fn at(&self, k: u64, hi: &Pow1p, lo: &Pow1p) -> Option<f64> {
         let gap = self.gap;
         Some(if k == 0 {
             0.0
         } else if gap == 0.0 {
-            (k as f64) * self.lo.pow(k - 1).re
+            (k as f64) * lo.pow(k - 1).re
         } else if let Some(l) = self.log_ratio {
             // y^k ((x/y)^k − 1) over x − y, with ln(x/y) = ln1p(gap/y),
             // where the powers are close; directly where they are not
             let log_ratio = (k as f64) * l;
             if log_ratio <= 1.0 {
-                self.lo.pow(k).re * exp_m1(log_ratio) / gap
+                lo.pow(k).re * exp_m1(log_ratio) / gap
             } else {
-                (self.hi.pow(k).re - self.lo.pow(k).re) / gap
+                (hi.pow(k).re - lo.pow(k).re) / gap
             }
         } else {
             return None;
@@ -284,7 +285,12 @@ pub(crate) fn pair<S: Scalar>(a: S, b: S, exp_kernel: Option<f64>, k: u64) -> Op
         };
         return Some(S::from_real(match exp_kernel {
             Some(t) => pair_exp(hi, lo, exp(hi * t), t),
-            None => return PowPair::new(hi, lo).at(k).map(S::from_real),
+            None => {
+                let form = |x: f64| C::new(x, 0.0).pow1p_form();
+                return PowPair::new(hi, lo)
+                    .at(k, &form(hi), &form(lo))
+                    .map(S::from_real);
+            }
         }));
     }
     if a == b.conj() && a.imag() != 0.0 {

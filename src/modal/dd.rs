@@ -45,19 +45,23 @@ fn terms(r: f64) -> usize {
 
 /// What does not depend on time about each subset of the nodes: its
 /// members, the farthest pair, the centre and the offsets from it.
+///
+/// Kept small (byte indices, per-node data in [`Nodes`]): a `Nodes` holds
+/// sixteen of these, a loop two `Nodes`, and loops are passed by value
+/// through stack frames that must fit a microcontroller's RAM (the
+/// `ci/cortex-m3` run overflows its 64 KiB stack when they grow).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Subset<S> {
-    m: usize,
-    idx: [usize; 4],
+    m: u8,
+    idx: [u8; 4],
     far: f64,
-    pair: (usize, usize),
+    pair: (u8, u8),
     centre: S,
     u: [S; 4],
     /// for a single node: the index of its conjugate, if listed before it
-    conj: Option<usize>,
-    /// for a single node: `1 + z` in logarithmic form (for `zᵏ`)
-    leaf: Pow1p,
-    /// for a real pair: its powers' closed form
+    conj: Option<u8>,
+    /// for a real pair: what its powers' closed form needs besides the
+    /// nodes' own logarithmic forms (`Nodes::leaf`)
     pow: Option<PowPair>,
     /// `|1 + centre|`
     centre_size: f64,
@@ -72,6 +76,8 @@ pub(crate) struct Nodes<S> {
     /// the subset of the conjugate nodes (the same mask when closed under
     /// conjugation): its divided difference is the conjugate
     conj: [u8; 16],
+    /// each node's `1 + z` in logarithmic form (for `zᵏ`)
+    leaf: [Pow1p; 4],
 }
 
 impl<S: Scalar> Nodes<S> {
@@ -110,7 +116,6 @@ impl<S: Scalar> Nodes<S> {
             let conj = (m == 1 && !z.is_real())
                 .then(|| (0..idx[0]).find(|&j| nodes[j] == z.conj()))
                 .flatten();
-            let leaf = z.pow1p_form();
             let pow = (m == 2 && nodes[idx[0]].is_real() && nodes[idx[1]].is_real()).then(|| {
                 let (a, b) = (nodes[idx[0]].real(), nodes[idx[1]].real());
                 if a >= b {
@@ -119,15 +124,16 @@ impl<S: Scalar> Nodes<S> {
                     PowPair::new(b, a)
                 }
             });
+            // (indices below four)
+            let byte = |i: usize| i as u8;
             Subset {
-                m,
-                idx,
+                m: byte(m),
+                idx: idx.map(byte),
                 far,
-                pair,
+                pair: (byte(pair.0), byte(pair.1)),
                 centre,
                 u,
-                conj,
-                leaf,
+                conj: conj.map(byte),
                 pow,
                 centre_size: (S::ONE + centre).modulus(),
             }
@@ -147,7 +153,12 @@ impl<S: Scalar> Nodes<S> {
                 .filter(|i| mask & (1 << i) != 0)
                 .fold(0u8, |m, i| m | (1 << partner[i]))
         });
-        Self { nodes, sub, conj }
+        Self {
+            nodes,
+            sub,
+            conj,
+            leaf: nodes.map(S::pow1p_form),
+        }
     }
 }
 
@@ -155,12 +166,21 @@ impl<S: Scalar> Nodes<S> {
     /// A single node's function value, as [`Table::get`] computes it for a
     /// node whose conjugate is not listed before it.
     fn leaf(&self, i: usize, kernel: Kernel) -> S {
-        let sub = &self.sub[1 << i];
-        let z = self.nodes[i];
         match kernel {
-            Kernel::Exp(t) => z.exp_t(t),
-            Kernel::Pow(k) => S::from_c(sub.leaf.pow(k)),
+            Kernel::Exp(t) => self.nodes[i].exp_t(t),
+            Kernel::Pow(k) => S::from_c(self.leaf[i].pow(k)),
         }
+    }
+
+    /// `zᵏ[zᵢ, zⱼ]` for a real pair, in the closed form of [`PowPair`].
+    fn pair_at(&self, p: &PowPair, i: usize, j: usize, k: u64) -> Option<f64> {
+        // the order `PowPair::new` was given: the larger node first
+        let (hi, lo) = if self.nodes[i].real() >= self.nodes[j].real() {
+            (i, j)
+        } else {
+            (j, i)
+        };
+        p.at(k, &self.leaf[hi], &self.leaf[lo])
     }
 
     /// `((f(zᵢ) + f(zᵢ₊₁))/2, f[zᵢ, zᵢ₊₁])` for the block of nodes `i`,
@@ -173,7 +193,7 @@ impl<S: Scalar> Nodes<S> {
         }
         let fa = self.leaf(i, kernel);
         let fb = match self.sub[2 << i].conj {
-            Some(j) if j == i => fa.conj(),
+            Some(j) if usize::from(j) == i => fa.conj(),
             Some(_) => return None,
             None => self.leaf(i + 1, kernel),
         };
@@ -195,7 +215,7 @@ impl<S: Scalar> Nodes<S> {
                 } else {
                     pair_exp(b.real(), a.real(), fb.real(), t)
                 }),
-                (Kernel::Pow(k), Some(p)) => p.at(k),
+                (Kernel::Pow(k), Some(p)) => self.pair_at(p, i, i + 1, k),
                 (Kernel::Pow(k), None) => pair(a, b, None, k).map(S::real),
             };
             if let Some(v) = closed {
@@ -219,7 +239,7 @@ impl<S: Scalar> Nodes<S> {
             return None;
         }
         // the split at the pair (i, i + 1): f[a, b] = (f(a) − f(b))/(a − b)
-        debug_assert_eq!(sub.pair, (i, i + 1));
+        debug_assert_eq!(sub.pair, (i as u8, i as u8 + 1));
         Some((p0, ((fa - fb) / (a - b)).real()))
     }
 }
@@ -261,20 +281,16 @@ impl<'a, S: Scalar> Table<'a, S> {
 
     fn compute(&mut self, mask: u8) -> S {
         let sub = &self.nodes.sub[usize::from(mask)];
-        let m = sub.m;
+        let m = usize::from(sub.m);
         if m == 1 {
             // a node whose conjugate comes first: its conjugate value
             if let Some(j) = sub.conj {
                 return self.get(1 << j).conj();
             }
-            let z = self.nodes.nodes[sub.idx[0]];
-            return match self.kernel {
-                Kernel::Exp(t) => z.exp_t(t),
-                Kernel::Pow(k) => S::from_c(sub.leaf.pow(k)),
-            };
+            return self.nodes.leaf(usize::from(sub.idx[0]), self.kernel);
         }
         if m == 2 {
-            let (i, j) = (sub.idx[0], sub.idx[1]);
+            let (i, j) = (usize::from(sub.idx[0]), usize::from(sub.idx[1]));
             let (a, b) = (self.nodes.nodes[i], self.nodes.nodes[j]);
             // a conjugate pair: Im f(a) / Im a, from the leaf already there
             if !a.is_real() && a == b.conj() {
@@ -288,7 +304,7 @@ impl<'a, S: Scalar> Table<'a, S> {
             if a.is_real() && b.is_real() && scale <= 1.0 {
                 let closed = match (self.kernel, &sub.pow) {
                     (Kernel::Exp(t), _) => pair(a, b, Some(t), 0),
-                    (Kernel::Pow(k), Some(p)) => p.at(k).map(S::from_real),
+                    (Kernel::Pow(k), Some(p)) => self.nodes.pair_at(p, i, j, k).map(S::from_real),
                     (Kernel::Pow(k), None) => pair(a, b, None, k),
                 };
                 if let Some(v) = closed {
@@ -318,6 +334,7 @@ impl<'a, S: Scalar> Table<'a, S> {
         let (i, j) = sub.pair;
         let without_j = self.get(mask & !(1 << j));
         let without_i = self.get(mask & !(1 << i));
+        let (i, j) = (usize::from(i), usize::from(j));
         (without_j - without_i) / (self.nodes.nodes[i] - self.nodes.nodes[j])
     }
 
