@@ -275,6 +275,15 @@ pub(crate) struct Loop {
     budget: f64,
 }
 
+/// What a [`Loop`] may occupy. Loops are built, checked and moved by value
+/// (`Loop::new`, `continuous_loop`, `ClosedLoop`), so several are in stack
+/// frames at once: on the Cortex-M3 of `ci/cortex-m3` (64 KiB of RAM) a
+/// loop of 7.7 kB (per-subset copies of the nodes' power forms) overflowed
+/// the stack into a HardFault, which the run shows as a hang. 4.4 kB before
+/// the power forms were cached, 4.9 kB with them cached per node.
+const LOOP_BYTES: usize = 5 * 1024;
+const _: () = assert!(core::mem::size_of::<Loop>() <= LOOP_BYTES);
+
 impl Loop {
     /// The loop `[[a, c], [0, d]]` (continuous), or the sampled loop whose
     /// `Φ_d − I` is `[[a, c], [0, d]]`. `None` unless both blocks are
@@ -339,31 +348,29 @@ impl Loop {
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
-        // negligible (1e-10 of the terms' size)
+        // negligible (1e-10 of the terms' size); both forms are measured
+        // on this one loop (a coupled copy would be another loop in this
+        // frame, see `LOOP_BYTES`)
         let mut lp = lp;
-        if lp.decoupled.is_some() {
-            let coupled = Self {
-                decoupled: None,
-                ..lp
-            };
+        if let Some(x) = lp.decoupled {
             // every unit response, from every unit start
             let worse = (0..16).any(|n| {
                 let (mut c, mut s0) = (R4::zeros(), V4::zeros());
                 c[n / 4] = 1.0;
                 s0[n % 4] = 1.0;
                 // (rounding bound, Σ|kᵢ|·∫|fᵢ| ≥ the norm)
-                let cost = |lp: &Self| {
-                    let f = lp.signal(&c, &s0).f;
+                let cost = |decoupled: Option<(M2, M2)>| {
+                    let f = lp.modal_as(decoupled, &c, &s0, &c.abs(), &s0.abs());
                     let sum: [f64; 8] = core::array::from_fn(|i| lp.young[i].1);
                     (lp.rounding(&f).1, f.sizes(&sum).0)
                 };
-                let ((d, sd), (c, sc)) = (cost(&lp), cost(&coupled));
+                let ((d, sd), (c, sc)) = (cost(Some(x)), cost(None));
                 let fine = d <= 2.0 * c || d <= 1e-10 * sd.min(sc);
 
                 !fine
             });
             if worse {
-                lp = coupled;
+                lp.decoupled = None;
             }
         }
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
@@ -379,6 +386,15 @@ impl Loop {
     /// The eight functions at time `t` (continuous) or sample `k`.
     fn basis_with(&self, kernel: Kernel) -> [f64; 8] {
         let blocks_only = self.decoupled.is_some();
+        if blocks_only {
+            let fast = match &self.real {
+                Some(nodes) => nodes.block(0, kernel).zip(nodes.block(2, kernel)),
+                None => self.nodes.block(0, kernel).zip(self.nodes.block(2, kernel)),
+            };
+            if let Some(((a0, a1), (d0, d1))) = fast {
+                return [a0, a1, d0, d1, 0.0, 0.0, 0.0, 0.0];
+            }
+        }
         match &self.real {
             Some(nodes) => combine(Table::new(nodes, kernel), blocks_only),
             None => combine(Table::new(&self.nodes, kernel), blocks_only),
@@ -394,9 +410,15 @@ impl Loop {
     }
 
     fn modal(&self, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
+        self.modal_as(self.decoupled, c, s0, ca, sa)
+    }
+
+    /// [`Loop::modal`] in the decoupled form `decoupled` (or the coupled
+    /// form for `None`) whatever the loop's own.
+    fn modal_as(&self, decoupled: Option<(M2, M2)>, c: &R4, s0: &V4, ca: &R4, sa: &V4) -> Modal {
         let split = |c: &R4| (RowVector2::new(c[0], c[1]), RowVector2::new(c[2], c[3]));
         let vsplit = |s: &V4| (Vector2::new(s[0], s[1]), Vector2::new(s[2], s[3]));
-        if let Some((x, xa)) = self.decoupled {
+        if let Some((x, xa)) = decoupled {
             // h = c₁ f(A)(z₀ − X x₀) + (c₁X + c₂) f(D) x₀
             // `sign` −1 for the values, +1 for the absolute-value bounds
             let block = |c: &R4, s0: &V4, x: &M2, sign: f64, na: &M2, nd: &M2| {
@@ -481,8 +503,17 @@ impl Loop {
         let (a, d) = (&self.a, &self.d);
         let p0 = |_: &Block| [(1.0, 0u32), (1.0, 0)];
         let p1 = |b: &Block| [(1.0, 1u32), (b.pc, 0)];
+        // e^{−at} for each decay rate used (the blocks'; the slower one is
+        // the convolutions'), computed once
+        let decay = match self.time {
+            Time::Continuous => [exp(-a.rate * t), exp(-d.rate * t)],
+            Time::Sampled => [0.0; 2],
+        };
         let tail = |k: f64, n: u32, b: (f64, f64)| match self.time {
-            Time::Continuous => tail_continuous(k, n, b.0, t),
+            Time::Continuous => {
+                let e = if b.0 == a.rate { decay[0] } else { decay[1] };
+                tail_continuous(k, n, b.0, t, e)
+            }
             Time::Sampled => tail_sampled(k, n, b.1, b.0, t),
         };
         let least = |x: (f64, f64), y: (f64, f64)| (x.0.min(y.0), x.1.min(y.1));
@@ -576,17 +607,21 @@ fn combine<S: Scalar>(mut tab: Table<'_, S>, blocks_only: bool) -> [f64; 8] {
     ]
 }
 
-/// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`.
-fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
+/// `(sup_{s≥t}, ∫_t^∞)` of `K sⁿ/n! e^{−as}`, given `e_at = e^{−at}`.
+fn tail_continuous(k: f64, n: u32, a: f64, t: f64, e_at: f64) -> (f64, f64) {
     let nf = f64::from(n);
-    let g = |s: f64| {
-        let mut v = k * exp(-a * s);
+    let g = |s: f64, e: f64| {
+        let mut v = k * e;
         for i in 1..=n {
             v *= s / f64::from(i);
         }
         v
     };
-    let sup = if t * a >= nf { g(t) } else { g(nf / a) };
+    let sup = if t * a >= nf {
+        g(t, e_at)
+    } else {
+        g(nf / a, exp(-a * (nf / a)))
+    };
     // ∫_t^∞ sⁿ/n! e^{−as} ds = e^{−at} Σ_{j≤n} tʲ/j! a^{−(n−j+1)}
     let mut sum = 0.0;
     let mut tj = 1.0;
@@ -596,7 +631,7 @@ fn tail_continuous(k: f64, n: u32, a: f64, t: f64) -> (f64, f64) {
         }
         sum += tj / cx::powi(a, (n - j + 1) as i32);
     }
-    (sup, k * exp(-a * t) * sum)
+    (sup, k * e_at * sum)
 }
 
 /// `(sup_{j≥k}, Σ_{j≥k})` of `K C(j, n) ρ^{j−n}` (`a = −ln ρ`); `k` must
@@ -742,6 +777,9 @@ struct Track {
     pending: Option<(f64, f64)>,
     /// evaluations spent locating zeros and extrema
     work: u32,
+    /// a peak-only signal whose envelope from here on is below its peak:
+    /// nothing later can raise it, so it is no longer followed
+    retired: bool,
     window_max: f64,
     windows: f64,
     windows_seen: f64,
@@ -764,6 +802,7 @@ impl Track {
             segments: 0.0,
             pending: None,
             work: 0,
+            retired: false,
             window_max: f.abs(),
             windows: 0.0,
             windows_seen: 0.0,
@@ -835,6 +874,72 @@ impl Track {
     }
 }
 
+/// What the envelope past the grid may add to a norm, relative to the norm
+/// accumulated so far, for the walk to stop early: far below the rounding
+/// of the references the certificates are tested against, and it is added
+/// to the bound, not dropped.
+const NEGLIGIBLE: f64 = 1e-9;
+
+/// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): retires
+/// the peak-only tracks whose envelope is below their peak (their `sup`
+/// can no longer grow: what `finish` adds for `t_end ≥ t` is at most the
+/// envelope at `t`), and tells whether every track is done, that is, what
+/// the envelopes add past `t` to each norm is at most [`NEGLIGIBLE`] of it
+/// (the walk may then end at `t`, `finish` adding the envelopes from `t`).
+fn retire<const K: usize>(
+    tracks: &mut [Track; K],
+    signals: &[Signal; K],
+    b: &[f64; 8],
+    tails: &[(f64, f64); 8],
+    windowed: usize,
+    dwell: Option<f64>,
+) -> bool {
+    let mut done = true;
+    for (i, (track, s)) in tracks.iter_mut().zip(signals).enumerate() {
+        if track.retired {
+            continue;
+        }
+        let (env_f, tail_f) = Loop::envelope(&s.f, tails);
+        if s.peak_only && i >= windowed {
+            if env_f <= track.sup {
+                track.retired = true;
+            } else {
+                done = false;
+            }
+            continue;
+        }
+        let l1 = track.l1 + (s.int.at(b) - track.seg_int).abs();
+        let mut fine = env_f <= track.sup && (s.peak_only || tail_f <= NEGLIGIBLE * l1);
+        if let (true, Some(tau)) = (i < windowed, dwell) {
+            let (_, tail_df) = Loop::envelope(&s.df, tails);
+            let tv = track.tv + (track.f - track.seg_f).abs();
+            fine = fine
+                && tail_df <= NEGLIGIBLE * tv
+                && env_f + tail_f / tau + tail_df <= NEGLIGIBLE * track.windows;
+        }
+        done = done && fine;
+    }
+    done
+}
+
+/// When to look at the envelopes next (each look costs about as much as a
+/// dozen grid points): at one and four slowest time constants, to retire
+/// the peak-only tracks, then from twenty on (where an envelope `K e^{−at}`
+/// falls below [`NEGLIGIBLE`] of a norm) at every 25 % more.
+fn next_look(t: f64, slowest: f64) -> f64 {
+    let x = t * slowest;
+    let next = if x < 1.0 {
+        1.0
+    } else if x < 4.0 {
+        4.0
+    } else if x < 20.0 {
+        20.0
+    } else {
+        1.25 * x
+    };
+    next / slowest
+}
+
 /// Norms of continuous-time `signals`; with `dwell = Some((τ, n))` the
 /// first `n` signals also get their dwell-window sums.
 pub(crate) fn norms<const K: usize>(
@@ -861,6 +966,7 @@ pub(crate) fn norms<const K: usize>(
 
     let mut t = 0.0;
     let mut points: u32 = 0;
+    let mut look = next_look(0.0, slowest);
     while t < t_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -876,7 +982,9 @@ pub(crate) fn norms<const K: usize>(
         next = next.min(t_end);
         let b1 = lp.basis(next);
         for (track, s) in tracks.iter_mut().zip(signals.iter()) {
-            advance(lp, track, s, t, next, &b1);
+            if !track.retired {
+                advance(lp, track, s, t, next, &b1);
+            }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
             loop {
@@ -915,6 +1023,14 @@ pub(crate) fn norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         t = next;
+        if t >= look && t < t_end {
+            look = next_look(t, slowest);
+            let tails = lp.tails(t);
+            if retire(&mut tracks, signals, &b1, &tails, windowed, dwell) {
+                t_end = t;
+                break;
+            }
+        }
     }
 
     let b_end = lp.basis(t_end);

@@ -14,7 +14,7 @@
 //! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
 //! per subset.
 
-use super::cx::{pair, powi, Scalar};
+use super::cx::{pair, pair_exp, powi, Pow1p, PowPair, Scalar};
 
 /// Which function the differences are of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,16 +45,26 @@ fn terms(r: f64) -> usize {
 
 /// What does not depend on time about each subset of the nodes: its
 /// members, the farthest pair, the centre and the offsets from it.
+///
+/// Kept small (byte indices, per-node data in [`Nodes`]): a `Nodes` holds
+/// sixteen of these, a loop two `Nodes`, and loops are passed by value
+/// through stack frames that must fit a microcontroller's RAM (the
+/// `ci/cortex-m3` run overflows its 64 KiB stack when they grow).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Subset<S> {
-    m: usize,
-    idx: [usize; 4],
+    m: u8,
+    idx: [u8; 4],
     far: f64,
-    pair: (usize, usize),
+    pair: (u8, u8),
     centre: S,
     u: [S; 4],
     /// for a single node: the index of its conjugate, if listed before it
-    conj: Option<usize>,
+    conj: Option<u8>,
+    /// for a real pair: what its powers' closed form needs besides the
+    /// nodes' own logarithmic forms (`Nodes::leaf`)
+    pow: Option<PowPair>,
+    /// `|1 + centre|`
+    centre_size: f64,
 }
 
 /// Four nodes (two per block, a complex pair as `(z, z̄)`) with their
@@ -66,6 +76,8 @@ pub(crate) struct Nodes<S> {
     /// the subset of the conjugate nodes (the same mask when closed under
     /// conjugation): its divided difference is the conjugate
     conj: [u8; 16],
+    /// each node's `1 + z` in logarithmic form (for `zᵏ`)
+    leaf: [Pow1p; 4],
 }
 
 impl<S: Scalar> Nodes<S> {
@@ -104,14 +116,26 @@ impl<S: Scalar> Nodes<S> {
             let conj = (m == 1 && !z.is_real())
                 .then(|| (0..idx[0]).find(|&j| nodes[j] == z.conj()))
                 .flatten();
+            let pow = (m == 2 && nodes[idx[0]].is_real() && nodes[idx[1]].is_real()).then(|| {
+                let (a, b) = (nodes[idx[0]].real(), nodes[idx[1]].real());
+                if a >= b {
+                    PowPair::new(a, b)
+                } else {
+                    PowPair::new(b, a)
+                }
+            });
+            // (indices below four)
+            let byte = |i: usize| i as u8;
             Subset {
-                m,
-                idx,
+                m: byte(m),
+                idx: idx.map(byte),
                 far,
-                pair,
+                pair: (byte(pair.0), byte(pair.1)),
                 centre,
                 u,
-                conj,
+                conj: conj.map(byte),
+                pow,
+                centre_size: (S::ONE + centre).modulus(),
             }
         });
         // each node's conjugate: its block partner when the block's pair is
@@ -129,14 +153,103 @@ impl<S: Scalar> Nodes<S> {
                 .filter(|i| mask & (1 << i) != 0)
                 .fold(0u8, |m, i| m | (1 << partner[i]))
         });
-        Self { nodes, sub, conj }
+        Self {
+            nodes,
+            sub,
+            conj,
+            leaf: nodes.map(S::pow1p_form),
+        }
+    }
+}
+
+impl<S: Scalar> Nodes<S> {
+    /// A single node's function value, as [`Table::get`] computes it for a
+    /// node whose conjugate is not listed before it.
+    fn leaf(&self, i: usize, kernel: Kernel) -> S {
+        match kernel {
+            Kernel::Exp(t) => self.nodes[i].exp_t(t),
+            Kernel::Pow(k) => S::from_c(self.leaf[i].pow(k)),
+        }
+    }
+
+    /// `zᵏ[zᵢ, zⱼ]` for a real pair, in the closed form of [`PowPair`].
+    fn pair_at(&self, p: &PowPair, i: usize, j: usize, k: u64) -> Option<f64> {
+        // the order `PowPair::new` was given: the larger node first
+        let (hi, lo) = if self.nodes[i].real() >= self.nodes[j].real() {
+            (i, j)
+        } else {
+            (j, i)
+        };
+        p.at(k, &self.leaf[hi], &self.leaf[lo])
+    }
+
+    /// `((f(zᵢ) + f(zᵢ₊₁))/2, f[zᵢ, zᵢ₊₁])` for the block of nodes `i`,
+    /// `i + 1`, with the same arithmetic as [`Table`] (so the same bits);
+    /// `None` where the table would take its Taylor series.
+    pub(crate) fn block(&self, i: usize, kernel: Kernel) -> Option<(f64, f64)> {
+        // a node whose conjugate sits in the other block: the table's way
+        if self.sub[1 << i].conj.is_some() {
+            return None;
+        }
+        let fa = self.leaf(i, kernel);
+        let fb = match self.sub[2 << i].conj {
+            Some(j) if usize::from(j) == i => fa.conj(),
+            Some(_) => return None,
+            None => self.leaf(i + 1, kernel),
+        };
+        let p0 = (fa + fb).real() * 0.5;
+        let sub = &self.sub[3 << i];
+        let (a, b) = (self.nodes[i], self.nodes[i + 1]);
+        if !a.is_real() && a == b.conj() {
+            return Some((p0, fa.imag() / a.imag()));
+        }
+        let scale = match kernel {
+            Kernel::Exp(t) => sub.far * t,
+            Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
+        };
+        if a.is_real() && b.is_real() && scale <= 1.0 {
+            let closed = match (kernel, &sub.pow) {
+                // e^{hi·t} is the leaf already there
+                (Kernel::Exp(t), _) => Some(if a.real() >= b.real() {
+                    pair_exp(a.real(), b.real(), fa.real(), t)
+                } else {
+                    pair_exp(b.real(), a.real(), fb.real(), t)
+                }),
+                (Kernel::Pow(k), Some(p)) => self.pair_at(p, i, i + 1, k),
+                (Kernel::Pow(k), None) => pair(a, b, None, k).map(S::real),
+            };
+            if let Some(v) = closed {
+                return Some((p0, v));
+            }
+        }
+        let r = match kernel {
+            Kernel::Exp(t) => sub.far * t,
+            Kernel::Pow(k) => {
+                let c = sub.centre_size;
+                if sub.far == 0.0 {
+                    0.0
+                } else if c > 0.0 {
+                    (k as f64) * sub.far / c * 2.0
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
+        if r <= 0.5 {
+            return None;
+        }
+        // the split at the pair (i, i + 1): f[a, b] = (f(a) − f(b))/(a − b)
+        debug_assert_eq!(sub.pair, (i as u8, i as u8 + 1));
+        Some((p0, ((fa - fb) / (a - b)).real()))
     }
 }
 
 pub(crate) struct Table<'a, S> {
     nodes: &'a Nodes<S>,
     kernel: Kernel,
-    memo: [Option<S>; 16],
+    memo: [S; 16],
+    /// bit `mask` set: `memo[mask]` holds `f[mask]`
+    known: u16,
 }
 
 impl<'a, S: Scalar> Table<'a, S> {
@@ -144,44 +257,40 @@ impl<'a, S: Scalar> Table<'a, S> {
         Self {
             nodes,
             kernel,
-            memo: [None; 16],
+            memo: [S::ZERO; 16],
+            known: 0,
         }
     }
 
     /// `f[zᵢ : bit i of mask set]`.
     pub(crate) fn get(&mut self, mask: u8) -> S {
-        if let Some(v) = self.memo[usize::from(mask)] {
-            return v;
+        let m = usize::from(mask);
+        if self.known & (1 << m) != 0 {
+            return self.memo[m];
         }
-        let twin = self.nodes.conj[usize::from(mask)];
-        if twin != mask {
-            if let Some(v) = self.memo[usize::from(twin)] {
-                let v = v.conj();
-                self.memo[usize::from(mask)] = Some(v);
-                return v;
-            }
-        }
-        let v = self.compute(mask);
-        self.memo[usize::from(mask)] = Some(v);
+        let twin = usize::from(self.nodes.conj[m]);
+        let v = if twin != m && self.known & (1 << twin) != 0 {
+            self.memo[twin].conj()
+        } else {
+            self.compute(mask)
+        };
+        self.memo[m] = v;
+        self.known |= 1 << m;
         v
     }
 
     fn compute(&mut self, mask: u8) -> S {
         let sub = &self.nodes.sub[usize::from(mask)];
-        let m = sub.m;
+        let m = usize::from(sub.m);
         if m == 1 {
             // a node whose conjugate comes first: its conjugate value
             if let Some(j) = sub.conj {
                 return self.get(1 << j).conj();
             }
-            let z = self.nodes.nodes[sub.idx[0]];
-            return match self.kernel {
-                Kernel::Exp(t) => z.exp_t(t),
-                Kernel::Pow(k) => z.pow1p(k),
-            };
+            return self.nodes.leaf(usize::from(sub.idx[0]), self.kernel);
         }
         if m == 2 {
-            let (i, j) = (sub.idx[0], sub.idx[1]);
+            let (i, j) = (usize::from(sub.idx[0]), usize::from(sub.idx[1]));
             let (a, b) = (self.nodes.nodes[i], self.nodes.nodes[j]);
             // a conjugate pair: Im f(a) / Im a, from the leaf already there
             if !a.is_real() && a == b.conj() {
@@ -193,9 +302,10 @@ impl<'a, S: Scalar> Table<'a, S> {
                 Kernel::Pow(k) => 2.0 * (k as f64) * sub.far,
             };
             if a.is_real() && b.is_real() && scale <= 1.0 {
-                let closed = match self.kernel {
-                    Kernel::Exp(t) => pair(a, b, Some(t), 0),
-                    Kernel::Pow(k) => pair(a, b, None, k),
+                let closed = match (self.kernel, &sub.pow) {
+                    (Kernel::Exp(t), _) => pair(a, b, Some(t), 0),
+                    (Kernel::Pow(k), Some(p)) => self.nodes.pair_at(p, i, j, k).map(S::from_real),
+                    (Kernel::Pow(k), None) => pair(a, b, None, k),
                 };
                 if let Some(v) = closed {
                     return v;
@@ -208,7 +318,7 @@ impl<'a, S: Scalar> Table<'a, S> {
         let r = match self.kernel {
             Kernel::Exp(t) => far * t,
             Kernel::Pow(k) => {
-                let c = (S::ONE + centre).modulus();
+                let c = sub.centre_size;
                 if far == 0.0 {
                     0.0
                 } else if c > 0.0 {
@@ -224,6 +334,7 @@ impl<'a, S: Scalar> Table<'a, S> {
         let (i, j) = sub.pair;
         let without_j = self.get(mask & !(1 << j));
         let without_i = self.get(mask & !(1 << i));
+        let (i, j) = (usize::from(i), usize::from(j));
         (without_j - without_i) / (self.nodes.nodes[i] - self.nodes.nodes[j])
     }
 
