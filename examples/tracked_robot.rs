@@ -13,8 +13,8 @@
 use std::path::{Path, PathBuf};
 
 use adrc::sim::{
-    lab_request, Candidate, IdentificationProtocol, LabCase, LabProtocol, LabResults, Metric,
-    SkidCase, SkidProtocol, SkidResults,
+    lab_loads, request, skid_loads, Candidate, IdentificationProtocol, LabCase, LabProtocol,
+    LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
 };
 use plotters::prelude::*;
 
@@ -61,7 +61,7 @@ fn main() {
     let id = ident.run(1).expect("an identification run");
     let tune = |growth| {
         let ranges = id.ranges(3.0, 0.01, growth).expect("identified ranges");
-        lab_request(&ident, ranges)
+        request(&ident, ranges, lab_loads())
             .tune()
             .expect("a certified tuning")
     };
@@ -92,9 +92,41 @@ fn main() {
     let lab = LabProtocol::paper()
         .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], 2)
         .expect("valid configurations");
+    // the skid robot: identified the same way, tuned for case 1's loads;
+    // case 2's loads exceed what any tuning can certify on its motors
+    let skid_ident = IdentificationProtocol::skid();
+    let skid_id = skid_ident.run(1).expect("an identification run");
+    let skid_ranges = skid_id.ranges(3.0, 0.01, 0.0).expect("identified ranges");
+    let [case1, case2] = skid_loads();
+    let skid_tuned = request(&skid_ident, skid_ranges, case1)
+        .tune()
+        .expect("a certified tuning for case 1");
+    println!(
+        "Skid robot identified: m = {:.1} kg, J = {:.2} kg·m² (the body alone: 150, 10); \
+         tuned for case 1's loads: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.3}, {:.2} rad/s \
+         (linear), binding {:?}",
+        skid_id.linear.inertia,
+        skid_id.angular.inertia,
+        skid_tuned.angular.omega_c,
+        skid_tuned.angular.omega_o,
+        skid_tuned.linear.omega_c,
+        skid_tuned.linear.omega_o,
+        skid_tuned.binding
+    );
+    match request(&skid_ident, skid_ranges, case2).tune() {
+        Ok(t) => println!("case 2's loads certified too: {:?}", t.binding),
+        Err(e) => println!("case 2's loads: {e}"),
+    }
+    println!();
     let skid_protocol = SkidProtocol::paper();
+    let mut skid_candidates = SkidProtocol::paper_candidates();
+    skid_candidates.push(SkidCandidate::new(
+        "ADRC, certified for case 1",
+        skid_tuned.config,
+        false,
+    ));
     let skid = skid_protocol
-        .run_all(&SkidProtocol::paper_candidates(), &SkidCase::paper(), 2)
+        .run_all(&skid_candidates, &SkidCase::paper(), 2)
         .expect("valid configurations");
 
     println!("Section 5.1 protocol on the simulated lab robot (m = 7.7 kg, J = 0.2 kg·m², 100 Hz)");
@@ -185,12 +217,12 @@ fn main() {
     println!("\nSection 4.2 protocol: 150 kg skid drive, pure pursuit at 10 Hz on noisy poses, loops at 50 Hz");
     println!("PMAE (m) as the mean distance to the path; paper values in brackets\n");
     println!(
-        "{:<24} {:>18} {:>18} {:>18}",
+        "{:<28} {:>18} {:>18} {:>18}",
         "", "Case 1 (0.7/0.7)", "Case 2 (0.7/0.08)", "Average"
     );
     for (i, name) in skid.names.iter().enumerate() {
         let paper = paper_skid(name).map_or([f64::NAN; 3], |p| p);
-        print!("{name:<24}");
+        print!("{name:<28}");
         let cells = [skid.distance(i, 0), skid.distance(i, 1), skid.average(i)];
         for (x, p) in cells.iter().zip(paper) {
             print!(" {:>9.4} [{:>6.3}]", x, p);

@@ -172,7 +172,7 @@ fn a_cell_not_run_is_nan() {
 /// README reports.
 #[test]
 fn the_certified_row_from_an_identification_run() {
-    use adrc::sim::{lab_request, IdentificationProtocol, VehicleParams};
+    use adrc::sim::{lab_loads, request, IdentificationProtocol, VehicleParams};
     let ident = IdentificationProtocol::paper();
     let id = ident.run(1).unwrap();
     let p = VehicleParams::paper_robot();
@@ -195,7 +195,7 @@ fn the_certified_row_from_an_identification_run() {
     // the truth lies in the widened ranges
     assert!(ranges.0.min <= j && j <= ranges.0.max);
     assert!(ranges.1.min <= m && m <= ranges.1.max);
-    let tuning = lab_request(&ident, ranges).tune().unwrap();
+    let tuning = request(&ident, ranges, lab_loads()).tune().unwrap();
     assert!(tuning.certificate.compatible);
     let mut candidates = LabProtocol::paper_candidates();
     candidates.push(Candidate::new("certified", tuning.config));
@@ -211,4 +211,23 @@ fn the_certified_row_from_an_identification_run() {
         "{ours:?} {pi:?}"
     );
     assert!(ours.v_rms > pi.v_rms, "{ours:?} {pi:?}");
+}
+
+/// The skid robot: its case-1 loads can be certified, its case-2 loads
+/// (the paper ADRC's own estimates there) cannot, and the tuner says the
+/// motors are why, as the README reports.
+#[test]
+fn the_skid_robot_is_certified_for_case_1_only() {
+    use adrc::sim::{request, skid_loads, IdentificationProtocol};
+    use adrc::{Constraint, ErrorKind};
+    let ident = IdentificationProtocol::skid();
+    let ranges = ident.run(1).unwrap().ranges(3.0, 0.01, 0.0).unwrap();
+    let [case1, case2] = skid_loads();
+    let tuned = request(&ident, ranges, case1).tune().unwrap();
+    assert!(tuned.certificate.compatible);
+    let e = request(&ident, ranges, case2).tune().unwrap_err();
+    assert!(
+        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best } if best > 1.0),
+        "{e:?}"
+    );
 }

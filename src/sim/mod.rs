@@ -69,7 +69,7 @@ pub use skid::{
     section4_2_adrc, section4_2_pi, SkidCandidate, SkidCase, SkidProtocol, SkidResults, SkidRun,
 };
 pub use slip::SlipEkf;
-pub use tuning::{lab_loads, lab_request, Identification, IdentificationProtocol};
+pub use tuning::{lab_loads, request, skid_loads, Identification, IdentificationProtocol};
 pub use vehicle::{Reading, Sensors, TrackedVehicle, VehicleParams, VehicleState};
 
 use std::vec::Vec;

@@ -197,8 +197,8 @@ impl SkidProtocol {
         ]
     }
 
-    /// One run: the mean distance to the path (m) and the log (`t` and
-    /// `path` only).
+    /// One run: the mean distance to the path (m) and the log (`t`,
+    /// `path`, `mass` and the disturbance estimates `d_hat` only).
     ///
     /// # Errors
     /// The configuration's, from [`Controller::new`].
@@ -250,8 +250,11 @@ impl SkidProtocol {
                 linear: s.v + rng.range(-vn, vn),
                 angular: s.omega + rng.range(-vn, vn),
             };
-            let tracks = controller.step(reference, measured).tracks;
+            let out = controller.step(reference, measured);
+            let tracks = out.tracks;
             log.t.push(t);
+            log.d_hat
+                .push((out.angular.disturbance, out.linear.disturbance));
             log.path.push((s.x, s.y));
             log.mass.push(robot.mass());
             distance.push(follower.distance(s.x, s.y));

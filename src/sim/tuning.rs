@@ -67,6 +67,21 @@ impl IdentificationProtocol {
         }
     }
 
+    /// The skid robot of Section 4.2 on its even ground (friction 0.7) at
+    /// 50 Hz, the loops built for the paper's 150 kg and 10 kg·m², 30 s per
+    /// run, 50 µs integration steps.
+    #[must_use]
+    pub fn skid() -> Self {
+        Self {
+            vehicle: VehicleParams::skid_drive(),
+            floor: 0.7,
+            period: 0.02,
+            guess: (150.0, 10.0),
+            duration: 30.0,
+            substeps: 400,
+        }
+    }
+
     /// Both runs, each channel fitted from its own.
     ///
     /// # Errors
@@ -190,18 +205,10 @@ impl Identification {
     }
 }
 
-/// What the lab robot of Section 5.1 meets, as loads for the tuner: the
-/// designer's assumptions, stated. The disturbances: turning resistance and
-/// one-sided obstacles up to 2.5 N·m in jumps of at most 2 N·m, drag and
-/// bumps up to 10 N in jumps of at most 8 N (the paper ADRC's disturbance
-/// estimates in the protocol's runs peak at 1.9 N·m and 9.3 N), drifting
-/// by at most 1 N·m/s and 2 N/s, jumps at least 0.5 s apart. The initial
-/// errors: the schedule's reference steps (0.3 m/s, 0.628 rad/s). The
-/// noise: four times the sensors' RMS (0.07 °/s gyro; about 5 mm/s on the
-/// filtered `v`). Returns `(angular, linear)`.
-#[must_use]
-pub fn lab_loads() -> (Load<f64>, Load<f64>) {
-    let load = |rate, jump, bound, initial_error, noise| Load {
+/// A load of the rate-and-jumps class (jumps at least 0.5 s apart), with
+/// no initial estimation error and the controller's own inertia.
+fn load(rate: f64, jump: f64, bound: f64, initial_error: f64, noise: f64) -> Load<f64> {
+    Load {
         class: DisturbanceClass::RateAndJumps {
             rate,
             jump,
@@ -212,23 +219,59 @@ pub fn lab_loads() -> (Load<f64>, Load<f64>) {
         initial_estimation_error: [0.0, 0.0],
         measurement_noise: noise,
         inertia: None,
-    };
+    }
+}
+
+/// What the lab robot of Section 5.1 meets, as loads for the tuner: the
+/// designer's assumptions, stated. The disturbances: turning resistance and
+/// one-sided obstacles up to 2.5 N·m in jumps of at most 2 N·m, drag and
+/// bumps up to 10 N in jumps of at most 8 N (the paper ADRC's disturbance
+/// estimates in the protocol's runs peak at 1.9 N·m and 9.3 N), drifting
+/// by at most 1 N·m/s and 2 N/s. The initial errors: the schedule's
+/// reference steps (0.3 m/s, 0.628 rad/s). The noise: four times the
+/// sensors' RMS (0.07 °/s gyro; about 5 mm/s on the filtered `v`). Returns
+/// `(angular, linear)`.
+#[must_use]
+pub fn lab_loads() -> (Load<f64>, Load<f64>) {
     (
         load(1.0, 2.0, 2.5, 0.628, 4.0 * 0.07_f64.to_radians()),
         load(2.0, 8.0, 10.0, 0.3, 0.02),
     )
 }
 
-/// The tuning request for a robot of `protocol`'s identification with the
-/// lab's loads ([`lab_loads`]) and inertia ranges `(yaw, mass)`: at its
-/// period, zero-order-hold observers, noise at most 10 % of the motors, the
-/// smallest certified error.
+/// What the skid robot of Section 4.2 meets in each of the protocol's two
+/// cases, from the paper ADRC's own disturbance estimates in those runs:
+/// the largest `|d̂|`, its largest change over 0.5 s taken as the jump, and
+/// its largest rate over 0.1 s. Case 1 (both sides 0.7): 111 N·m, 35 N·m,
+/// 92 N·m/s of skid moment; 21 N, 3 N, 16 N/s of drag. Case 2 (one side
+/// 0.08): 137 N·m, 40 N·m, 96 N·m/s; 354 N, 17 N, 46 N/s, the slipping side's
+/// lost traction. The initial errors: the cruise speed (0.6 m/s) and
+/// 0.5 rad/s; the noise: the protocol's ±0.03 on each velocity. Returns
+/// `[(angular, linear); 2]`.
 #[must_use]
-pub fn lab_request(
+pub fn skid_loads() -> [(Load<f64>, Load<f64>); 2] {
+    [
+        (
+            load(92.0, 35.0, 111.0, 0.5, 0.03),
+            load(16.0, 3.0, 21.0, 0.6, 0.03),
+        ),
+        (
+            load(96.0, 40.0, 137.0, 0.5, 0.03),
+            load(46.0, 17.0, 354.0, 0.6, 0.03),
+        ),
+    ]
+}
+
+/// The tuning request for a robot of `protocol`'s identification with the
+/// given loads `(angular, linear)` and inertia ranges `(yaw, mass)`: at
+/// its period, zero-order-hold observers, noise at most 10 % of the
+/// motors, the smallest certified error.
+#[must_use]
+pub fn request(
     protocol: &IdentificationProtocol,
     (yaw, mass): (InertiaRange<f64>, InertiaRange<f64>),
+    (angular, linear): (Load<f64>, Load<f64>),
 ) -> TuningRequest<f64> {
-    let (angular, linear) = lab_loads();
     TuningRequest {
         period: protocol.period,
         discretization: Discretization::ZeroOrderHold,
