@@ -192,9 +192,17 @@ fn the_certified_row_from_an_identification_run() {
         id.angular.inertia
     );
     let ranges = id.ranges(3.0, 0.01, 0.0).unwrap();
-    // the truth lies in the widened ranges
-    assert!(ranges.0.min <= j && j <= ranges.0.max);
-    assert!(ranges.1.min <= m && m <= ranges.1.max);
+    // the protocol's stated ranges (3σ and 1 % for the slip bias, a margin
+    // chosen from seeds 1-5 of tests/identify.rs) hold the truth on ten
+    // seeds that margin was not chosen on
+    for seed in 6..=15 {
+        let (yaw, mass) = ident.run(seed).unwrap().ranges(3.0, 0.01, 0.0).unwrap();
+        assert!(yaw.min <= j && j <= yaw.max, "seed {seed}: {yaw:?} ∌ {j}");
+        assert!(
+            mass.min <= m && m <= mass.max,
+            "seed {seed}: {mass:?} ∌ {m}"
+        );
+    }
     let tuning = request(&ident, ranges, lab_loads()).tune().unwrap();
     assert!(tuning.certificate.compatible);
     let mut candidates = LabProtocol::paper_candidates();
