@@ -777,6 +777,10 @@ struct Track {
     pending: Option<(f64, f64)>,
     /// evaluations spent locating zeros and extrema
     work: u32,
+    /// rounding bounds of the values and of the antiderivative (see
+    /// [`LOCATE`])
+    noise_f: f64,
+    noise_int: f64,
     /// a peak-only signal whose envelope from here on is below its peak:
     /// nothing later can raise it, so it is no longer followed
     retired: bool,
@@ -789,9 +793,11 @@ struct Track {
 }
 
 impl Track {
-    fn new(s: &Signal, b0: &[f64; 8]) -> Self {
+    fn new(lp: &Loop, s: &Signal, b0: &[f64; 8]) -> Self {
         let f = s.f.at(b0);
         Self {
+            noise_f: lp.rounding(&s.f).0,
+            noise_int: lp.rounding(&s.int).0,
             f,
             df: s.df.at(b0),
             seg_int: s.int.at(b0),
@@ -880,6 +886,12 @@ impl Track {
 /// to the bound, not dropped.
 const NEGLIGIBLE: f64 = 1e-9;
 
+/// A zero or an extremum is located until what its misplacement may add
+/// to a norm is a tenth of the rounding of the values, or of this much of
+/// the norm so far: a few Newton steps more than √ε of the time would take,
+/// for bounds that are tight to 1e-12.
+const LOCATE: f64 = 1e-12;
+
 /// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): retires
 /// the peak-only tracks whose envelope is below their peak (their `sup`
 /// can no longer grow: what `finish` adds for `t_end ≥ t` is at most the
@@ -950,7 +962,7 @@ pub(crate) fn norms<const K: usize>(
     let windowed = dwell.map_or(0, |(_, n)| n.min(K));
     let dwell = dwell.map(|(tau, _)| tau);
     let b0 = lp.basis(0.0);
-    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(&signals[i], &b0));
+    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(lp, &signals[i], &b0));
 
     let (slowest, fastest) = lp.scales();
     let omega = lp.a.omega.max(lp.d.omega);
@@ -1057,30 +1069,25 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
     let mut left = (t0, track.f);
     // a critical point inside: record it, and look for zeros on each side
     if (track.df < 0.0) != (df1 < 0.0) && track.df != 0.0 {
-        let (c, bc) = root(
+        let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
+        let (c, bc, hidden) = root(
             lp,
             &s.df,
             &s.ddf,
             (t0, track.df),
             (t1, df1),
+            tol,
             &mut track.work,
         );
         let fc = s.f.at(&bc);
-        // the peak found, plus what an extremum misplaced by the Newton
-        // distance |f'/f''| may hide (|f'|·δ)
-        let (d1, d2) = (s.df.at(&bc).abs(), s.ddf.at(&bc).abs());
-        let hidden = if d2 > 0.0 {
-            d1 * d1 / d2
-        } else {
-            d1 * (t1 - t0)
-        };
-        track.sup = track.sup.max(fc.abs() + hidden + d1 * 1.5e-8 * t1);
+        // the extremum lies within the final bracket, where `f` differs
+        // from `f(c)` by at most `hidden`
+        track.sup = track.sup.max(fc.abs() + hidden);
         if !s.peak_only {
             zero_between(lp, track, s, left, (c, fc));
         }
-        track.sup = track.sup.max(fc.abs());
-        track.pending = Some((c, fc.abs()));
-        track.tv += (fc - track.seg_f).abs();
+        track.pending = Some((c, fc.abs() + hidden));
+        track.tv += (fc - track.seg_f).abs() + 2.0 * hidden;
         track.seg_f = fc;
         track.segments += 1.0;
         left = (c, fc);
@@ -1097,67 +1104,70 @@ fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64
 /// the zero.
 fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64, f64)) {
     if a.1 != 0.0 && (a.1 < 0.0) != (b.1 < 0.0) {
-        let (_, bz) = root(lp, &s.f, &s.df, a, b, &mut track.work);
+        let tol = 0.1 * track.noise_int.max(LOCATE * track.l1);
+        let (_, bz, lost) = root(lp, &s.f, &s.df, a, b, tol, &mut track.work);
         let int = s.int.at(&bz);
-        // a zero misplaced by the Newton distance δ = |f/f'| lowers the sum
-        // by at most 2(|f|δ + |f'|δ²)
-        let (f, d) = (s.f.at(&bz).abs(), s.df.at(&bz).abs());
-        let lost = if d > 0.0 {
-            4.0 * f * f / d
-        } else {
-            2.0 * f * (b.0 - a.0)
-        };
-        track.l1 += (int - track.seg_int).abs() + lost + 2.0 * f * 1.5e-8 * b.0;
+        // the segments closed at `x` instead of the zero: each side's
+        // integral is off by at most what lies between the two
+        track.l1 += (int - track.seg_int).abs() + 2.0 * lost;
         track.seg_int = int;
         track.segments += 1.0;
     }
 }
 
-/// A root of `m` in `[a, b]` where `m(a) = fa` and `m(b) = fb` have
-/// opposite signs, with the basis at the root: Newton's method on `dm` kept
-/// inside the shrinking bracket, to `√ε` relative. What a misplaced root
-/// costs is added back by the callers.
+/// A root of `m` in `[a, b]`, where `m(a) = fa` and `m(b) = fb` have
+/// opposite signs and `m` is monotone (the grid resolves the signals'
+/// extrema), with the basis at the point `x` returned and the slack
+/// `|m(x)|·w`, `w` the width of the final bracket. The root lies in that
+/// bracket, of which `x` is an end, so on the way from `x` to the root `|m|`
+/// falls from `|m(x)|` to zero: the slack bounds `∫|m|` between the two
+/// (a zero of `f`), or `|f(root) − f(x)|` when `m = f'` (an extremum).
+/// Newton's method inside the bracket, with a bisection whenever two steps
+/// fail to halve it, until the slack is at most `tol`.
+#[allow(clippy::too_many_arguments)]
 fn root(
     lp: &Loop,
     m: &Modal,
     dm: &Modal,
     (a, fa): (f64, f64),
     (b, fb): (f64, f64),
+    tol: f64,
     work: &mut u32,
-) -> (f64, [f64; 8]) {
-    // √ε
-    let tol = 1.490_116_119_384_765_6e-8 * b;
+) -> (f64, [f64; 8], f64) {
     let (mut lo, mut hi) = (a, b);
     let neg_at_lo = fa < 0.0;
+    // the bracket's width two steps back
+    let mut widths = [b - a; 2];
     let mut x = b - fb * (b - a) / (fb - fa);
     if !(x > lo && x < hi) {
         x = 0.5 * (lo + hi);
     }
-    let mut bx = lp.basis(x);
-    for _ in 0..100 {
+    loop {
         *work += 1;
+        let bx = lp.basis(x);
         let f = m.at(&bx);
         if f == 0.0 {
-            break;
+            return (x, bx, 0.0);
         }
         if (f < 0.0) == neg_at_lo {
             lo = x;
         } else {
             hi = x;
         }
+        let slack = f.abs() * (hi - lo);
+        // done, or the bracket is down to a few ulps (or the budget of
+        // evaluations is spent: the slack is still a valid bound)
+        if slack <= tol || hi - lo <= 4.0 * f64::EPSILON * hi || *work > MAX_POINTS {
+            return (x, bx, slack);
+        }
         let d = dm.at(&bx);
         let newton = x - f / d;
-        let next = if d != 0.0 && newton > lo && newton < hi {
+        let stalled = hi - lo > 0.5 * widths[0];
+        widths = [widths[1], hi - lo];
+        x = if d != 0.0 && newton > lo && newton < hi && !stalled {
             newton
         } else {
             0.5 * (lo + hi)
         };
-        let converged = (next - x).abs() <= tol || hi - lo <= tol;
-        x = next;
-        bx = lp.basis(x);
-        if converged {
-            break;
-        }
     }
-    (x, bx)
 }

@@ -32,7 +32,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     }
     let mut k_end = horizon as u64;
     let b0 = lp.basis_at(0);
-    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(&signals[i], &b0));
+    let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(lp, &signals[i], &b0));
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
     let osc = |b: &super::Block, k: u64| {
