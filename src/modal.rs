@@ -764,6 +764,8 @@ const MAX_POINTS: u32 = 4096;
 struct Track {
     f: f64,
     df: f64,
+    /// continuous only: the second derivative
+    ddf: f64,
     /// antiderivative at the start of the current zero-free segment
     seg_int: f64,
     /// value at the start of the current monotone segment
@@ -800,6 +802,7 @@ impl Track {
             noise_int: lp.rounding(&s.int).0,
             f,
             df: s.df.at(b0),
+            ddf: s.ddf.at(b0),
             seg_int: s.int.at(b0),
             seg_f: f,
             l1: 0.0,
@@ -993,9 +996,9 @@ pub(crate) fn norms<const K: usize>(
         }
         next = next.min(t_end);
         let b1 = lp.basis(next);
-        for (track, s) in tracks.iter_mut().zip(signals.iter()) {
+        for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
-                advance(lp, track, s, t, next, &b1);
+                advance(lp, track, s, (t, next), &b1, s.peak_only && i >= windowed);
             }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
@@ -1061,51 +1064,97 @@ pub(crate) fn norms<const K: usize>(
     })
 }
 
+/// A point of a function being located: time, value, derivative.
+#[derive(Debug, Clone, Copy)]
+struct Knot {
+    t: f64,
+    v: f64,
+    d: f64,
+}
+
 /// Processes the grid interval `(t0, t1]` for one signal: zeros, critical
-/// points, running maximum.
-fn advance(lp: &Loop, track: &mut Track, s: &Signal, t0: f64, t1: f64, b1: &[f64; 8]) {
-    let f1 = s.f.at(b1);
-    let df1 = s.df.at(b1);
-    let mut left = (t0, track.f);
+/// points, running maximum. `sup_only`: nothing but the signal's peak is
+/// wanted (no integral, no dwell windows), so an extremum that cannot
+/// raise the peak is not located.
+fn advance(
+    lp: &Loop,
+    track: &mut Track,
+    s: &Signal,
+    (t0, t1): (f64, f64),
+    b1: &[f64; 8],
+    sup_only: bool,
+) {
+    let (f1, df1, ddf1) = (s.f.at(b1), s.df.at(b1), s.ddf.at(b1));
+    let (f0, df0, ddf0) = (track.f, track.df, track.ddf);
+    let mut left = Knot {
+        t: t0,
+        v: f0,
+        d: df0,
+    };
     // a critical point inside: record it, and look for zeros on each side
-    if (track.df < 0.0) != (df1 < 0.0) && track.df != 0.0 {
+    let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
+    let skip = turns && sup_only && {
+        // `f'` monotone between the grid points (`f''` of one sign at both
+        // ends, as it must be at an extremum the grid resolves): `f` lies
+        // within the tangents at the ends, whose crossing bounds its peak
+        let x = (f1 - f0 + df0 * t0 - df1 * t1) / (df0 - df1);
+        let peak = f0 + df0 * (x - t0);
+        let curved = (ddf0 < 0.0) == (df0 > 0.0) && (ddf1 < 0.0) == (df0 > 0.0);
+        curved && x >= t0 && x <= t1 && peak.abs() + track.noise_f <= 0.999 * track.sup
+    };
+    if turns && !skip {
         let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
-        let (c, bc, hidden) = root(
-            lp,
-            &s.df,
-            &s.ddf,
-            (t0, track.df),
-            (t1, df1),
-            tol,
-            &mut track.work,
+        let ends = (
+            Knot {
+                t: t0,
+                v: df0,
+                d: ddf0,
+            },
+            Knot {
+                t: t1,
+                v: df1,
+                d: ddf1,
+            },
         );
+        let (c, bc, hidden) = root(lp, &s.df, &s.ddf, ends, tol, &mut track.work);
         let fc = s.f.at(&bc);
         // the extremum lies within the final bracket, where `f` differs
         // from `f(c)` by at most `hidden`
         track.sup = track.sup.max(fc.abs() + hidden);
+        let knot = Knot {
+            t: c,
+            v: fc,
+            d: s.df.at(&bc),
+        };
         if !s.peak_only {
-            zero_between(lp, track, s, left, (c, fc));
+            zero_between(lp, track, s, left, knot);
         }
         track.pending = Some((c, fc.abs() + hidden));
         track.tv += (fc - track.seg_f).abs() + 2.0 * hidden;
         track.seg_f = fc;
         track.segments += 1.0;
-        left = (c, fc);
+        left = knot;
     }
     if !s.peak_only {
-        zero_between(lp, track, s, left, (t1, f1));
+        let right = Knot {
+            t: t1,
+            v: f1,
+            d: df1,
+        };
+        zero_between(lp, track, s, left, right);
     }
     track.f = f1;
     track.df = df1;
+    track.ddf = ddf1;
     track.sup = track.sup.max(f1.abs());
 }
 
 /// If `f` changes sign between `a` and `b`, closes the zero-free segment at
 /// the zero.
-fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64, f64)) {
-    if a.1 != 0.0 && (a.1 < 0.0) != (b.1 < 0.0) {
+fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: Knot, b: Knot) {
+    if a.v != 0.0 && (a.v < 0.0) != (b.v < 0.0) {
         let tol = 0.1 * track.noise_int.max(LOCATE * track.l1);
-        let (_, bz, lost) = root(lp, &s.f, &s.df, a, b, tol, &mut track.work);
+        let (_, bz, lost) = root(lp, &s.f, &s.df, (a, b), tol, &mut track.work);
         let int = s.int.at(&bz);
         // the segments closed at `x` instead of the zero: each side's
         // integral is off by at most what lies between the two
@@ -1115,30 +1164,73 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (f64, f64), b: (f64
     }
 }
 
-/// A root of `m` in `[a, b]`, where `m(a) = fa` and `m(b) = fb` have
-/// opposite signs and `m` is monotone (the grid resolves the signals'
-/// extrema), with the basis at the point `x` returned and the slack
-/// `|m(x)|·w`, `w` the width of the final bracket. The root lies in that
-/// bracket, of which `x` is an end, so on the way from `x` to the root `|m|`
-/// falls from `|m(x)|` to zero: the slack bounds `∫|m|` between the two
-/// (a zero of `f`), or `|f(root) − f(x)|` when `m = f'` (an extremum).
-/// Newton's method inside the bracket, with a bisection whenever two steps
-/// fail to halve it, until the slack is at most `tol`.
-#[allow(clippy::too_many_arguments)]
+/// The root in `(a.t, b.t)` of the cubic through the knots `a`, `b` (values
+/// and derivatives), from the secant by a few guarded Newton steps: a start
+/// within `O(w⁴)` of the function's own root.
+fn hermite(a: Knot, b: Knot) -> f64 {
+    let w = b.t - a.t;
+    let (va, vb, ma, mb) = (a.v, b.v, a.d * w, b.d * w);
+    let p = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * va
+            + (s3 - 2.0 * s2 + s) * ma
+            + (3.0 * s2 - 2.0 * s3) * vb
+            + (s3 - s2) * mb
+    };
+    let dp = |s: f64| {
+        let s2 = s * s;
+        6.0 * (s2 - s) * (va - vb) + (3.0 * s2 - 4.0 * s + 1.0) * ma + (3.0 * s2 - 2.0 * s) * mb
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let mut s = va / (va - vb);
+    if !(s > 0.0 && s < 1.0) {
+        s = 0.5;
+    }
+    for _ in 0..4 {
+        let v = p(s);
+        if (v < 0.0) == (va < 0.0) {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let next = s - v / dp(s);
+        s = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    a.t + s * w
+}
+
+/// A root of `m` between the knots `a`, `b` (values of opposite signs,
+/// `m` monotone between them: the grid resolves the signals' extrema),
+/// with the basis at the point `x` returned and the slack `|m(x)|·w`, `w`
+/// the width of the final bracket. The root lies in that bracket, of which
+/// `x` is an end, so on the way from `x` to the root `|m|` falls from
+/// `|m(x)|` to zero: the slack bounds `∫|m|` between the two (a zero of
+/// `f`), or `|f(root) − f(x)|` when `m = f'` (an extremum).
+///
+/// From the root of the cubic through the knots, Newton's method aimed a
+/// little past the root (by twice its own error estimate, from the secant
+/// of `m'`), so that the next point closes the bracket; a bisection
+/// whenever two steps fail to halve it; until the slack is at most `tol`.
+/// Usually two evaluations.
 fn root(
     lp: &Loop,
     m: &Modal,
     dm: &Modal,
-    (a, fa): (f64, f64),
-    (b, fb): (f64, f64),
+    (a, b): (Knot, Knot),
     tol: f64,
     work: &mut u32,
 ) -> (f64, [f64; 8], f64) {
-    let (mut lo, mut hi) = (a, b);
-    let neg_at_lo = fa < 0.0;
-    // the bracket's width two steps back
-    let mut widths = [b - a; 2];
-    let mut x = b - fb * (b - a) / (fb - fa);
+    let (mut lo, mut hi) = (a.t, b.t);
+    let neg_at_lo = a.v < 0.0;
+    // the bracket's widths one and two steps back
+    let mut widths = [f64::INFINITY; 2];
+    // the last point's `(t, m')`, for the secant of `m'`
+    let mut last = (b.t, b.d);
+    let mut x = hermite(a, b);
     if !(x > lo && x < hi) {
         x = 0.5 * (lo + hi);
     }
@@ -1161,7 +1253,17 @@ fn root(
             return (x, bx, slack);
         }
         let d = dm.at(&bx);
-        let newton = x - f / d;
+        let step = -f / d;
+        // Newton's error is about |m''/(2m')|·step²
+        let curvature = ((d - last.1) / (x - last.0)).abs();
+        last = (x, d);
+        let error = 0.5 * curvature / d.abs() * step * step;
+        let past = if error <= 0.1 * step.abs() {
+            step.signum() * (2.0 * error + 8.0 * f64::EPSILON * x.abs())
+        } else {
+            0.0
+        };
+        let newton = x + step + past;
         let stalled = hi - lo > 0.5 * widths[0];
         widths = [widths[1], hi - lo];
         x = if d != 0.0 && newton > lo && newton < hi && !stalled {
