@@ -273,6 +273,9 @@ pub(crate) struct Loop {
     decoupled: Option<(M2, M2)>,
     /// rounding budget per unit term size
     budget: f64,
+    /// the diagonal similarity `S` (powers of two) that balances each block:
+    /// the loop is held as `S⁻¹ Φ S`, a signal `c Mᵗ s₀` as `(c S)·(S⁻¹ s₀)`
+    scale: V4,
 }
 
 /// What a [`Loop`] may occupy. Loops are built, checked and moved by value
@@ -293,6 +296,21 @@ impl Loop {
         if !all.into_iter().all(|v| v.is_finite()) {
             return None;
         }
+        // balanced blocks: off-diagonal entries of about equal size, by an
+        // exact similarity (eigenvalues to the same bits: the trace and
+        // the off-diagonal product are unchanged), so that neither the
+        // decoupling nor the rounding budgets pay for a badly scaled
+        // state (an observer's `η` of 10⁶ against its `1/b` of 5, say)
+        let (sa, sd) = (balance(a), balance(d));
+        let scale = V4::new(1.0, sa, 1.0, sd);
+        let a = &M2::new(a[(0, 0)], a[(0, 1)] * sa, a[(1, 0)] / sa, a[(1, 1)]);
+        let d = &M2::new(d[(0, 0)], d[(0, 1)] * sd, d[(1, 0)] / sd, d[(1, 1)]);
+        let c = &M2::new(
+            c[(0, 0)],
+            c[(0, 1)] * sd,
+            c[(1, 0)] / sa,
+            c[(1, 1)] * sd / sa,
+        );
         let (ba, bd) = (Block::new(a, time), Block::new(d, time));
         if !(ba.rate > 0.0 && bd.rate > 0.0) {
             return None;
@@ -345,6 +363,7 @@ impl Loop {
                 }),
             budget: KAPPA * f64::EPSILON * cond,
             decoupled: decoupling(&ba, &bd, a, c, d),
+            scale,
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
@@ -467,6 +486,9 @@ impl Loop {
     /// `c·Mᵗ·s₀` with its derivatives and antiderivative. The rounding
     /// bounds of each derived row are those of `|c|·|map|`.
     pub(crate) fn signal(&self, c: &R4, s0: &V4) -> Signal {
+        // in the balanced coordinates (exact: powers of two)
+        let c = &c.component_mul(&self.scale.transpose());
+        let s0 = &s0.component_div(&self.scale);
         let (ca, sa) = (c.abs(), s0.abs());
         let dc = c * self.up;
         let dca = ca * self.up.abs();
@@ -715,6 +737,27 @@ fn sylvester(a: &M2, b: &M2, c: &M2) -> Option<(M2, f64)> {
     let rhs = V4::new(c[(0, 0)], c[(1, 0)], c[(0, 1)], c[(1, 1)]);
     let v = k.lu().solve(&rhs)?;
     Some((M2::new(v[0], v[2], v[1], v[3]), cond))
+}
+
+/// The power of two `s` nearest `√|m₁₀/m₀₁|` (within `2^±60`, one when
+/// either is zero): `diag(1, s)⁻¹ m diag(1, s)` has off-diagonal entries of
+/// about equal size.
+fn balance(m: &M2) -> f64 {
+    let (q, r) = (m[(0, 1)].abs(), m[(1, 0)].abs());
+    if q == 0.0 || r == 0.0 {
+        return 1.0;
+    }
+    let target = r / q;
+    let (mut s, mut k) = (1.0_f64, 0);
+    while s * s < 0.5 * target && k < 60 {
+        s *= 2.0;
+        k += 1;
+    }
+    while s * s > 2.0 * target && k > -60 {
+        s *= 0.5;
+        k -= 1;
+    }
+    s
 }
 
 /// `[[a, b], [0, c]]` from 2×2 blocks.

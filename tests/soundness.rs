@@ -689,8 +689,10 @@ proptest! {
 /// above the crate's bound (by 1.7e-9 and 1.1e-11 relative): against an
 /// independent 40-digit evaluation (mpmath: the eigen-decomposition of `Φ`
 /// at 40 digits, the critical point of `e(t)` by bisection), the bounds
-/// are above the truth and within 1e-12 of it; it was the reference that
-/// was off.
+/// are above the truth and within 2e-12 of it (their rounding budgets:
+/// 0.7e-12 in the coupled form, 1.1e-12 in the decoupled one the second
+/// loop takes once its blocks are balanced); it was the reference that was
+/// off.
 #[test]
 fn peaks_against_forty_digits() {
     for ([b, kp, ki, l, eta], truth) in [
@@ -718,7 +720,7 @@ fn peaks_against_forty_digits() {
         let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
         let sup = lp.ultimate_bounds(&VARIATION).unwrap().tracking;
         assert!(
-            sup >= truth && sup <= truth * (1.0 + 1e-12),
+            sup >= truth && sup <= truth * (1.0 + 2e-12),
             "{sup:e} vs {truth:e}"
         );
     }
