@@ -194,7 +194,12 @@ pub(crate) struct Modal {
 
 impl Modal {
     pub(crate) fn at(&self, b: &[f64; 8]) -> f64 {
-        self.k.iter().zip(b).map(|(k, b)| k * b).sum()
+        // four independent sums (the compiler may pair them in vector
+        // registers); any order is within the rounding budget
+        let k = &self.k;
+        let lo = (k[0] * b[0] + k[4] * b[4]) + (k[2] * b[2] + k[6] * b[6]);
+        let hi = (k[1] * b[1] + k[5] * b[5]) + (k[3] * b[3] + k[7] * b[7]);
+        lo + hi
     }
 
     /// `Σ |kᵢ|·sᵢ` and `Σ kaᵢ·sᵢ` for per-function sizes `s`.
@@ -807,8 +812,6 @@ const MAX_POINTS: u32 = 4096;
 struct Track {
     f: f64,
     df: f64,
-    /// continuous only: the second derivative
-    ddf: f64,
     /// antiderivative at the start of the current zero-free segment
     seg_int: f64,
     /// value at the start of the current monotone segment
@@ -845,7 +848,6 @@ impl Track {
             noise_int: lp.rounding(&s.int).0,
             f,
             df: s.df.at(b0),
-            ddf: s.ddf.at(b0),
             seg_int: s.int.at(b0),
             seg_f: f,
             l1: 0.0,
@@ -861,6 +863,27 @@ impl Track {
             l1_mark: 0.0,
             tv_mark: 0.0,
         }
+    }
+
+    /// Whether the extremum between the grid points `t0` (this track's
+    /// last point, second derivative `ddf0` there) and `t1` (value,
+    /// derivative and second derivative there; sampled: forward
+    /// differences) stays below the peak found.
+    /// With `f'` monotone between them (`f''` of the extremum's sign at
+    /// both ends, as at an extremum the grid resolves) `f` lies within the
+    /// tangents at the ends (sampled: the lines of the end differences),
+    /// whose crossing bounds the extremum.
+    fn below_peak(
+        &self,
+        (t0, t1): (f64, f64),
+        ddf0: f64,
+        (f1, df1, ddf1): (f64, f64, f64),
+    ) -> bool {
+        let (f0, df0) = (self.f, self.df);
+        let x = (f1 - f0 + df0 * t0 - df1 * t1) / (df0 - df1);
+        let peak = f0 + df0 * (x - t0);
+        let curved = (ddf0 < 0.0) == (df0 > 0.0) && (ddf1 < 0.0) == (df0 > 0.0);
+        curved && x >= t0 && x <= t1 && peak.abs() + self.noise_f <= 0.999 * self.sup
     }
 
     fn split(&mut self, s: &Signal, b: &[f64; 8]) {
@@ -1025,6 +1048,7 @@ pub(crate) fn norms<const K: usize>(
     let mut t = 0.0;
     let mut points: u32 = 0;
     let mut look = next_look(0.0, slowest);
+    let mut b0 = b0;
     while t < t_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -1041,7 +1065,14 @@ pub(crate) fn norms<const K: usize>(
         let b1 = lp.basis(next);
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
-                advance(lp, track, s, (t, next), &b1, s.peak_only && i >= windowed);
+                advance(
+                    lp,
+                    track,
+                    s,
+                    (t, next),
+                    (&b0, &b1),
+                    s.peak_only && i >= windowed,
+                );
             }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
@@ -1081,6 +1112,7 @@ pub(crate) fn norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         t = next;
+        b0 = b1;
         if t >= look && t < t_end {
             look = next_look(t, slowest);
             let tails = lp.tails(t);
@@ -1124,11 +1156,11 @@ fn advance(
     track: &mut Track,
     s: &Signal,
     (t0, t1): (f64, f64),
-    b1: &[f64; 8],
+    (b0, b1): (&[f64; 8], &[f64; 8]),
     sup_only: bool,
 ) {
-    let (f1, df1, ddf1) = (s.f.at(b1), s.df.at(b1), s.ddf.at(b1));
-    let (f0, df0, ddf0) = (track.f, track.df, track.ddf);
+    let (f1, df1) = (s.f.at(b1), s.df.at(b1));
+    let (f0, df0) = (track.f, track.df);
     let mut left = Knot {
         t: t0,
         v: f0,
@@ -1136,16 +1168,12 @@ fn advance(
     };
     // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
-    let skip = turns && sup_only && {
-        // `f'` monotone between the grid points (`f''` of one sign at both
-        // ends, as it must be at an extremum the grid resolves): `f` lies
-        // within the tangents at the ends, whose crossing bounds its peak
-        let x = (f1 - f0 + df0 * t0 - df1 * t1) / (df0 - df1);
-        let peak = f0 + df0 * (x - t0);
-        let curved = (ddf0 < 0.0) == (df0 > 0.0) && (ddf1 < 0.0) == (df0 > 0.0);
-        curved && x >= t0 && x <= t1 && peak.abs() + track.noise_f <= 0.999 * track.sup
+    let (ddf0, ddf1) = if turns {
+        (s.ddf.at(b0), s.ddf.at(b1))
+    } else {
+        (0.0, 0.0)
     };
-    if turns && !skip {
+    if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
         let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
         let ends = (
             Knot {
@@ -1188,7 +1216,6 @@ fn advance(
     }
     track.f = f1;
     track.df = df1;
-    track.ddf = ddf1;
     track.sup = track.sup.max(f1.abs());
 }
 

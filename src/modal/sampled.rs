@@ -31,7 +31,7 @@ pub(crate) fn sequence_norms<const K: usize>(
         return None;
     }
     let mut k_end = horizon as u64;
-    let b0 = lp.basis_at(0);
+    let mut b0 = lp.basis_at(0);
     let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(lp, &signals[i], &b0));
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
@@ -65,9 +65,16 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         next = next.min(k_end);
         let b1 = lp.basis_at(next);
-        for (track, s) in tracks.iter_mut().zip(signals.iter()) {
+        for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
-                advance(lp, track, s, k, next, &b1);
+                advance(
+                    lp,
+                    track,
+                    s,
+                    (k, next),
+                    (&b0, &b1),
+                    s.peak_only && i >= windowed,
+                );
             }
         }
         if let (true, Some(n)) = (windows_open, dwell) {
@@ -108,6 +115,7 @@ pub(crate) fn sequence_norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         k = next;
+        b0 = b1;
         if k as f64 >= look && k < k_end {
             look = next_look(k as f64, slow_rate);
             let tails = lp.tails(k as f64);
@@ -135,14 +143,26 @@ pub(crate) fn sequence_norms<const K: usize>(
     }))
 }
 
-/// The grid interval `(k0, k1]` for one signal.
-fn advance(lp: &Loop, track: &mut Track, s: &Signal, k0: u64, k1: u64, b1: &[f64; 8]) {
-    let f1 = s.f.at(b1);
-    let df1 = s.df.at(b1);
+/// The grid interval `(k0, k1]` for one signal; `sup_only` as in the
+/// continuous case.
+fn advance(
+    lp: &Loop,
+    track: &mut Track,
+    s: &Signal,
+    (k0, k1): (u64, u64),
+    (b0, b1): (&[f64; 8], &[f64; 8]),
+    sup_only: bool,
+) {
+    let (f1, df1) = (s.f.at(b1), s.df.at(b1));
     let mut left = (k0, track.f);
     // the forward difference changes sign: hⱼ at the first such j is an
-    // extremum
-    if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 {
+    // extremum (unless it cannot raise the peak, when only that is wanted)
+    let ends = (k0 as f64, k1 as f64);
+    let below = || {
+        let (ddf0, ddf1) = (s.ddf.at(b0), s.ddf.at(b1));
+        track.below_peak(ends, ddf0, (f1, df1, ddf1))
+    };
+    if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 && !(sup_only && below()) {
         let j = first_change(
             lp,
             &s.df,
