@@ -519,6 +519,82 @@ impl Loop {
         (m.size(&sup), m.size(&sum))
     }
 
+    /// The slow block, when this is a decoupled continuous loop whose
+    /// slow block is an oscillating pair.
+    fn ring(&self) -> Option<Ring> {
+        if self.time != Time::Continuous || self.decoupled.is_none() {
+            return None;
+        }
+        let (slow, at, other) = if self.a.rate <= self.d.rate {
+            (&self.a, 0, 2)
+        } else {
+            (&self.d, 2, 0)
+        };
+        let z = slow.nodes[0];
+        (z.im != 0.0 && z.re < 0.0).then(|| Ring {
+            at,
+            other,
+            sigma: z.re,
+            omega: z.im.abs(),
+        })
+    }
+
+    /// What `m` may add from `t` on (`tails` the envelopes there): the
+    /// envelopes' bounds, or, when they are looser, those of [`Ring`]: the
+    /// slow pair's part in closed form plus the envelopes of the other
+    /// block's part.
+    fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8]) -> Rest {
+        let (sup, l1) = Loop::envelope(m, tails);
+        let plain = Rest {
+            sup,
+            l1,
+            loose: l1,
+            loose_sup: sup,
+            fast: (sup, l1),
+            wave: None,
+        };
+        let Some(ring) = self.ring() else {
+            return plain;
+        };
+        let o = ring.other;
+        let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].0;
+        let fast_sup = part(o) + part(o + 1);
+        let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].1;
+        let fast_l1 = part(o) + part(o + 1);
+        let wave = ring.wave(m);
+        let (s_sup, s_l1, err) = (
+            ring.sup_from(wave, t),
+            ring.l1_from(wave, t),
+            ring.err(wave, t),
+        );
+        let split = Rest {
+            sup: s_sup + fast_sup + err,
+            l1: s_l1 + fast_l1 + err / -ring.sigma,
+            loose: 2.0 * fast_l1 + 2.0 * err / -ring.sigma,
+            loose_sup: fast_sup + 2.0 * err,
+            fast: (fast_sup, fast_l1),
+            wave: Some(wave),
+        };
+        if !(split.sup.is_finite() && split.l1.is_finite()) {
+            return plain;
+        }
+        Rest {
+            sup: plain.sup.min(split.sup),
+            l1: plain.l1.min(split.l1),
+            loose: if split.l1 < plain.l1 {
+                split.loose
+            } else {
+                plain.loose
+            },
+            loose_sup: if split.sup < plain.sup {
+                split.loose_sup
+            } else {
+                plain.loose_sup
+            },
+            ..split
+        }
+    }
+
     /// `(sup, sum)` from `t` on of each of the eight functions: the least
     /// over several valid envelopes `K·tⁿ/n!·e^{−at}` (or `K·C(k, n)·ρ^{k−n}`).
     /// The coupling functions have, besides the plain convolution of the
@@ -601,6 +677,104 @@ impl Loop {
         let slow = self.a.rate.min(self.d.rate);
         let fast = self.a.size.max(self.d.size);
         (slow, fast)
+    }
+}
+
+/// What a signal may add from some time `t` on, past the end of the walk.
+#[derive(Debug, Clone, Copy)]
+struct Rest {
+    /// bounds on `sup |f|` and on `∫|f|` (or `Σ|f|`) over `[t, ∞)`
+    sup: f64,
+    l1: f64,
+    /// how far `l1` and `sup` may lie above the truth
+    loose: f64,
+    loose_sup: f64,
+    /// the fast block's part, `(sup, ∫)`, when the slow one is a [`Ring`]
+    fast: (f64, f64),
+    /// the slow part's `(R, φ)` when it is a [`Ring`]
+    wave: Option<(f64, f64)>,
+}
+
+/// The slow block of a decoupled continuous loop when it is an oscillating
+/// pair `σ ± iω`. A signal's part there, `e^{σt}(k₀ cos ωt + k₁ sin(ωt)/ω)
+/// = R e^{σt} cos(ωt − φ)`, repeats every half period `π/ω` scaled by `−q`,
+/// `q = e^{σπ/ω}`: its zeros and extrema are known, its norms from any
+/// time on are closed forms, and the walk need not follow its ringing once
+/// the other block's part has died out.
+#[derive(Debug, Clone, Copy)]
+struct Ring {
+    /// index of the slow block's first function (0 or 2), of the other's
+    at: usize,
+    other: usize,
+    sigma: f64,
+    omega: f64,
+}
+
+impl Ring {
+    /// `(R, φ)` of the slow part of `m`.
+    fn wave(&self, m: &Modal) -> (f64, f64) {
+        let (a, b) = (m.k[self.at], m.k[self.at + 1] / self.omega);
+        (cx::hypot(a, b), cx::atan2(b, a))
+    }
+
+    /// `|R e^{σt} cos(ωt − φ)|`.
+    fn at(&self, (r, phi): (f64, f64), t: f64) -> f64 {
+        (r * exp(self.sigma * t) * cx::sin_cos(self.omega * t - phi).1).abs()
+    }
+
+    /// The first time `≥ t` where `ωx − φ = θ + nπ` for an integer `n`.
+    fn next(&self, phi: f64, theta: f64, t: f64) -> f64 {
+        let pi = core::f64::consts::PI;
+        let n = cx::ceil((self.omega * t - phi - theta) / pi);
+        ((phi + theta + n * pi) / self.omega).max(t)
+    }
+
+    /// `sup_{x≥t}` of the slow part: at `t` or at the first extremum after
+    /// it (`tan(ωx − φ) = σ/ω`), beyond which the extrema shrink by `q`.
+    fn sup_from(&self, wave: (f64, f64), t: f64) -> f64 {
+        let psi = cx::atan2(self.sigma, self.omega);
+        let e = self.next(wave.1, psi, t);
+        self.at(wave, t).max(self.at(wave, e))
+    }
+
+    /// `∫_t^∞` of the slow part's magnitude: to its first zero `z₀ ≥ t` by
+    /// the antiderivative `G = R e^{σx}(σ cos + ω sin)(ωx − φ)/(σ² + ω²)`,
+    /// then half periods of `R ω e^{σ z₀}(1 + q)/(σ² + ω²)` times `qⁿ`.
+    fn l1_from(&self, (r, phi): (f64, f64), t: f64) -> f64 {
+        let (s, w) = (self.sigma, self.omega);
+        let c2 = s * s + w * w;
+        let g = |x: f64| {
+            let (sin, cos) = cx::sin_cos(w * x - phi);
+            r * exp(s * x) * (s * cos + w * sin) / c2
+        };
+        let z = self.next(phi, 0.5 * core::f64::consts::PI, t);
+        let h = s * core::f64::consts::PI / w;
+        let q = exp(h);
+        (g(z) - g(t)).abs() + r * w * exp(s * z) * (1.0 + q) / (c2 * -cx::exp_m1(h))
+    }
+
+    /// The closed forms' own rounding, relative to `R e^{σt}` (the phase
+    /// `ωt` carries `ε·ωt`).
+    fn err(&self, (r, _): (f64, f64), t: f64) -> f64 {
+        256.0 * f64::EPSILON * (2.0 + self.omega * t) * r * exp(self.sigma * t)
+    }
+
+    /// `Σ` over the windows `[x₀ + jτ, x₀ + (j+1)τ]`, `j ≥ 0`, of the slow
+    /// part's peak in each: at the window's start or at its first extremum
+    /// (the later ones are smaller), or at its end; 64 windows one by one,
+    /// the rest bounded by `R e^{σx}` at their starts (a geometric sum).
+    fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
+        let psi = cx::atan2(self.sigma, self.omega);
+        let mut sum = 0.0;
+        let mut x = x0;
+        for _ in 0..64 {
+            let e = self.next(wave.1, psi, x);
+            let end = if e <= x + tau { e } else { x + tau };
+            sum += self.at(wave, x).max(self.at(wave, end));
+            x += tau;
+        }
+        sum + wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
+            + self.err(wave, x0) * 64.0
     }
 }
 
@@ -898,21 +1072,23 @@ impl Track {
         self.tv_mark = self.tv;
     }
 
-    /// Adds the rounding budgets, the tail past `end` and the windows not
-    /// evaluated one by one.
+    /// Adds the rounding budgets, the rest past `t_end` and the windows not
+    /// evaluated one by one (`windows_open`: from the window that starts
+    /// at `next_window` on).
     #[allow(clippy::too_many_arguments)]
     fn finish(
         &self,
         lp: &Loop,
         s: &Signal,
-        last_int: f64,
+        (t_end, last_int): (f64, f64),
         tails: &[(f64, f64); 8],
         dwell: Option<f64>,
         windowed: bool,
-        windows_open: bool,
+        (windows_open, next_window): (bool, f64),
     ) -> Norms {
-        let (env_f, tail_f) = Loop::envelope(&s.f, tails);
-        let (_, tail_df) = Loop::envelope(&s.df, tails);
+        let rf = lp.rest(&s.f, t_end, tails);
+        let rd = lp.rest(&s.df, t_end, tails);
+        let (env_f, tail_f, tail_df) = (rf.sup, rf.l1, rd.l1);
         let (r_f, r_f1) = lp.rounding(&s.f);
         let (_, r_df1) = lp.rounding(&s.df);
         let (r_int, _) = lp.rounding(&s.int);
@@ -924,11 +1100,18 @@ impl Track {
         let windows = match dwell {
             _ if !windowed => 0.0,
             Some(tau) if windows_open => {
+                // the window under way peaks before `t_end` or after; each
+                // later one at most at its mean plus its variation, or, for
+                // a ring, at its closed-form peak plus the fast part's
+                let plain = tail_f / tau + tail_df;
+                let later = match (lp.ring(), rf.wave) {
+                    (Some(ring), Some(wave)) => plain
+                        .min(ring.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1),
+                    _ => plain,
+                };
                 self.windows
-                    + self.window_max
-                    + env_f
-                    + tail_f / tau
-                    + tail_df
+                    + self.window_max.max(env_f)
+                    + later
                     + (self.windows_seen + 2.0) * r_f
                     + l1_err / tau
                     + tv_err
@@ -967,22 +1150,25 @@ const LOCATE: f64 = 1e-12;
 /// envelope at `t`), and tells whether every track is done, that is, what
 /// the envelopes add past `t` to each norm is at most [`NEGLIGIBLE`] of it
 /// (the walk may then end at `t`, `finish` adding the envelopes from `t`).
+#[allow(clippy::too_many_arguments)]
 fn retire<const K: usize>(
+    lp: &Loop,
     tracks: &mut [Track; K],
     signals: &[Signal; K],
-    b: &[f64; 8],
+    (t, b): (f64, &[f64; 8]),
     tails: &[(f64, f64); 8],
     windowed: usize,
     dwell: Option<f64>,
+    windows_open: bool,
 ) -> bool {
     let mut done = true;
     for (i, (track, s)) in tracks.iter_mut().zip(signals).enumerate() {
         if track.retired {
             continue;
         }
-        let (env_f, tail_f) = Loop::envelope(&s.f, tails);
+        let rf = lp.rest(&s.f, t, tails);
         if s.peak_only && i >= windowed {
-            if env_f <= track.sup {
+            if rf.sup <= track.sup {
                 track.retired = true;
             } else {
                 done = false;
@@ -990,13 +1176,20 @@ fn retire<const K: usize>(
             continue;
         }
         let l1 = track.l1 + (s.int.at(b) - track.seg_int).abs();
-        let mut fine = env_f <= track.sup && (s.peak_only || tail_f <= NEGLIGIBLE * l1);
+        let sup_fine = rf.sup <= track.sup || rf.loose_sup <= NEGLIGIBLE * track.sup;
+        let mut fine = sup_fine && (s.peak_only || rf.loose <= NEGLIGIBLE * l1);
         if let (true, Some(tau)) = (i < windowed, dwell) {
-            let (_, tail_df) = Loop::envelope(&s.df, tails);
+            let rd = lp.rest(&s.df, t, tails);
             let tv = track.tv + (track.f - track.seg_f).abs();
+            // what `finish` would add to the windows beyond their truth
+            let loose = match (windows_open, rf.wave) {
+                (false, _) => rf.loose / tau + rd.loose,
+                (true, Some(_)) => rf.loose_sup + rf.fast.1 / tau + rd.fast.1,
+                (true, None) => rf.sup + rf.l1 / tau + rd.l1,
+            };
             fine = fine
-                && tail_df <= NEGLIGIBLE * tv
-                && env_f + tail_f / tau + tail_df <= NEGLIGIBLE * track.windows;
+                && rd.loose <= NEGLIGIBLE * tv
+                && loose <= NEGLIGIBLE * (track.windows + track.window_max);
         }
         done = done && fine;
     }
@@ -1116,7 +1309,17 @@ pub(crate) fn norms<const K: usize>(
         if t >= look && t < t_end {
             look = next_look(t, slowest);
             let tails = lp.tails(t);
-            if retire(&mut tracks, signals, &b1, &tails, windowed, dwell) {
+            let at = (t, &b1);
+            if retire(
+                lp,
+                &mut tracks,
+                signals,
+                at,
+                &tails,
+                windowed,
+                dwell,
+                windows_open,
+            ) {
                 t_end = t;
                 break;
             }
@@ -1130,11 +1333,14 @@ pub(crate) fn norms<const K: usize>(
         tracks[i].finish(
             lp,
             s,
-            s.int.at(&b_end),
+            (t_end, s.int.at(&b_end)),
             &tails,
             dwell,
             i < windowed,
-            windows_open,
+            (
+                windows_open,
+                dwell.map_or(0.0, |tau| tau * f64::from(next_k)),
+            ),
         )
     })
 }

@@ -725,3 +725,93 @@ fn peaks_against_forty_digits() {
         );
     }
 }
+
+/// `Σ_k max_{[kτ, (k+1)τ]} |h|` for each row, from samples every `dt` up
+/// to `t_end`: lower bounds of the truth (each window's peak is at least
+/// its largest sample).
+fn window_reference<const K: usize>(
+    phi: &Matrix4<f64>,
+    rows: &[RowVector4<f64>; K],
+    s0: &Vector4<f64>,
+    tau: f64,
+    (t_end, dt): (f64, f64),
+) -> [f64; K] {
+    let step = arr(&(phi * dt).exp());
+    let c: [[f64; 4]; K] = rows.map(|r| [r[0], r[1], r[2], r[3]]);
+    let mut s = [s0[0], s0[1], s0[2], s0[3]];
+    let (mut sums, mut peaks) = ([0.0; K], [0.0_f64; K]);
+    let mut window = 0;
+    let n = (t_end / dt).ceil() as usize;
+    for i in 0..=n {
+        let w = (i as f64 * dt / tau).floor() as usize;
+        if w != window {
+            for k in 0..K {
+                sums[k] += peaks[k];
+                peaks[k] = 0.0;
+            }
+            window = w;
+        }
+        for k in 0..K {
+            peaks[k] = peaks[k].max(dot(&c[k], &s).abs());
+        }
+        s = mul(&step, &s);
+    }
+    core::array::from_fn(|k| sums[k] + peaks[k])
+}
+
+/// A slow, lightly damped controller (`ζ = 0.1`) under a fast observer:
+/// once the observer's part has died out, the walk stops and the
+/// controller's ringing is summed in closed form (its zeros and extrema
+/// repeat every half period). Its integrals, peaks and dwell-window sums
+/// against the quadrature and against window maxima of a propagation
+/// sampled 400 times per period: within 1e-4 (integrals, peaks) and 1e-3
+/// (windows: a sample misses a window's peak by up to `(ωdt)²/2` of it)
+/// above, never below.
+#[test]
+fn ringing_slow_blocks_in_closed_form() {
+    use nalgebra::Matrix2;
+    for (wc, zc, wo, zo) in [
+        (1.0, 0.1, 50.0, 0.7),
+        (0.3, 0.15, 40.0, 1.5),
+        (2.0, 0.1, 300.0, 0.3),
+    ] {
+        let b = 1.0;
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let name = format!("{wc} {zc} {wo} {zo}");
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
+        #[rustfmt::skip]
+        let phi = Matrix4::new(
+            0.0,     1.0,     0.0, 0.0,
+            -ki / b, -kp / b, 0.0, -1.0 / b,
+            0.0,     0.0,     -l,  1.0 / b,
+            0.0,     0.0,     -eta, 0.0,
+        );
+        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = [
+            RowVector4::new(0.0, 0.0, 0.0, 1.0),
+            RowVector4::new(0.0, 1.0, 0.0, 0.0),
+            RowVector4::new(ki, kp, 0.0, 1.0),
+        ];
+        let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
+        let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
+        let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
+        let pairs = rows.map(|r| (r, input));
+        let t_end = 40.0 / (zc * wc);
+        let dt = 2.0 * std::f64::consts::PI / (400.0 * wo.max(wc));
+        // windows longer than the whole response, and 20 s long (the walk's
+        // 48 windows then outlast the ringing)
+        for tau in [2.0 * t_end, 20.0] {
+            let got = ClosedLoop::block_norms([a1, a2, a3], false, &pairs, Some((tau, 3))).unwrap();
+            let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
+            for (g, w) in got.iter().zip(want) {
+                let ratio = g[2] / w;
+                assert!(
+                    (1.0..=1.0 + 1e-3).contains(&ratio),
+                    "{name} τ = {tau}: windows {:e} against {w:e} ({ratio})",
+                    g[2]
+                );
+            }
+        }
+    }
+}

@@ -120,7 +120,17 @@ pub(crate) fn sequence_norms<const K: usize>(
             look = next_look(k as f64, slow_rate);
             let tails = lp.tails(k as f64);
             let tau = dwell.map(|n| n as f64);
-            if retire(&mut tracks, signals, &b1, &tails, windowed, tau) {
+            let at = (k as f64, &b1);
+            if retire(
+                lp,
+                &mut tracks,
+                signals,
+                at,
+                &tails,
+                windowed,
+                tau,
+                windows_open,
+            ) {
                 k_end = k;
                 break;
             }
@@ -134,11 +144,11 @@ pub(crate) fn sequence_norms<const K: usize>(
         tracks[i].finish(
             lp,
             s,
-            s.int.at(&b_end),
+            (k_end as f64, s.int.at(&b_end)),
             &tails,
             dwell,
             i < windowed,
-            windows_open,
+            (windows_open, 0.0),
         )
     }))
 }
