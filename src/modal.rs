@@ -223,6 +223,25 @@ impl Modal {
     fn finite(&self) -> bool {
         self.k.iter().chain(&self.ka).all(|v| v.is_finite())
     }
+
+    /// Without its part on the block whose first function is `o`.
+    fn without(&mut self, o: usize) {
+        for i in [o, o + 1] {
+            self.k[i] = 0.0;
+            self.ka[i] = 0.0;
+        }
+    }
+
+    /// `(sup, ∫)` from the time of `tails` on of its part on the block
+    /// whose first function is `o`.
+    fn part(&self, o: usize, tails: &[(f64, f64); 8]) -> (f64, f64) {
+        let size = |i: usize| self.k[i].abs() + self.ka[i];
+        let (x, y) = (size(o), size(o + 1));
+        (
+            x * tails[o].0 + y * tails[o + 1].0,
+            x * tails[o].1 + y * tails[o + 1].1,
+        )
+    }
 }
 
 /// A signal with its derivative (continuous: `d/dt`; sampled: the forward
@@ -248,6 +267,12 @@ impl Signal {
 
     pub(crate) fn finite(&self) -> bool {
         self.f.finite() && self.df.finite() && self.ddf.finite() && self.int.finite()
+    }
+
+    fn without(&mut self, o: usize) {
+        for m in [&mut self.f, &mut self.df, &mut self.ddf, &mut self.int] {
+            m.without(o);
+        }
     }
 }
 
@@ -1000,9 +1025,15 @@ struct Track {
     /// evaluations spent locating zeros and extrema
     work: u32,
     /// rounding bounds of the values and of the antiderivative (see
-    /// [`LOCATE`])
+    /// [`LOCATE`]), and of the integrals of `|f|` and `|f'|`: those of the
+    /// whole signal, kept when a fast block is muted
     noise_f: f64,
     noise_int: f64,
+    noise_f1: f64,
+    noise_df1: f64,
+    /// what the muted block's part may add to the peak from the time it
+    /// was muted on
+    sup_extra: f64,
     /// a peak-only signal whose envelope from here on is below its peak:
     /// nothing later can raise it, so it is no longer followed
     retired: bool,
@@ -1020,6 +1051,9 @@ impl Track {
         Self {
             noise_f: lp.rounding(&s.f).0,
             noise_int: lp.rounding(&s.int).0,
+            noise_f1: lp.rounding(&s.f).1,
+            noise_df1: lp.rounding(&s.df).1,
+            sup_extra: 0.0,
             f,
             df: s.df.at(b0),
             seg_int: s.int.at(b0),
@@ -1089,9 +1123,8 @@ impl Track {
         let rf = lp.rest(&s.f, t_end, tails);
         let rd = lp.rest(&s.df, t_end, tails);
         let (env_f, tail_f, tail_df) = (rf.sup, rf.l1, rd.l1);
-        let (r_f, r_f1) = lp.rounding(&s.f);
-        let (_, r_df1) = lp.rounding(&s.df);
-        let (r_int, _) = lp.rounding(&s.int);
+        let (r_f, r_f1, r_df1, r_int) =
+            (self.noise_f, self.noise_f1, self.noise_df1, self.noise_int);
         let segments = self.segments + 2.0;
         let l1_err = r_f1 + segments * 2.0 * r_int;
         let tv_err = r_df1 + segments * 2.0 * r_f;
@@ -1126,7 +1159,7 @@ impl Track {
         };
         Norms {
             l1: if s.peak_only { f64::INFINITY } else { l1 },
-            sup: self.sup.max(env_f) + r_f,
+            sup: self.sup.max(env_f) + self.sup_extra + r_f,
             windows,
         }
     }
@@ -1196,6 +1229,85 @@ fn retire<const K: usize>(
     done
 }
 
+/// The first function's index of the faster block when the loop is
+/// decoupled and that block oscillates (its ringing sets the grid's step):
+/// the block [`mute`] may silence.
+fn fast_ringing(lp: &Loop) -> Option<(usize, f64)> {
+    lp.decoupled?;
+    let (fast, o) = if lp.a.rate > lp.d.rate {
+        (&lp.a, 0)
+    } else {
+        (&lp.d, 2)
+    };
+    (fast.omega > 0.0).then_some((o, fast.rate))
+}
+
+/// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): when
+/// the part of the fast block `o` in every signal still followed adds at
+/// most [`NEGLIGIBLE`] of its norms from `t` on, drops that part from the
+/// signals (`|h| ≤ |h − h_o| + |h_o|`): each track closes its segments at
+/// `t` on the whole signal, adds the part's envelopes (to the integrals,
+/// the peak and the open windows), and follows the rest, which no longer
+/// rings with the fast block. Retired tracks keep their signals.
+#[allow(clippy::too_many_arguments)]
+fn mute<const K: usize>(
+    tracks: &mut [Track; K],
+    signals: &mut [Signal; K],
+    b: &[f64; 8],
+    tails: &[(f64, f64); 8],
+    o: usize,
+    windowed: usize,
+    dwell: Option<f64>,
+    windows_open: bool,
+) -> bool {
+    let negligible = tracks
+        .iter()
+        .zip(signals.iter())
+        .enumerate()
+        .all(|(i, (track, s))| {
+            if track.retired {
+                return true;
+            }
+            let (sup, l1) = s.f.part(o, tails);
+            let mut fine = sup <= NEGLIGIBLE * track.sup;
+            if !s.peak_only {
+                let now = track.l1 + (s.int.at(b) - track.seg_int).abs();
+                fine = fine && l1 <= NEGLIGIBLE * now;
+            }
+            if let (true, Some(tau)) = (i < windowed, dwell) {
+                let (_, tv) = s.df.part(o, tails);
+                let now = track.tv + (track.f - track.seg_f).abs();
+                fine = fine
+                    && tv <= NEGLIGIBLE * now
+                    && sup + l1 / tau + tv <= NEGLIGIBLE * (track.windows + track.window_max);
+            }
+            fine
+        });
+    if !negligible {
+        return false;
+    }
+    for (i, (track, s)) in tracks.iter_mut().zip(signals.iter_mut()).enumerate() {
+        if track.retired {
+            continue;
+        }
+        let (sup, l1) = s.f.part(o, tails);
+        let (_, tv) = s.df.part(o, tails);
+        track.l1 += (s.int.at(b) - track.seg_int).abs() + l1;
+        track.tv += (track.f - track.seg_f).abs() + tv;
+        track.segments += 2.0;
+        track.sup_extra += sup;
+        if let (true, true, Some(tau)) = (i < windowed, windows_open, dwell) {
+            track.windows += sup + l1 / tau + tv;
+        }
+        s.without(o);
+        track.seg_int = s.int.at(b);
+        track.f = s.f.at(b);
+        track.seg_f = track.f;
+        track.df = s.df.at(b);
+    }
+    true
+}
+
 /// When to look at the envelopes next (each look costs about as much as a
 /// dozen grid points): at one and four slowest time constants, to retire
 /// the peak-only tracks, then from twenty on (where an envelope `K e^{−at}`
@@ -1218,7 +1330,7 @@ fn next_look(t: f64, slowest: f64) -> f64 {
 /// first `n` signals also get their dwell-window sums.
 pub(crate) fn norms<const K: usize>(
     lp: &Loop,
-    signals: &[Signal; K],
+    mut signals: [Signal; K],
     dwell: Option<(f64, usize)>,
 ) -> [Norms; K] {
     let windowed = dwell.map_or(0, |(_, n)| n.min(K));
@@ -1233,14 +1345,23 @@ pub(crate) fn norms<const K: usize>(
     // 10^(1/12): twelve points per decade
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
-    // oscillating blocks: at most π/4 rad of phase per step while they last
-    let osc = |b: &Block, t: f64| (b.omega > 0.0 && t < b.osc_life).then(|| pi / (4.0 * b.omega));
+    // oscillating blocks: at most π/4 rad of phase per step while they
+    // last, unless muted
+    let mut ringing = fast_ringing(lp);
+    let mut muted = None;
+    let osc = |b: &Block, t: f64, quiet: bool| {
+        (b.omega > 0.0 && t < b.osc_life && !quiet).then(|| pi / (4.0 * b.omega))
+    };
     let mut next_k: u32 = 1;
     let mut windows_open = dwell.is_some();
 
     let mut t = 0.0;
     let mut points: u32 = 0;
-    let mut look = next_look(0.0, slowest);
+    let look_at = |t: f64, ringing: Option<(usize, f64)>| {
+        let slow = next_look(t, slowest);
+        ringing.map_or(slow, |(_, rate)| slow.min(next_look(t, rate)))
+    };
+    let mut look = look_at(0.0, ringing);
     let mut b0 = b0;
     while t < t_end {
         points += 1;
@@ -1249,8 +1370,8 @@ pub(crate) fn norms<const K: usize>(
             break;
         }
         let mut next = if t == 0.0 { first } else { t * ratio };
-        for b in [&lp.a, &lp.d] {
-            if let Some(step) = osc(b, t) {
+        for (b, o) in [(&lp.a, 0), (&lp.d, 2)] {
+            if let Some(step) = osc(b, t, muted == Some(o)) {
                 next = next.min(t + step);
             }
         }
@@ -1307,13 +1428,19 @@ pub(crate) fn norms<const K: usize>(
         t = next;
         b0 = b1;
         if t >= look && t < t_end {
-            look = next_look(t, slowest);
             let tails = lp.tails(t);
+            if let Some((o, _)) = ringing {
+                let (m, w) = (&mut tracks, &mut signals);
+                if mute(m, w, &b1, &tails, o, windowed, dwell, windows_open) {
+                    (muted, ringing) = (Some(o), None);
+                }
+            }
+            look = look_at(t, ringing);
             let at = (t, &b1);
             if retire(
                 lp,
                 &mut tracks,
-                signals,
+                &signals,
                 at,
                 &tails,
                 windowed,

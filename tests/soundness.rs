@@ -434,6 +434,26 @@ fn sampled_loops_against_partial_sums() {
         assert!(sampled.spectral_radius() < 1.0);
         check_sampled(&format!("l = {l}"), &sampled, 0.85, 0.1, 200_000);
     }
+    // ringing or alternating fast blocks over slow ones, muted once their
+    // part is negligible (from `cert_cost scan`): `(b, ω_c, ω_o, ζ_c, ζ_o)`
+    for [b, wc, wo, zc, zo] in [
+        [20.2, 0.001, 31.1, 0.62, 0.23],
+        [0.67, 32.3, 0.0093, 2.96, 2.05],
+        [40.9, 1.15, 5.63, 0.27, 0.67],
+    ] {
+        let t = 0.01;
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let slowest = -sampled.spectral_radius().ln();
+        let horizon = (30.0 / slowest) as usize;
+        check_sampled(
+            &format!("{b} {wc} {wo} {zc} {zo}"),
+            &sampled,
+            kp,
+            ki,
+            horizon,
+        );
+    }
 }
 
 /// `Ok` never holds NaN or infinity: every public certificate on every
@@ -759,22 +779,27 @@ fn window_reference<const K: usize>(
     core::array::from_fn(|k| sums[k] + peaks[k])
 }
 
-/// A slow, lightly damped controller (`ζ = 0.1`) under a fast observer:
-/// once the observer's part has died out, the walk stops and the
-/// controller's ringing is summed in closed form (its zeros and extrema
-/// repeat every half period). Its integrals, peaks and dwell-window sums
+/// Ringing blocks. A slow, lightly damped controller (`ζ = 0.1`) under a
+/// fast observer: once the observer's part has died out, the walk stops and
+/// the controller's ringing is summed in closed form (its zeros and extrema
+/// repeat every half period). A fast, lightly damped observer over a slow
+/// controller: once its part is negligible it is muted, and the walk no
+/// longer steps at its period. Integrals, peaks and dwell-window sums
 /// against the quadrature and against window maxima of a propagation
-/// sampled 400 times per period: within 1e-4 (integrals, peaks) and 1e-3
-/// (windows: a sample misses a window's peak by up to `(ωdt)²/2` of it)
-/// above, never below.
+/// sampled 400 times per period of the fastest mode: within 1e-4
+/// (integrals, peaks) and 1e-3 (windows: a sample misses a window's peak by
+/// up to `(ωdt)²/2` of it) above, never below.
 #[test]
-fn ringing_slow_blocks_in_closed_form() {
+fn ringing_blocks_in_closed_form_or_muted() {
     use nalgebra::Matrix2;
-    for (wc, zc, wo, zo) in [
+    let cases = [
         (1.0, 0.1, 50.0, 0.7),
         (0.3, 0.15, 40.0, 1.5),
         (2.0, 0.1, 300.0, 0.3),
-    ] {
+        (0.5, 1.5, 200.0, 0.1),
+        (0.05, 0.8, 30.0, 0.12),
+    ];
+    for (wc, zc, wo, zo) in cases {
         let b = 1.0;
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
         let name = format!("{wc} {zc} {wo} {zo}");
@@ -797,8 +822,11 @@ fn ringing_slow_blocks_in_closed_form() {
         let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
         let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
         let pairs = rows.map(|r| (r, input));
-        let t_end = 40.0 / (zc * wc);
-        let dt = 2.0 * std::f64::consts::PI / (400.0 * wo.max(wc));
+        let ev = phi.complex_eigenvalues();
+        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
+        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let t_end = 40.0 / slowest;
+        let dt = 2.0 * std::f64::consts::PI / (400.0 * fastest);
         // windows longer than the whole response, and 20 s long (the walk's
         // 48 windows then outlast the ringing)
         for tau in [2.0 * t_end, 20.0] {

@@ -146,7 +146,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         let b = V4::new(0.0, 0.0, 0.0, 1.0);
         let rows = impulse_rows(kp, ki);
         let signals = rows.map(|c| self.lp.signal(&c, &b));
-        let n = norms(&self.lp, &signals, class.dwell().map(|tau| (tau, 3)));
+        let n = norms(&self.lp, signals, class.dwell().map(|tau| (tau, 3)));
         class.bounds(&n, 1.0)
     }
 
@@ -162,7 +162,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         if !s.finite() {
             return Err(Error::new("initial", ErrorKind::NonFinite));
         }
-        round_up(norms(&self.lp, &[s], None)[0].sup)
+        round_up(norms(&self.lp, [s], None)[0].sup)
     }
 
     /// The `M` of eqs. 24 and 26 for a decay rate `λ`: the smallest `M` with
@@ -194,7 +194,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
         if !s.finite() {
             return Err(Error::new("initial", ErrorKind::NonFinite));
         }
-        round_up(norms(&lp, &[s], None)[0].sup)
+        round_up(norms(&lp, [s], None)[0].sup)
     }
 
     /// The saturation-compatibility test of eq. 25 made precise (see
@@ -224,7 +224,7 @@ impl<T: RealField + Copy> ClosedLoop<T> {
                 .signal(if i < 6 { &u } else { &e }, &starts[(i - 3) % 3])
                 .peak_only(),
         });
-        let n = norms(&self.lp, &signals, query.class.dwell().map(|tau| (tau, 3)));
+        let n = norms(&self.lp, signals, query.class.dwell().map(|tau| (tau, 3)));
         let bounds = [n[0], n[1], n[2]];
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];
@@ -260,9 +260,9 @@ impl ClosedLoop<f64> {
             return None;
         }
         let n = if sampled {
-            sequence_norms(&lp, &signals, dwell.map(|(n, k)| (n as u64, k)))?
+            sequence_norms(&lp, signals, dwell.map(|(n, k)| (n as u64, k)))?
         } else {
-            norms(&lp, &signals, dwell)
+            norms(&lp, signals, dwell)
         };
         n.iter()
             .all(Norms::finite)

@@ -401,7 +401,7 @@ impl Fixed {
         if !signals.iter().all(|s| s.finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
-        let n = sequence_norms(&lp, &signals, window.map(|n| (n, 3)))
+        let n = sequence_norms(&lp, signals, window.map(|n| (n, 3)))
             .ok_or_else(refuse)?
             .map(|n| Norms {
                 l1: n.l1 * inflate,

@@ -153,7 +153,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
         if !signals.iter().all(|s| s.finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
-        sequence_norms(lp, &signals, window).ok_or(Error::new(
+        sequence_norms(lp, signals, window).ok_or(Error::new(
             "gains",
             ErrorKind::UnstableDiscretization {
                 spectral_radius: self.radius(),

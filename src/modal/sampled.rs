@@ -7,7 +7,9 @@
 //! work depends on how many decades the loop's time constants span, not on
 //! how many samples its slowest mode lasts.
 
-use super::{next_look, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS};
+use super::{
+    fast_ringing, mute, next_look, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS,
+};
 
 /// Largest horizon (in samples) that f64 indexes exactly.
 const MAX_HORIZON: f64 = 4.0e15;
@@ -17,7 +19,7 @@ const MAX_HORIZON: f64 = 4.0e15;
 /// `None` when the slowest mode is too slow for an exact horizon in f64.
 pub(crate) fn sequence_norms<const K: usize>(
     lp: &Loop,
-    signals: &[Signal; K],
+    mut signals: [Signal; K],
     window: Option<(u64, usize)>,
 ) -> Option<[Norms; K]> {
     let windowed = window.map_or(0, |(_, n)| n.min(K));
@@ -35,8 +37,12 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(lp, &signals[i], &b0));
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
-    let osc = |b: &super::Block, k: u64| {
-        (b.omega > 1e-300 && (k as f64) < b.osc_life).then(|| {
+    // as in the continuous case: π/4 per step while a block rings, unless
+    // it is muted
+    let mut ringing = fast_ringing(lp);
+    let mut muted = None;
+    let osc = |b: &super::Block, k: u64, quiet: bool| {
+        (b.omega > 1e-300 && (k as f64) < b.osc_life && !quiet).then(|| {
             let s = pi / (4.0 * b.omega);
             if s < 1.0 {
                 1
@@ -49,7 +55,11 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
     let mut points: u32 = 0;
-    let mut look = next_look(0.0, slow_rate);
+    let look_at = |k: f64, ringing: Option<(usize, f64)>| {
+        let slow = next_look(k, slow_rate);
+        ringing.map_or(slow, |(_, rate)| slow.min(next_look(k, rate)))
+    };
+    let mut look = look_at(0.0, ringing);
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -58,8 +68,8 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         let mut next = ((k as f64) * ratio) as u64;
         next = next.max(k + 1);
-        for b in [a, d] {
-            if let Some(step) = osc(b, k) {
+        for (b, o) in [(a, 0), (d, 2)] {
+            if let Some(step) = osc(b, k, muted == Some(o)) {
                 next = next.min(k + step);
             }
         }
@@ -117,14 +127,20 @@ pub(crate) fn sequence_norms<const K: usize>(
         k = next;
         b0 = b1;
         if k as f64 >= look && k < k_end {
-            look = next_look(k as f64, slow_rate);
             let tails = lp.tails(k as f64);
             let tau = dwell.map(|n| n as f64);
+            if let Some((o, _)) = ringing {
+                let (m, w) = (&mut tracks, &mut signals);
+                if mute(m, w, &b1, &tails, o, windowed, tau, windows_open) {
+                    (muted, ringing) = (Some(o), None);
+                }
+            }
+            look = look_at(k as f64, ringing);
             let at = (k as f64, &b1);
             if retire(
                 lp,
                 &mut tracks,
-                signals,
+                &signals,
                 at,
                 &tails,
                 windowed,
