@@ -544,31 +544,52 @@ impl Loop {
         (m.size(&sup), m.size(&sum))
     }
 
-    /// The slow block, when this is a decoupled continuous loop whose
-    /// slow block is an oscillating pair.
+    /// The slow block, when this is a decoupled loop whose slow block is
+    /// an oscillating pair.
     fn ring(&self) -> Option<Ring> {
-        if self.time != Time::Continuous || self.decoupled.is_none() {
-            return None;
-        }
+        self.decoupled?;
         let (slow, at, other) = if self.a.rate <= self.d.rate {
             (&self.a, 0, 2)
         } else {
             (&self.d, 2, 0)
         };
         let z = slow.nodes[0];
-        (z.im != 0.0 && z.re < 0.0).then(|| Ring {
-            at,
-            other,
-            sigma: z.re,
-            omega: z.im.abs(),
+        // (both blocks are stable: `Loop::new`)
+        if z.im == 0.0 {
+            return None;
+        }
+        // the node with positive imaginary part
+        let z = C::new(z.re, z.im.abs());
+        Some(match self.time {
+            Time::Continuous => Ring {
+                at,
+                other,
+                sigma: z.re,
+                omega: z.im,
+                im: z.im,
+                delta: None,
+            },
+            Time::Sampled => {
+                let (log_r, arg) = z.log1p();
+                Ring {
+                    at,
+                    other,
+                    sigma: log_r,
+                    omega: arg,
+                    im: z.im,
+                    delta: Some(z),
+                }
+            }
         })
     }
 
     /// What `m` may add from `t` on (`tails` the envelopes there): the
     /// envelopes' bounds, or, when they are looser, those of [`Ring`]: the
     /// slow pair's part in closed form plus the envelopes of the other
-    /// block's part.
-    fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8]) -> Rest {
+    /// block's part. Without `with_l1` the ring's integral is not summed
+    /// (`l1` is then the envelopes'; `loose` is what the least of the two
+    /// would have, either way).
+    fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8], with_l1: bool) -> Rest {
         let (sup, l1) = Loop::envelope(m, tails);
         let plain = Rest {
             sup,
@@ -587,35 +608,32 @@ impl Loop {
         let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].1;
         let fast_l1 = part(o) + part(o + 1);
         let wave = ring.wave(m);
-        let (s_sup, s_l1, err) = (
-            ring.sup_from(wave, t),
-            ring.l1_from(wave, t),
-            ring.err(wave, t),
-        );
+        let s_l1 = if with_l1 {
+            ring.l1_from(wave, t)
+        } else {
+            f64::INFINITY
+        };
+        let (s_sup, err) = (ring.sup_from(wave, t), ring.err(wave, t));
+        let sum = ring.decay_sum();
         let split = Rest {
             sup: s_sup + fast_sup + err,
-            l1: s_l1 + fast_l1 + err / -ring.sigma,
-            loose: 2.0 * fast_l1 + 2.0 * err / -ring.sigma,
+            l1: s_l1 + fast_l1 + err * sum,
+            loose: 2.0 * fast_l1 + 2.0 * err * sum,
             loose_sup: fast_sup + 2.0 * err,
             fast: (fast_sup, fast_l1),
             wave: Some(wave),
         };
-        if !(split.sup.is_finite() && split.l1.is_finite()) {
+        if !(split.sup.is_finite() && split.loose.is_finite() && (split.l1.is_finite() || !with_l1))
+        {
             return plain;
         }
+        // the least of two upper bounds lies above the truth by at most
+        // what either does
         Rest {
             sup: plain.sup.min(split.sup),
             l1: plain.l1.min(split.l1),
-            loose: if split.l1 < plain.l1 {
-                split.loose
-            } else {
-                plain.loose
-            },
-            loose_sup: if split.sup < plain.sup {
-                split.loose_sup
-            } else {
-                plain.loose_sup
-            },
+            loose: plain.loose.min(split.loose),
+            loose_sup: plain.loose_sup.min(split.loose_sup),
             ..split
         }
     }
@@ -720,12 +738,13 @@ struct Rest {
     wave: Option<(f64, f64)>,
 }
 
-/// The slow block of a decoupled continuous loop when it is an oscillating
-/// pair `σ ± iω`. A signal's part there, `e^{σt}(k₀ cos ωt + k₁ sin(ωt)/ω)
-/// = R e^{σt} cos(ωt − φ)`, repeats every half period `π/ω` scaled by `−q`,
-/// `q = e^{σπ/ω}`: its zeros and extrema are known, its norms from any
-/// time on are closed forms, and the walk need not follow its ringing once
-/// the other block's part has died out.
+/// The slow block of a decoupled loop when it is an oscillating pair
+/// `σ ± iω` (sampled: `μ = e^{σ ± iω}` per sample). A signal's part there,
+/// `e^{σt}(k₀ cos ωt + k₁ sin(ωt)/Im λ) = R e^{σt} cos(ωt − φ)`, changes
+/// sign every half period `π/ω` and shrinks by `q = e^{σπ/ω}` each time:
+/// its zeros and extrema are known, its norms from any time on are closed
+/// forms (sampled: geometric sums over the runs of one sign), and the walk
+/// need not follow its ringing once the other block's part has died out.
 #[derive(Debug, Clone, Copy)]
 struct Ring {
     /// index of the slow block's first function (0 or 2), of the other's
@@ -733,13 +752,26 @@ struct Ring {
     other: usize,
     sigma: f64,
     omega: f64,
+    /// `Im λ` (sampled: `Im μ`), which scales the second function
+    im: f64,
+    /// sampled: the node `δ = μ − 1` with positive imaginary part
+    delta: Option<C>,
 }
 
 impl Ring {
     /// `(R, φ)` of the slow part of `m`.
     fn wave(&self, m: &Modal) -> (f64, f64) {
-        let (a, b) = (m.k[self.at], m.k[self.at + 1] / self.omega);
+        let (a, b) = (m.k[self.at], m.k[self.at + 1] / self.im);
         (cx::hypot(a, b), cx::atan2(b, a))
+    }
+
+    /// `∫_t^∞ e^{σx}` (sampled: `Σ_{k≥0} ρᵏ`), the scale of the closed
+    /// forms' rounding.
+    fn decay_sum(&self) -> f64 {
+        match self.delta {
+            None => 1.0 / -self.sigma,
+            Some(_) => 1.0 / -cx::exp_m1(self.sigma),
+        }
     }
 
     /// `|R e^{σt} cos(ωt − φ)|`.
@@ -756,16 +788,52 @@ impl Ring {
 
     /// `sup_{x≥t}` of the slow part: at `t` or at the first extremum after
     /// it (`tan(ωx − φ) = σ/ω`), beyond which the extrema shrink by `q`.
+    /// Sampled: the samples around each extremum, until `R ρᵏ` falls below
+    /// the largest (`|h_k| ≤ R ρᵏ`; between extrema `|h|` falls to a zero
+    /// and rises again, so the samples next to the extrema are the
+    /// candidates).
     fn sup_from(&self, wave: (f64, f64), t: f64) -> f64 {
+        self.sup_between(wave, t, f64::INFINITY)
+    }
+
+    /// The slow part's peak over `[t, end]` (sampled: the samples there).
+    fn sup_between(&self, wave: (f64, f64), t: f64, end: f64) -> f64 {
         let psi = cx::atan2(self.sigma, self.omega);
-        let e = self.next(wave.1, psi, t);
-        self.at(wave, t).max(self.at(wave, e))
+        let last = if end.is_finite() {
+            self.at(wave, end)
+        } else {
+            0.0
+        };
+        let mut best = self.at(wave, t).max(last);
+        let mut x = t;
+        for _ in 0..64 {
+            let e = self.next(wave.1, psi, x);
+            if e > end {
+                return best;
+            }
+            if self.delta.is_none() {
+                return best.max(self.at(wave, e));
+            }
+            let lo = cx::floor(e).max(t);
+            best = best.max(self.at(wave, lo));
+            if lo + 1.0 <= end {
+                best = best.max(self.at(wave, lo + 1.0));
+            }
+            if wave.0 * exp(self.sigma * lo) <= best {
+                return best;
+            }
+            x = e + 0.5 * core::f64::consts::PI / self.omega;
+        }
+        best.max(wave.0 * exp(self.sigma * x))
     }
 
     /// `∫_t^∞` of the slow part's magnitude: to its first zero `z₀ ≥ t` by
     /// the antiderivative `G = R e^{σx}(σ cos + ω sin)(ωx − φ)/(σ² + ω²)`,
     /// then half periods of `R ω e^{σ z₀}(1 + q)/(σ² + ω²)` times `qⁿ`.
     fn l1_from(&self, (r, phi): (f64, f64), t: f64) -> f64 {
+        if let Some(delta) = self.delta {
+            return self.sum_from((r, phi), t, delta);
+        }
         let (s, w) = (self.sigma, self.omega);
         let c2 = s * s + w * w;
         let g = |x: f64| {
@@ -778,6 +846,45 @@ impl Ring {
         (g(z) - g(t)).abs() + r * w * exp(s * z) * (1.0 + q) / (c2 * -cx::exp_m1(h))
     }
 
+    /// Sampled: `Σ_{k≥t}` of the slow part's magnitude, run by run: within
+    /// a run of one sign (between the first samples past consecutive zeros
+    /// of `cos(ωx − φ)`) the sum is geometric, `R Re(e^{−iφ}(μᵃ − μᵇ)/(1 −
+    /// μ))`; once `R ρᵃ` is below 1e-13 of the sum (or after 4096 runs) the
+    /// rest is at most `R ρᵃ/(1 − ρ)`.
+    fn sum_from(&self, (r, phi): (f64, f64), t: f64, delta: C) -> f64 {
+        let (sin_phi, cos_phi) = cx::sin_cos(phi);
+        let power = |k: f64| {
+            let m = exp(self.sigma * k);
+            let (s, c) = cx::sin_cos(self.omega * k);
+            (m * c, m * s)
+        };
+        // 1/(1 − μ) = 1/(−δ)
+        let (dr, di) = (-delta.re, -delta.im);
+        let d2 = dr * dr + di * di;
+        let run = |pa: (f64, f64), pb: (f64, f64)| {
+            let (nr, ni) = (pa.0 - pb.0, pa.1 - pb.1);
+            let (qr, qi) = ((nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2);
+            (r * (cos_phi * qr + sin_phi * qi)).abs()
+        };
+        let half = core::f64::consts::PI / self.omega;
+        let mut a = t;
+        let mut pa = power(a);
+        let mut z = self.next(phi, 0.5 * core::f64::consts::PI, t);
+        let mut sum = 0.0;
+        for _ in 0..4096 {
+            // |μᵃ| = ρᵃ
+            if r * cx::hypot(pa.0, pa.1) <= 1e-13 * sum {
+                break;
+            }
+            let b = cx::ceil(z).max(a);
+            let pb = power(b);
+            sum += run(pa, pb);
+            (a, pa) = (b, pb);
+            z += half;
+        }
+        sum + r * exp(self.sigma * a) * self.decay_sum()
+    }
+
     /// The closed forms' own rounding, relative to `R e^{σt}` (the phase
     /// `ωt` carries `ε·ωt`).
     fn err(&self, (r, _): (f64, f64), t: f64) -> f64 {
@@ -785,17 +892,14 @@ impl Ring {
     }
 
     /// `Σ` over the windows `[x₀ + jτ, x₀ + (j+1)τ]`, `j ≥ 0`, of the slow
-    /// part's peak in each: at the window's start or at its first extremum
-    /// (the later ones are smaller), or at its end; 64 windows one by one,
-    /// the rest bounded by `R e^{σx}` at their starts (a geometric sum).
+    /// part's peak in each (sampled: over the samples, `τ = N`); 64
+    /// windows one by one, the rest bounded by `R e^{σx}` at their starts
+    /// (a geometric sum).
     fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
-        let psi = cx::atan2(self.sigma, self.omega);
         let mut sum = 0.0;
         let mut x = x0;
         for _ in 0..64 {
-            let e = self.next(wave.1, psi, x);
-            let end = if e <= x + tau { e } else { x + tau };
-            sum += self.at(wave, x).max(self.at(wave, end));
+            sum += self.sup_between(wave, x, x + tau);
             x += tau;
         }
         sum + wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
@@ -1120,8 +1224,10 @@ impl Track {
         windowed: bool,
         (windows_open, next_window): (bool, f64),
     ) -> Norms {
-        let rf = lp.rest(&s.f, t_end, tails);
-        let rd = lp.rest(&s.df, t_end, tails);
+        // a peak needs no integral, nor a signal without windows its
+        // derivative's
+        let rf = lp.rest(&s.f, t_end, tails, !s.peak_only);
+        let rd = lp.rest(&s.df, t_end, tails, windowed);
         let (env_f, tail_f, tail_df) = (rf.sup, rf.l1, rd.l1);
         let (r_f, r_f1, r_df1, r_int) =
             (self.noise_f, self.noise_f1, self.noise_df1, self.noise_int);
@@ -1199,7 +1305,7 @@ fn retire<const K: usize>(
         if track.retired {
             continue;
         }
-        let rf = lp.rest(&s.f, t, tails);
+        let rf = lp.rest(&s.f, t, tails, false);
         if s.peak_only && i >= windowed {
             if rf.sup <= track.sup {
                 track.retired = true;
@@ -1212,7 +1318,7 @@ fn retire<const K: usize>(
         let sup_fine = rf.sup <= track.sup || rf.loose_sup <= NEGLIGIBLE * track.sup;
         let mut fine = sup_fine && (s.peak_only || rf.loose <= NEGLIGIBLE * l1);
         if let (true, Some(tau)) = (i < windowed, dwell) {
-            let rd = lp.rest(&s.df, t, tails);
+            let rd = lp.rest(&s.df, t, tails, false);
             let tv = track.tv + (track.f - track.seg_f).abs();
             // what `finish` would add to the windows beyond their truth
             let loose = match (windows_open, rf.wave) {
@@ -1308,6 +1414,20 @@ fn mute<const K: usize>(
     true
 }
 
+/// When to look next: on the slowest time scale ([`next_look`]) and, up to
+/// 40 of its time constants, on the fast block's while it rings unmuted (to
+/// [`mute`] it) or while the slow block is a [`Ring`] (whose closed forms
+/// let the walk stop once the fast block's part has died out).
+fn look_after(lp: &Loop, t: f64, ringing: bool) -> f64 {
+    let (slow, fast) = (lp.a.rate.min(lp.d.rate), lp.a.rate.max(lp.d.rate));
+    let next = next_look(t, slow);
+    if (ringing || lp.ring().is_some()) && t * fast < 40.0 {
+        next.min(next_look(t, fast))
+    } else {
+        next
+    }
+}
+
 /// When to look at the envelopes next (each look costs about as much as a
 /// dozen grid points): at one and four slowest time constants, to retire
 /// the peak-only tracks, then from twenty on (where an envelope `K e^{−at}`
@@ -1357,11 +1477,7 @@ pub(crate) fn norms<const K: usize>(
 
     let mut t = 0.0;
     let mut points: u32 = 0;
-    let look_at = |t: f64, ringing: Option<(usize, f64)>| {
-        let slow = next_look(t, slowest);
-        ringing.map_or(slow, |(_, rate)| slow.min(next_look(t, rate)))
-    };
-    let mut look = look_at(0.0, ringing);
+    let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut b0 = b0;
     while t < t_end {
         points += 1;
@@ -1435,7 +1551,7 @@ pub(crate) fn norms<const K: usize>(
                     (muted, ringing) = (Some(o), None);
                 }
             }
-            look = look_at(t, ringing);
+            look = look_after(lp, t, ringing.is_some());
             let at = (t, &b1);
             if retire(
                 lp,

@@ -22,6 +22,10 @@ pub(crate) fn ceil(x: f64) -> f64 {
     <f64 as ComplexField>::ceil(x)
 }
 
+pub(crate) fn floor(x: f64) -> f64 {
+    <f64 as ComplexField>::floor(x)
+}
+
 pub(crate) fn log2(x: f64) -> f64 {
     <f64 as ComplexField>::log2(x)
 }

@@ -8,7 +8,7 @@
 //! how many samples its slowest mode lasts.
 
 use super::{
-    fast_ringing, mute, next_look, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS,
+    fast_ringing, look_after, mute, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS,
 };
 
 /// Largest horizon (in samples) that f64 indexes exactly.
@@ -55,11 +55,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
     let mut points: u32 = 0;
-    let look_at = |k: f64, ringing: Option<(usize, f64)>| {
-        let slow = next_look(k, slow_rate);
-        ringing.map_or(slow, |(_, rate)| slow.min(next_look(k, rate)))
-    };
-    let mut look = look_at(0.0, ringing);
+    let mut look = look_after(lp, 0.0, ringing.is_some());
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -135,7 +131,7 @@ pub(crate) fn sequence_norms<const K: usize>(
                     (muted, ringing) = (Some(o), None);
                 }
             }
-            look = look_at(k as f64, ringing);
+            look = look_after(lp, k as f64, ringing.is_some());
             let at = (k as f64, &b1);
             if retire(
                 lp,
@@ -164,7 +160,8 @@ pub(crate) fn sequence_norms<const K: usize>(
             &tails,
             dwell,
             i < windowed,
-            (windows_open, 0.0),
+            // the next window covers samples from next_w·N − 1 on
+            (windows_open, dwell.map_or(0.0, |n| next_w as f64 * n - 1.0)),
         )
     }))
 }
