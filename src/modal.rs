@@ -898,14 +898,23 @@ impl Ring {
     fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
         let mut sum = 0.0;
         let mut x = x0;
-        for _ in 0..64 {
+        for _ in 0..RING_WINDOWS {
             sum += self.sup_between(wave, x, x + tau);
             x += tau;
         }
-        sum + wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
-            + self.err(wave, x0) * 64.0
+        sum + self.windows_rest(wave, x0, tau) + self.err(wave, x0) * 64.0
+    }
+
+    /// The geometric remainder of [`Ring::windows`]: what it does not sum
+    /// one by one, at most `R e^{σx}` per window.
+    fn windows_rest(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
+        let x = x0 + f64::from(RING_WINDOWS) * tau;
+        wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
     }
 }
+
+/// Dwell windows of a [`Ring`] summed one by one.
+const RING_WINDOWS: u32 = 64;
 
 /// The eight functions from the divided differences at the subsets of
 /// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`); with `blocks_only`
@@ -1243,13 +1252,18 @@ impl Track {
                 // later one at most at its mean plus its variation, or, for
                 // a ring, at its closed-form peak plus the fast part's
                 let plain = tail_f / tau + tail_df;
-                let later = match (lp.ring(), rf.wave) {
-                    (Some(ring), Some(wave)) => plain
-                        .min(ring.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1),
-                    _ => plain,
+                let (current, later) = match (lp.ring(), rf.wave) {
+                    (Some(ring), Some(wave)) => {
+                        let (fast, err) = (rf.fast.0, ring.err(wave, t_end));
+                        let rest = ring.sup_between(wave, t_end, next_window) + fast + err;
+                        let later =
+                            ring.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1;
+                        (env_f.min(rest), plain.min(later))
+                    }
+                    _ => (env_f, plain),
                 };
                 self.windows
-                    + self.window_max.max(env_f)
+                    + self.window_max.max(current)
                     + later
                     + (self.windows_seen + 2.0) * r_f
                     + l1_err / tau
@@ -1298,7 +1312,7 @@ fn retire<const K: usize>(
     tails: &[(f64, f64); 8],
     windowed: usize,
     dwell: Option<f64>,
-    windows_open: bool,
+    (windows_open, next_window): (bool, f64),
 ) -> bool {
     let mut done = true;
     for (i, (track, s)) in tracks.iter_mut().zip(signals).enumerate() {
@@ -1321,10 +1335,15 @@ fn retire<const K: usize>(
             let rd = lp.rest(&s.df, t, tails, false);
             let tv = track.tv + (track.f - track.seg_f).abs();
             // what `finish` would add to the windows beyond their truth
-            let loose = match (windows_open, rf.wave) {
-                (false, _) => rf.loose / tau + rd.loose,
-                (true, Some(_)) => rf.loose_sup + rf.fast.1 / tau + rd.fast.1,
-                (true, None) => rf.sup + rf.l1 / tau + rd.l1,
+            let loose = match (windows_open, lp.ring(), rf.wave) {
+                (false, _, _) => rf.loose / tau + rd.loose,
+                // the ring's windows are summed one by one but for a
+                // geometric remainder
+                (true, Some(ring), Some(wave)) => {
+                    let rest = ring.windows_rest(wave, next_window, tau);
+                    rf.loose_sup + rf.fast.1 / tau + rd.fast.1 + rest
+                }
+                _ => rf.sup + rf.l1 / tau + rd.l1,
             };
             fine = fine
                 && rd.loose <= NEGLIGIBLE * tv
@@ -1553,6 +1572,10 @@ pub(crate) fn norms<const K: usize>(
             }
             look = look_after(lp, t, ringing.is_some());
             let at = (t, &b1);
+            let windows = (
+                windows_open,
+                dwell.map_or(0.0, |tau| tau * f64::from(next_k)),
+            );
             if retire(
                 lp,
                 &mut tracks,
@@ -1561,7 +1584,7 @@ pub(crate) fn norms<const K: usize>(
                 &tails,
                 windowed,
                 dwell,
-                windows_open,
+                windows,
             ) {
                 t_end = t;
                 break;

@@ -436,10 +436,13 @@ fn sampled_loops_against_partial_sums() {
     }
     // ringing or alternating fast blocks over slow ones, muted once their
     // part is negligible (from `cert_cost scan`): `(b, ω_c, ω_o, ζ_c, ζ_o)`
+    // and slow rings summed in closed form
     for [b, wc, wo, zc, zo] in [
         [20.2, 0.001, 31.1, 0.62, 0.23],
         [0.67, 32.3, 0.0093, 2.96, 2.05],
         [40.9, 1.15, 5.63, 0.27, 0.67],
+        [1.81, 0.294, 0.0162, 1.09, 0.13],
+        [0.296, 2.59, 4.06, 1.58, 0.12],
     ] {
         let t = 0.01;
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
@@ -840,6 +843,67 @@ fn ringing_blocks_in_closed_form_or_muted() {
                     g[2]
                 );
             }
+        }
+    }
+}
+
+/// Sampled dwell-window sums `Σ_w max_{wN−1 ≤ m ≤ (w+1)N−1} |h_m|` against
+/// the same sums over propagated samples (exact but for their rounding), on
+/// loops whose slow block rings (closed-form windows once the fast block's
+/// part has died out) or whose fast block is muted: within 1e-8 below and
+/// 1e-4 above while the windows are summed one by one (in the walk or in
+/// closed form), 1e-2 above where the response outlasts the walk's 48
+/// windows (the rest is bounded by each window's mean plus its variation,
+/// see `MAX_WINDOWS`: here 1.4e-4 and 2.0e-3 above).
+#[test]
+fn sampled_windows_against_propagation() {
+    for ([b, wc, wo, zc, zo], n, above) in [
+        ([0.296, 2.59, 4.06, 1.58, 0.12], 314, 1e-4),
+        ([40.9, 1.15, 5.63, 0.27, 0.67], 50, 1e-2),
+        ([1.81, 0.294, 0.0162, 1.09, 0.13], 20_000, 1e-4),
+        ([20.2, 0.001, 31.1, 0.62, 0.23], 314, 1e-2),
+    ] {
+        let t = 0.01;
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let delta = sampled.matrix() - Matrix4::identity();
+        let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = [
+            [0.0, 0.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [ki, kp, 0.0, 1.0],
+        ];
+        let pairs = rows.map(|r| (RowVector4::new(r[0], r[1], r[2], r[3]), input));
+        let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+        let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
+        let slowest = -sampled.spectral_radius().ln();
+        let horizon = (35.0 / slowest) as usize;
+        let phi = arr(&sampled.matrix());
+        let mut s = [0.0, 0.0, 0.0, 1.0];
+        let (mut sums, mut peaks) = ([0.0; 3], [0.0_f64; 3]);
+        for m in 0..horizon {
+            let h: [f64; 3] = core::array::from_fn(|k| dot(&rows[k], &s).abs());
+            for (peak, h) in peaks.iter_mut().zip(h) {
+                *peak = peak.max(h);
+            }
+            // sample (w+1)N − 1 closes window w and opens window w + 1
+            if (m + 1) % n == 0 {
+                for (sum, peak) in sums.iter_mut().zip(&peaks) {
+                    *sum += peak;
+                }
+                peaks = h;
+            }
+            s = mul(&phi, &s);
+        }
+        for k in 0..3 {
+            let want = sums[k] + peaks[k];
+            let ratio = got[k][2] / want;
+            assert!(
+                (1.0 - 1e-8..=1.0 + above).contains(&ratio),
+                "{b} {wc} {wo} {zc} {zo} N = {n}, row {k}: windows {:e} against {want:e}",
+                got[k][2]
+            );
         }
     }
 }

@@ -133,6 +133,8 @@ pub(crate) fn sequence_norms<const K: usize>(
             }
             look = look_after(lp, k as f64, ringing.is_some());
             let at = (k as f64, &b1);
+            // the next window covers samples from next_w·N − 1 on
+            let windows = (windows_open, tau.map_or(0.0, |n| next_w as f64 * n - 1.0));
             if retire(
                 lp,
                 &mut tracks,
@@ -141,7 +143,7 @@ pub(crate) fn sequence_norms<const K: usize>(
                 &tails,
                 windowed,
                 tau,
-                windows_open,
+                windows,
             ) {
                 k_end = k;
                 break;
@@ -160,7 +162,6 @@ pub(crate) fn sequence_norms<const K: usize>(
             &tails,
             dwell,
             i < windowed,
-            // the next window covers samples from next_w·N − 1 on
             (windows_open, dwell.map_or(0.0, |n| next_w as f64 * n - 1.0)),
         )
     }))
