@@ -397,7 +397,8 @@ impl Loop {
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
-        // negligible (1e-10 of the terms' size); both forms are measured
+        // negligible (1e-9 of the terms' size, a thousandth of the
+        // tightest stated factor, 1e-6); both forms are measured
         // on this one loop (a coupled copy would be another loop in this
         // frame, see `LOOP_BYTES`)
         let mut lp = lp;
@@ -414,7 +415,7 @@ impl Loop {
                     (lp.rounding(&f).1, f.sizes(&sum).0)
                 };
                 let ((d, sd), (c, sc)) = (cost(Some(x)), cost(None));
-                let fine = d <= 2.0 * c || d <= 1e-10 * sd.min(sc);
+                let fine = d <= 2.0 * c || d <= 1e-9 * sd.min(sc);
 
                 !fine
             });
@@ -899,16 +900,19 @@ impl Ring {
         let mut sum = 0.0;
         let mut x = x0;
         for _ in 0..RING_WINDOWS {
+            // (or fewer, once the remainder is below 1e-13 of the sum)
+            if self.windows_rest(wave, x, tau) <= 1e-13 * sum {
+                break;
+            }
             sum += self.sup_between(wave, x, x + tau);
             x += tau;
         }
-        sum + self.windows_rest(wave, x0, tau) + self.err(wave, x0) * 64.0
+        sum + self.windows_rest(wave, x, tau) + self.err(wave, x0) * 64.0
     }
 
-    /// The geometric remainder of [`Ring::windows`]: what it does not sum
-    /// one by one, at most `R e^{σx}` per window.
-    fn windows_rest(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
-        let x = x0 + f64::from(RING_WINDOWS) * tau;
+    /// What [`Ring::windows`] leaves past the windows from `x` on: at most
+    /// `R e^{σx}` per window, a geometric sum.
+    fn windows_rest(&self, wave: (f64, f64), x: f64, tau: f64) -> f64 {
         wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
     }
 }
@@ -1340,7 +1344,8 @@ fn retire<const K: usize>(
                 // the ring's windows are summed one by one but for a
                 // geometric remainder
                 (true, Some(ring), Some(wave)) => {
-                    let rest = ring.windows_rest(wave, next_window, tau);
+                    let last = next_window + f64::from(RING_WINDOWS) * tau;
+                    let rest = ring.windows_rest(wave, last, tau);
                     rf.loose_sup + rf.fast.1 / tau + rd.fast.1 + rest
                 }
                 _ => rf.sup + rf.l1 / tau + rd.l1,
@@ -1355,8 +1360,9 @@ fn retire<const K: usize>(
 }
 
 /// The first function's index of the faster block when the loop is
-/// decoupled and that block oscillates (its ringing sets the grid's step):
-/// the block [`mute`] may silence.
+/// decoupled and that block rings fast enough to set the grid's step where
+/// its part dies out (`ω ≥ rate/10`: π/4 of phase is then below the grid's
+/// ratio at 20 time constants): the block [`mute`] may silence.
 fn fast_ringing(lp: &Loop) -> Option<(usize, f64)> {
     lp.decoupled?;
     let (fast, o) = if lp.a.rate > lp.d.rate {
@@ -1364,7 +1370,7 @@ fn fast_ringing(lp: &Loop) -> Option<(usize, f64)> {
     } else {
         (&lp.d, 2)
     };
-    (fast.omega > 0.0).then_some((o, fast.rate))
+    (fast.omega >= 0.1 * fast.rate).then_some((o, fast.rate))
 }
 
 /// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): when
