@@ -190,13 +190,18 @@ impl Block {
 pub(crate) struct Modal {
     k: [f64; 8],
     ka: [f64; 8],
+    /// decoupled: the coupling coefficients (the last four) are zero
+    blocks: bool,
 }
 
 impl Modal {
     pub(crate) fn at(&self, b: &[f64; 8]) -> f64 {
-        // four independent sums (the compiler may pair them in vector
+        // independent sums (the compiler may pair them in vector
         // registers); any order is within the rounding budget
         let k = &self.k;
+        if self.blocks {
+            return (k[0] * b[0] + k[2] * b[2]) + (k[1] * b[1] + k[3] * b[3]);
+        }
         let lo = (k[0] * b[0] + k[4] * b[4]) + (k[2] * b[2] + k[6] * b[6]);
         let hi = (k[1] * b[1] + k[5] * b[5]) + (k[3] * b[3] + k[7] * b[7]);
         lo + hi
@@ -490,7 +495,11 @@ impl Loop {
             let k = block(c, s0, &x, -1.0, &self.a.n, &self.d.n);
             let [na, _, nd] = self.abs;
             let ka = block(ca, sa, &xa, 1.0, &na, &nd).map(|v| 8.0 * f64::EPSILON * v);
-            return Modal { k, ka };
+            return Modal {
+                k,
+                ka,
+                blocks: true,
+            };
         }
         // the eight coefficients of c·Mᵗ·s₀ for blocks (A, C, D) in basis
         // form: the same products on the values and, for the rounding
@@ -511,7 +520,11 @@ impl Loop {
         };
         let k = coefficients(c, s0, [self.a.n, self.c, self.d.n]);
         let ka = coefficients(ca, sa, self.abs).map(|v| 8.0 * f64::EPSILON * v);
-        Modal { k, ka }
+        Modal {
+            k,
+            ka,
+            blocks: false,
+        }
     }
 
     /// `c·Mᵗ·s₀` with its derivatives and antiderivative. The rounding
@@ -694,11 +707,23 @@ impl Loop {
             }
             acc
         };
-        [
+        let blocks = [
             single(p0(a), a),
             single(p1(a), a),
             single(p0(d), d),
             single(p1(d), d),
+        ];
+        if self.decoupled.is_some() {
+            // the decoupled form's signals have no coupling functions
+            let [w, x, y, z] = blocks;
+            return [w, x, y, z, (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0)];
+        }
+        let [w, x, y, z] = blocks;
+        [
+            w,
+            x,
+            y,
+            z,
             conv(p0(a), p0(d)),
             conv(p0(a), p1(d)),
             conv(p1(a), p0(d)),
@@ -1165,10 +1190,11 @@ struct Track {
 impl Track {
     fn new(lp: &Loop, s: &Signal, b0: &[f64; 8]) -> Self {
         let f = s.f.at(b0);
+        let (noise_f, noise_f1) = lp.rounding(&s.f);
         Self {
-            noise_f: lp.rounding(&s.f).0,
+            noise_f,
             noise_int: lp.rounding(&s.int).0,
-            noise_f1: lp.rounding(&s.f).1,
+            noise_f1,
             noise_df1: lp.rounding(&s.df).1,
             sup_extra: 0.0,
             f,
