@@ -1543,6 +1543,12 @@ pub(crate) fn norms<const K: usize>(
             }
         }
         next = next.min(t_end);
+        // the last window evaluated one by one ends on a grid point: the
+        // integrals' marks there must hold only what lies before it (a
+        // zero or extremum just past it would be counted on the wrong side)
+        if let (true, Some(tau)) = (windows_open, dwell) {
+            next = next.min(tau * f64::from(MAX_WINDOWS));
+        }
         let b1 = lp.basis(next);
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {

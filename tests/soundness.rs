@@ -907,3 +907,125 @@ fn sampled_windows_against_propagation() {
         }
     }
 }
+
+/// `Σ_w max_{wN−1 ≤ m ≤ (w+1)N−1} |h_m|` for the three impulse rows of a
+/// sampled loop, from `horizon` propagated samples.
+fn sampled_window_sums(
+    sampled: &SampledLoop<f64>,
+    rows: &[[f64; 4]; 3],
+    n: usize,
+    horizon: usize,
+) -> [f64; 3] {
+    let phi = arr(&sampled.matrix());
+    let mut s = [0.0, 0.0, 0.0, 1.0];
+    let (mut sums, mut peaks) = ([0.0; 3], [0.0_f64; 3]);
+    for m in 0..horizon {
+        let h: [f64; 3] = core::array::from_fn(|k| dot(&rows[k], &s).abs());
+        for (peak, h) in peaks.iter_mut().zip(h) {
+            *peak = peak.max(h);
+        }
+        // sample (w+1)N − 1 closes window w and opens window w + 1
+        if (m + 1) % n == 0 {
+            for (sum, peak) in sums.iter_mut().zip(&peaks) {
+                *sum += peak;
+            }
+            peaks = h;
+        }
+        s = mul(&phi, &s);
+    }
+    core::array::from_fn(|k| sums[k] + peaks[k])
+}
+
+/// The impulse rows `x̃₂, e, u + d` of eq. 22's loop.
+fn impulse_rows(kp: f64, ki: f64) -> [RowVector4<f64>; 3] {
+    [
+        RowVector4::new(0.0, 0.0, 0.0, 1.0),
+        RowVector4::new(0.0, 1.0, 0.0, 0.0),
+        RowVector4::new(ki, kp, 0.0, 1.0),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Dwell-window sums of random continuous loops against window maxima
+    /// of a propagation sampled 400 times per period of the fastest mode
+    /// (lower bounds of the truth up to `(ωdt)²/2`): never below, within
+    /// 5 % above (windows past the 48th are bounded by their means plus
+    /// their variations). This found windows up to 1 % below the truth:
+    /// a zero just past the 48th window was counted before its mark.
+    #[test]
+    fn random_windows_are_bounded_from_above(
+        lwc in -1.0..1.0_f64,
+        lwo in -1.0..2.0_f64,
+        zc in 0.1..2.0_f64,
+        zo in 0.1..2.0_f64,
+        ltau in -1.0..2.0_f64,
+    ) {
+        use nalgebra::Matrix2;
+        let (b, wc, wo, tau) = (1.0, 10f64.powf(lwc), 10f64.powf(lwo), 10f64.powf(ltau));
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        #[rustfmt::skip]
+        let phi = Matrix4::new(
+            0.0,     1.0,     0.0, 0.0,
+            -ki / b, -kp / b, 0.0, -1.0 / b,
+            0.0,     0.0,     -l,  1.0 / b,
+            0.0,     0.0,     -eta, 0.0,
+        );
+        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = impulse_rows(kp, ki);
+        let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
+        let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
+        let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
+        let ev = phi.complex_eigenvalues();
+        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
+        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let t_end = 40.0 / slowest;
+        let dt = 2.0 * std::f64::consts::PI / (400.0 * fastest);
+        prop_assume!(t_end / dt < 3e6);
+        let pairs = rows.map(|r| (r, input));
+        let got = ClosedLoop::block_norms([a1, a2, a3], false, &pairs, Some((tau, 3))).unwrap();
+        let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
+        for (g, w) in got.iter().zip(want) {
+            let ratio = g[2] / w;
+            prop_assert!((1.0..=1.05).contains(&ratio), "{wc} {wo} {zc} {zo} τ = {tau}: {ratio}");
+        }
+    }
+
+    /// The same for random sampled loops (`T = 0.01`, forward-Euler
+    /// observer) against propagated samples, which are exact: never below
+    /// (but for 1e-8 of rounding), within 5 % above; and their integrals
+    /// and peaks against partial sums as in [`check_sampled`].
+    #[test]
+    fn random_sampled_loops_are_bounded_from_above(
+        lb in -2.0..2.0_f64,
+        lwc in -3.0..1.5_f64,
+        lwo in -3.0..1.5_f64,
+        zc in 0.1..3.0_f64,
+        zo in 0.1..3.0_f64,
+        ln in 0.0..4.0_f64,
+    ) {
+        let (b, wc, wo) = (10f64.powf(lb), 10f64.powf(lwc), 10f64.powf(lwo));
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let t = 0.01;
+        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let r = sampled.spectral_radius();
+        prop_assume!(r < 1.0 && 35.0 / -r.ln() < 3e6);
+        let horizon = (35.0 / -r.ln()) as usize;
+        let name = format!("{b} {wc} {wo} {zc} {zo}");
+        check_sampled(&name, &sampled, kp, ki, horizon);
+        let n = 10f64.powf(ln) as usize + 1;
+        let delta = sampled.matrix() - Matrix4::identity();
+        let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+        let rows = impulse_rows(kp, ki);
+        let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
+        let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+        let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
+        let rows = rows.map(|r| [r[0], r[1], r[2], r[3]]);
+        let want = sampled_window_sums(&sampled, &rows, n, horizon);
+        for (g, w) in got.iter().zip(want) {
+            let ratio = g[2] / w;
+            prop_assert!((1.0 - 1e-8..=1.05).contains(&ratio), "{name} N = {n}: {ratio}");
+        }
+    }
+}

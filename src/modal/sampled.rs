@@ -70,6 +70,11 @@ pub(crate) fn sequence_norms<const K: usize>(
             }
         }
         next = next.min(k_end);
+        // the last window evaluated one by one ends on a grid point (see
+        // the continuous walk)
+        if let (true, Some(n)) = (windows_open, dwell) {
+            next = next.min(u64::from(MAX_WINDOWS) * n - 1).max(k + 1);
+        }
         let b1 = lp.basis_at(next);
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
