@@ -21,13 +21,22 @@
 //! Norms are taken on a time grid that is geometric (12 points per decade,
 //! from well below the fastest time constant to 50 slowest ones) and fine
 //! enough to resolve oscillating modes (π/4 of phase per step). Sign changes
-//! of the signal and of its derivative are located between grid points;
-//! `∫|h|` (or `Σ|hₖ|`) is a sum of exact differences of the antiderivative
-//! (or the tail sum) between consecutive zeros, and the peak a maximum over
-//! grid points and extrema. What lies past the grid is bounded by explicit
-//! envelopes `K tⁿ e^{−at}/n!` (or `K C(k, n) ρ^{k−n}`) of each of the eight
-//! functions, and added. A rounding budget, `KAPPA·ε` times the size of the
-//! terms (bounded by Young's inequality), is added to every norm.
+//! of the signal and of its derivative are located between grid points
+//! (each until what its misplacement could cost, bounded from its bracket,
+//! is a tenth of the rounding); `∫|h|` (or `Σ|hₖ|`) is a sum of exact
+//! differences of the antiderivative (or the tail sum) between consecutive
+//! zeros, and the peak a maximum over grid points and extrema. What lies
+//! past the grid is bounded by explicit envelopes `K tⁿ e^{−at}/n!` (or
+//! `K C(k, n) ρ^{k−n}`) of each of the eight functions, and added. A
+//! rounding budget, `KAPPA·ε` times the size of the terms (bounded by
+//! Young's inequality), is added to every norm.
+//!
+//! In the decoupled form a signal is its two blocks' parts, and two of
+//! them shorten the walk: a slow block that rings ([`Ring`]) has norms in
+//! closed form from any time on, so the walk ends once the other part has
+//! died out; a fast block that rings is dropped ([`mute`]) once its part
+//! adds less than [`NEGLIGIBLE`] of every norm, its envelopes added, so the
+//! grid no longer steps at its period.
 
 use nalgebra::{Matrix2, Matrix4, RowVector2, RowVector4, Vector2, Vector4};
 
