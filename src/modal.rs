@@ -840,7 +840,7 @@ impl Ring {
             0.0
         };
         let mut best = self.at(wave, t).max(last);
-        let mut x = t;
+        let (mut x, mut lo) = (t, t);
         for _ in 0..64 {
             let e = self.next(wave.1, psi, x);
             if e > end {
@@ -849,7 +849,7 @@ impl Ring {
             if self.delta.is_none() {
                 return best.max(self.at(wave, e));
             }
-            let lo = cx::floor(e).max(t);
+            lo = cx::floor(e).max(t);
             best = best.max(self.at(wave, lo));
             if lo + 1.0 <= end {
                 best = best.max(self.at(wave, lo + 1.0));
@@ -859,7 +859,8 @@ impl Ring {
             }
             x = e + 0.5 * core::f64::consts::PI / self.omega;
         }
-        best.max(wave.0 * exp(self.sigma * x))
+        // every sample from the last candidate on is at most `R ρᵏ`
+        best.max(wave.0 * exp(self.sigma * lo))
     }
 
     /// `∫_t^∞` of the slow part's magnitude: to its first zero `z₀ ≥ t` by
