@@ -113,6 +113,12 @@ fn trapezoid(a: f64, b: f64, dt: f64) -> f64 {
 /// The three impulse-response rows and their references for a loop given
 /// by its numbers: `[(∫|x̃₂|, sup), (∫|e|, sup), (∫|u+d|, sup)]`.
 fn references(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> [(f64, f64); 3] {
+    let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+    reference(&eq22(b, kp, ki, l, eta), &impulse_rows(kp, ki), &input)
+}
+
+/// `Φ` of eq. 22, written out here (not taken from the crate).
+fn eq22(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> Matrix4<f64> {
     #[rustfmt::skip]
     let phi = Matrix4::new(
         0.0,     1.0,     0.0, 0.0,
@@ -120,13 +126,17 @@ fn references(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> [(f64, f64); 3] {
         0.0,     0.0,     -l,  1.0 / b,
         0.0,     0.0,     -eta, 0.0,
     );
-    let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-    let rows = [
-        RowVector4::new(0.0, 0.0, 0.0, 1.0),
-        RowVector4::new(0.0, 1.0, 0.0, 0.0),
-        RowVector4::new(ki, kp, 0.0, 1.0),
-    ];
-    reference(&phi, &rows, &input)
+    phi
+}
+
+/// Its blocks `[A₁, A₂, A₃]`, for `ClosedLoop::block_norms`.
+fn eq22_blocks(b: f64, kp: f64, ki: f64, l: f64, eta: f64) -> [nalgebra::Matrix2<f64>; 3] {
+    use nalgebra::Matrix2;
+    [
+        Matrix2::new(0.0, 1.0, -ki / b, -kp / b),
+        Matrix2::new(0.0, 0.0, 0.0, -1.0 / b),
+        Matrix2::new(-l, 1.0 / b, -eta, 0.0),
+    ]
 }
 
 const RATE: DisturbanceClass<f64> = DisturbanceClass::BoundedRate { rate: 1.0 };
@@ -805,7 +815,6 @@ fn window_reference<const K: usize>(
 /// up to `(ωdt)²/2` of it) above, never below.
 #[test]
 fn ringing_blocks_in_closed_form_or_muted() {
-    use nalgebra::Matrix2;
     let cases = [
         (1.0, 0.1, 50.0, 0.7),
         (0.3, 0.15, 40.0, 1.5),
@@ -819,22 +828,9 @@ fn ringing_blocks_in_closed_form_or_muted() {
         let name = format!("{wc} {zc} {wo} {zo}");
         let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
         check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
-        #[rustfmt::skip]
-        let phi = Matrix4::new(
-            0.0,     1.0,     0.0, 0.0,
-            -ki / b, -kp / b, 0.0, -1.0 / b,
-            0.0,     0.0,     -l,  1.0 / b,
-            0.0,     0.0,     -eta, 0.0,
-        );
+        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
         let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = [
-            RowVector4::new(0.0, 0.0, 0.0, 1.0),
-            RowVector4::new(0.0, 1.0, 0.0, 0.0),
-            RowVector4::new(ki, kp, 0.0, 1.0),
-        ];
-        let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
-        let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
-        let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
+        let rows = impulse_rows(kp, ki);
         let pairs = rows.map(|r| (r, input));
         let ev = phi.complex_eigenvalues();
         let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
@@ -844,7 +840,7 @@ fn ringing_blocks_in_closed_form_or_muted() {
         // windows longer than the whole response, and 20 s long (the walk's
         // 48 windows then outlast the ringing)
         for tau in [2.0 * t_end, 20.0] {
-            let got = ClosedLoop::block_norms([a1, a2, a3], false, &pairs, Some((tau, 3))).unwrap();
+            let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
             let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
             for (g, w) in got.iter().zip(want) {
                 let ratio = g[2] / w;
@@ -890,25 +886,8 @@ fn sampled_windows_against_propagation() {
         let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
         let slowest = -sampled.spectral_radius().ln();
         let horizon = (35.0 / slowest) as usize;
-        let phi = arr(&sampled.matrix());
-        let mut s = [0.0, 0.0, 0.0, 1.0];
-        let (mut sums, mut peaks) = ([0.0; 3], [0.0_f64; 3]);
-        for m in 0..horizon {
-            let h: [f64; 3] = core::array::from_fn(|k| dot(&rows[k], &s).abs());
-            for (peak, h) in peaks.iter_mut().zip(h) {
-                *peak = peak.max(h);
-            }
-            // sample (w+1)N − 1 closes window w and opens window w + 1
-            if (m + 1) % n == 0 {
-                for (sum, peak) in sums.iter_mut().zip(&peaks) {
-                    *sum += peak;
-                }
-                peaks = h;
-            }
-            s = mul(&phi, &s);
-        }
-        for k in 0..3 {
-            let want = sums[k] + peaks[k];
+        let want = sampled_window_sums(&sampled, &rows, n, horizon);
+        for (k, want) in want.into_iter().enumerate() {
             let ratio = got[k][2] / want;
             assert!(
                 (1.0 - 1e-8..=1.0 + above).contains(&ratio),
@@ -973,21 +952,11 @@ proptest! {
         zo in 0.1..2.0_f64,
         ltau in -1.0..2.0_f64,
     ) {
-        use nalgebra::Matrix2;
         let (b, wc, wo, tau) = (1.0, 10f64.powf(lwc), 10f64.powf(lwo), 10f64.powf(ltau));
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        #[rustfmt::skip]
-        let phi = Matrix4::new(
-            0.0,     1.0,     0.0, 0.0,
-            -ki / b, -kp / b, 0.0, -1.0 / b,
-            0.0,     0.0,     -l,  1.0 / b,
-            0.0,     0.0,     -eta, 0.0,
-        );
+        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
         let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
         let rows = impulse_rows(kp, ki);
-        let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
-        let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
-        let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
         let ev = phi.complex_eigenvalues();
         let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
         let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -995,7 +964,7 @@ proptest! {
         let dt = 2.0 * std::f64::consts::PI / (400.0 * fastest);
         prop_assume!(t_end / dt < 3e6);
         let pairs = rows.map(|r| (r, input));
-        let got = ClosedLoop::block_norms([a1, a2, a3], false, &pairs, Some((tau, 3))).unwrap();
+        let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
         let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
         for (g, w) in got.iter().zip(want) {
             let ratio = g[2] / w;
