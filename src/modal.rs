@@ -1163,6 +1163,9 @@ const MAX_POINTS: u32 = 4096;
 struct Track {
     f: f64,
     df: f64,
+    /// the second derivative (sampled: difference), for [`hidden_turn`]
+    /// and the extremum tests
+    ddf: f64,
     /// antiderivative at the start of the current zero-free segment
     seg_int: f64,
     /// value at the start of the current monotone segment
@@ -1209,6 +1212,7 @@ impl Track {
             sup_extra: 0.0,
             f,
             df: s.df.at(b0),
+            ddf: s.ddf.at(b0),
             seg_int: s.int.at(b0),
             seg_f: f,
             l1: 0.0,
@@ -1324,6 +1328,9 @@ impl Track {
         }
     }
 }
+
+/// Most steps a walk ends early at a [`hidden_turn`].
+const MAX_SPLITS: u32 = 256;
 
 /// What the envelope past the grid may add to a norm, relative to the norm
 /// accumulated so far, for the walk to stop early: far below the rounding
@@ -1471,6 +1478,7 @@ fn mute<const K: usize>(
         track.f = s.f.at(b);
         track.seg_f = track.f;
         track.df = s.df.at(b);
+        track.ddf = s.ddf.at(b);
     }
     true
 }
@@ -1539,7 +1547,7 @@ pub(crate) fn norms<const K: usize>(
     let mut t = 0.0;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
-    let mut b0 = b0;
+    let mut splits = 0;
     while t < t_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -1559,17 +1567,25 @@ pub(crate) fn norms<const K: usize>(
         if let (true, Some(tau)) = (windows_open, dwell) {
             next = next.min(tau * f64::from(MAX_WINDOWS));
         }
-        let b1 = lp.basis(next);
+        let mut b1 = lp.basis(next);
+        let mut ends = values(&tracks, &signals, &b1);
+        // (a few times: the shorter step may hide a turn of its own)
+        for _ in 0..4 {
+            if splits >= MAX_SPLITS {
+                break;
+            }
+            let Some(m) = hidden_turn(&tracks, &signals, (t, next), &ends) else {
+                break;
+            };
+            next = m;
+            b1 = lp.basis(next);
+            ends = values(&tracks, &signals, &b1);
+            (points, splits) = (points + 1, splits + 1);
+        }
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
-                advance(
-                    lp,
-                    track,
-                    s,
-                    (t, next),
-                    (&b0, &b1),
-                    s.peak_only && i >= windowed,
-                );
+                let sup_only = s.peak_only && i >= windowed;
+                advance(lp, track, s, (t, next), ends[i], sup_only);
             }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
@@ -1609,7 +1625,6 @@ pub(crate) fn norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         t = next;
-        b0 = b1;
         if t >= look && t < t_end {
             let tails = lp.tails(t);
             if let Some((o, _)) = ringing {
@@ -1659,6 +1674,109 @@ pub(crate) fn norms<const K: usize>(
     })
 }
 
+/// Where a step `(t0, t1]` should end early because a followed signal may
+/// turn twice inside it, unseen by the signs of its slope at the ends
+/// (`ends`: each signal's `f`, `f'`, `f''` at `t1`): the cubic through the
+/// slope and its derivative at both ends dips to a crossing, or to within
+/// 5 % of the smaller end slope, of zero; the step
+/// then ends at the dip (and the next one starts there). Signals whose
+/// change over the step is at the level of their rounding are left out
+/// (their slopes' signs are noise). A heuristic: it sees the pairs of
+/// extrema that a step's ends would hide (a bump where a ringing part's
+/// slope just overcomes a slow decay), not every pair a step could hold.
+fn hidden_turn<const K: usize>(
+    tracks: &[Track; K],
+    signals: &[Signal; K],
+    (t0, t1): (f64, f64),
+    ends: &[(f64, f64, f64); K],
+) -> Option<f64> {
+    let w = t1 - t0;
+    if w.is_nan() || w <= 1e-9 * t1 {
+        return None;
+    }
+    let mut split: Option<f64> = None;
+    for ((track, s), &(_, v1, dd1)) in tracks.iter().zip(signals).zip(ends) {
+        if track.retired {
+            continue;
+        }
+        // a peak already far above the step's start is not at stake; the
+        // slope must fall in magnitude at the start and rise at the end
+        // for the cubic to dip
+        let (v0, m0, m1) = (track.df, track.ddf * w, dd1 * w);
+        let far = s.peak_only && track.f.abs() <= 0.5 * track.sup;
+        let dips = (m0 < 0.0) != (v0 < 0.0) && (m1 < 0.0) == (v1 < 0.0);
+        if far || v0 == 0.0 || !dips || (v0 < 0.0) != (v1 < 0.0) {
+            continue;
+        }
+        if v0.abs().max(v1.abs()) * w <= 16.0 * track.noise_f {
+            continue;
+        }
+        if let Some(x) = dip(v0, v1, m0, m1) {
+            let at = t0 + x * w;
+            split = Some(split.map_or(at, |s: f64| s.min(at)));
+        }
+    }
+    split.filter(|&m| m > t0 && m < t1)
+}
+
+/// `(f, f', f'')` of every followed signal at the basis `b` (zeros for the
+/// retired).
+fn values<const K: usize>(
+    tracks: &[Track; K],
+    signals: &[Signal; K],
+    b: &[f64; 8],
+) -> [(f64, f64, f64); K] {
+    core::array::from_fn(|i| {
+        let s = &signals[i];
+        if tracks[i].retired {
+            (0.0, 0.0, 0.0)
+        } else {
+            (s.f.at(b), s.df.at(b), s.ddf.at(b))
+        }
+    })
+}
+
+/// For the cubic `q` on `[0, 1]` with `q(0) = v0`, `q(1) = v1` (of one
+/// sign) and slopes `m0`, `m1`: its interior critical point where `|q|` is
+/// least, if there `q` crosses zero or falls below 5 % of
+/// `min(|v0|, |v1|)`.
+fn dip(v0: f64, v1: f64, m0: f64, m1: f64) -> Option<f64> {
+    let q = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * v0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (3.0 * s2 - 2.0 * s3) * v1
+            + (s3 - s2) * m1
+    };
+    // q'(s) = a s² + b s + c
+    let a = 6.0 * (v0 - v1) + 3.0 * (m0 + m1);
+    let b = -6.0 * (v0 - v1) - 4.0 * m0 - 2.0 * m1;
+    let c = m0;
+    let disc = b * b - 4.0 * a * c;
+    if disc.is_nan() || disc < 0.0 || (a == 0.0 && b == 0.0) {
+        return None;
+    }
+    let r = cx::sqrt(disc);
+    let roots = if a == 0.0 {
+        [-c / b, f64::NAN]
+    } else {
+        [(-b - r) / (2.0 * a), (-b + r) / (2.0 * a)]
+    };
+    let floor = 0.05 * v0.abs().min(v1.abs());
+    let mut best: Option<(f64, f64)> = None;
+    for s in roots {
+        if !(s > 0.0 && s < 1.0) {
+            continue;
+        }
+        let v = q(s);
+        let low = (v < 0.0) != (v0 < 0.0) || v.abs() < floor;
+        if low && best.is_none_or(|(_, b)| v.abs() < b) {
+            best = Some((s, v.abs()));
+        }
+    }
+    best.map(|(s, _)| s)
+}
+
 /// A point of a function being located: time, value, derivative.
 #[derive(Debug, Clone, Copy)]
 struct Knot {
@@ -1667,20 +1785,20 @@ struct Knot {
     d: f64,
 }
 
-/// Processes the grid interval `(t0, t1]` for one signal: zeros, critical
-/// points, running maximum. `sup_only`: nothing but the signal's peak is
-/// wanted (no integral, no dwell windows), so an extremum that cannot
-/// raise the peak is not located.
+/// Processes the grid interval `(t0, t1]` for one signal (`f`, `f'`, `f''`
+/// at `t1` given, from [`values`]): zeros, critical points, running
+/// maximum. `sup_only`: nothing but the signal's peak is wanted (no
+/// integral, no dwell windows), so an extremum that cannot raise the peak
+/// is not located.
 fn advance(
     lp: &Loop,
     track: &mut Track,
     s: &Signal,
     (t0, t1): (f64, f64),
-    (b0, b1): (&[f64; 8], &[f64; 8]),
+    (f1, df1, ddf1): (f64, f64, f64),
     sup_only: bool,
 ) {
-    let (f1, df1) = (s.f.at(b1), s.df.at(b1));
-    let (f0, df0) = (track.f, track.df);
+    let (f0, df0, ddf0) = (track.f, track.df, track.ddf);
     let mut left = Knot {
         t: t0,
         v: f0,
@@ -1688,11 +1806,6 @@ fn advance(
     };
     // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
-    let (ddf0, ddf1) = if turns {
-        (s.ddf.at(b0), s.ddf.at(b1))
-    } else {
-        (0.0, 0.0)
-    };
     if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
         let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
         let ends = (
@@ -1736,6 +1849,7 @@ fn advance(
     }
     track.f = f1;
     track.df = df1;
+    track.ddf = ddf1;
     track.sup = track.sup.max(f1.abs());
 }
 

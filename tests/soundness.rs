@@ -646,17 +646,16 @@ fn spectrum_is_never_nan() {
 
 /// The entry point for loops not of eq. 22's shape takes blocks and rows:
 /// on eq. 22's own blocks it gives the same norms as `ClosedLoop`, and on a
-/// sampled loop's `Φ_d − I` the same as `SampledLoop`.
+/// sampled loop's `Φ_d − I` the same as `SampledLoop` (for the same rows:
+/// the walk's grid depends on the signals it follows, see `hidden_turn`).
 #[test]
 fn the_block_entry_point_agrees() {
-    use nalgebra::Matrix2;
     let (b, kp, ki, l, eta) = (0.2, 0.85, 0.1, 71.34, 254.47);
-    let a1 = Matrix2::new(0.0, 1.0, -ki / b, -kp / b);
-    let a2 = Matrix2::new(0.0, 0.0, 0.0, -1.0 / b);
-    let a3 = Matrix2::new(-l, 1.0 / b, -eta, 0.0);
     let e = RowVector4::new(0.0, 1.0, 0.0, 0.0);
     let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-    let [n] = ClosedLoop::block_norms([a1, a2, a3], false, &[(e, input)], None).unwrap();
+    let pairs = impulse_rows(kp, ki).map(|r| (r, input));
+    let blocks = eq22_blocks(b, kp, ki, l, eta);
+    let [_, n, _] = ClosedLoop::block_norms(blocks, false, &pairs, None).unwrap();
     let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
     let got = bounds64(&lp);
     assert!(
@@ -1022,4 +1021,92 @@ proptest! {
             prop_assert!((1.0 - 1e-8..=1.0 + windows_above).contains(&ratio), "{name} N = {n}: {ratio}");
         }
     }
+}
+
+/// Loops a hostile probe found with dwell-window sums below the truth (by
+/// up to 8.2e-5): a minimum and a maximum of the tracking error inside one
+/// grid step, unseen by the signs of its slope at the step's ends (a bump
+/// where a ringing part's slope just overcomes a slow decay). The walk now
+/// ends a step early where the cubic through the slopes dips to zero.
+/// Against window maxima of a propagation sampled 4000 times per period
+/// of the fastest mode (below the truth by at most `(ωdt)²/2 ≈ 1e-6`):
+/// never below, within 1e-3 above.
+#[test]
+fn hidden_extremum_pairs_found_by_a_probe() {
+    for ([b, kp, ki, l, eta], tau) in [
+        (
+            [
+                1.0,
+                1.0809773169825412,
+                1.0,
+                5.080801875393145,
+                0.6418108769028128,
+            ],
+            2.3854492089119006,
+        ),
+        (
+            [
+                9.921833198781217e-2,
+                1.8681957378885e-3,
+                6.016188773995316e-5,
+                3.680504122912711e-2,
+                1.3952173236711093e-5,
+            ],
+            669.6294449919515,
+        ),
+        (
+            [
+                19.568475240090837,
+                3.6987002788159398,
+                0.5912195727502596,
+                0.9218246898270794,
+                0.3941068302277671,
+            ],
+            14.12432355541622,
+        ),
+    ] {
+        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
+        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+        let rows = impulse_rows(kp, ki);
+        let pairs = rows.map(|r| (r, input));
+        let ev = phi.complex_eigenvalues();
+        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
+        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let dt = 2.0 * std::f64::consts::PI / (4000.0 * fastest);
+        let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
+        let want = window_reference(&phi, &rows, &input, tau, (40.0 / slowest, dt));
+        let ratio = got[1][2] / want[1];
+        assert!(
+            (1.0..=1.0 + 1e-3).contains(&ratio),
+            "{b} {kp} {ki} {l} {eta} τ = {tau}: {ratio}"
+        );
+    }
+    // the sampled one (T = 1 ms, windows of 213 samples), against exact sums
+    let sampled: SampledLoop<f64> = SampledLoop::new(
+        4.7427179664609805e-2,
+        8.31643150436419e-1,
+        1.771030049371248e1,
+        1e-3,
+        2.4696115319362572e-1,
+        7.062605855466783e-2,
+    );
+    let (kp, ki) = (8.31643150436419e-1, 1.771030049371248e1);
+    let delta = sampled.matrix() - Matrix4::identity();
+    let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+    let rows = impulse_rows(kp, ki);
+    let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
+    let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+    let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((213.0, 3))).unwrap();
+    let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
+    let want = sampled_window_sums(
+        &sampled,
+        &rows.map(|r| [r[0], r[1], r[2], r[3]]),
+        213,
+        horizon,
+    );
+    let ratio = got[1][2] / want[1];
+    assert!(
+        (1.0 - 1e-12..=1.0 + 1e-3).contains(&ratio),
+        "sampled: {ratio}"
+    );
 }

@@ -22,6 +22,10 @@ pub(crate) fn ceil(x: f64) -> f64 {
     <f64 as ComplexField>::ceil(x)
 }
 
+pub(crate) fn sqrt(x: f64) -> f64 {
+    <f64 as ComplexField>::sqrt(x)
+}
+
 pub(crate) fn floor(x: f64) -> f64 {
     <f64 as ComplexField>::floor(x)
 }

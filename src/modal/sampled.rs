@@ -8,7 +8,8 @@
 //! how many samples its slowest mode lasts.
 
 use super::{
-    fast_ringing, look_after, mute, retire, Loop, Norms, Signal, Track, MAX_POINTS, MAX_WINDOWS,
+    fast_ringing, hidden_turn, look_after, mute, retire, values, Loop, Norms, Signal, Track,
+    MAX_POINTS, MAX_SPLITS, MAX_WINDOWS,
 };
 
 /// Largest horizon (in samples) that f64 indexes exactly.
@@ -33,7 +34,7 @@ pub(crate) fn sequence_norms<const K: usize>(
         return None;
     }
     let mut k_end = horizon as u64;
-    let mut b0 = lp.basis_at(0);
+    let b0 = lp.basis_at(0);
     let mut tracks: [Track; K] = core::array::from_fn(|i| Track::new(lp, &signals[i], &b0));
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
@@ -56,6 +57,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut k: u64 = 0;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
+    let mut splits = 0;
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
@@ -75,17 +77,26 @@ pub(crate) fn sequence_norms<const K: usize>(
         if let (true, Some(n)) = (windows_open, dwell) {
             next = next.min(u64::from(MAX_WINDOWS) * n - 1).max(k + 1);
         }
-        let b1 = lp.basis_at(next);
+        let mut b1 = lp.basis_at(next);
+        let mut ends = values(&tracks, &signals, &b1);
+        // a turn and back within the step, as in the continuous walk
+        for _ in 0..4 {
+            if next < k + 2 || splits >= MAX_SPLITS {
+                break;
+            }
+            let span = (k as f64, next as f64);
+            let Some(m) = hidden_turn(&tracks, &signals, span, &ends) else {
+                break;
+            };
+            next = (m as u64).clamp(k + 1, next - 1);
+            b1 = lp.basis_at(next);
+            ends = values(&tracks, &signals, &b1);
+            (points, splits) = (points + 1, splits + 1);
+        }
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
-                advance(
-                    lp,
-                    track,
-                    s,
-                    (k, next),
-                    (&b0, &b1),
-                    s.peak_only && i >= windowed,
-                );
+                let sup_only = s.peak_only && i >= windowed;
+                advance(lp, track, s, (k, next), ends[i], sup_only);
             }
         }
         if let (true, Some(n)) = (windows_open, dwell) {
@@ -126,7 +137,6 @@ pub(crate) fn sequence_norms<const K: usize>(
             track.window_max = track.window_max.max(track.f.abs());
         }
         k = next;
-        b0 = b1;
         if k as f64 >= look && k < k_end {
             let tails = lp.tails(k as f64);
             let tau = dwell.map(|n| n as f64);
@@ -179,18 +189,14 @@ fn advance(
     track: &mut Track,
     s: &Signal,
     (k0, k1): (u64, u64),
-    (b0, b1): (&[f64; 8], &[f64; 8]),
+    (f1, df1, ddf1): (f64, f64, f64),
     sup_only: bool,
 ) {
-    let (f1, df1) = (s.f.at(b1), s.df.at(b1));
     let mut left = (k0, track.f);
     // the forward difference changes sign: hⱼ at the first such j is an
     // extremum (unless it cannot raise the peak, when only that is wanted)
     let ends = (k0 as f64, k1 as f64);
-    let below = || {
-        let (ddf0, ddf1) = (s.ddf.at(b0), s.ddf.at(b1));
-        track.below_peak(ends, ddf0, (f1, df1, ddf1))
-    };
+    let below = || track.below_peak(ends, track.ddf, (f1, df1, ddf1));
     if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 && !(sup_only && below()) {
         let j = first_change(
             lp,
@@ -225,6 +231,7 @@ fn advance(
     }
     track.f = f1;
     track.df = df1;
+    track.ddf = ddf1;
     track.sup = track.sup.max(f1.abs());
 }
 
