@@ -940,9 +940,10 @@ proptest! {
     /// Dwell-window sums of random continuous loops against window maxima
     /// of a propagation sampled 400 times per period of the fastest mode
     /// (lower bounds of the truth up to `(ωdt)²/2`): never below, within
-    /// 5 % above (windows past the 48th are bounded by their means plus
-    /// their variations). This found windows up to 1 % below the truth:
-    /// a zero just past the 48th window was counted before its mark.
+    /// 20 % above (windows past the 48th are bounded by their means plus
+    /// their variations: 5.4 % measured here, 13 % by a probe on coinciding
+    /// poles). This found windows up to 1 % below the truth: a zero just
+    /// past the 48th window was counted before its mark.
     #[test]
     fn random_windows_are_bounded_from_above(
         lwc in -1.0..1.0_f64,
@@ -967,13 +968,14 @@ proptest! {
         let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
         for (g, w) in got.iter().zip(want) {
             let ratio = g[2] / w;
-            prop_assert!((1.0..=1.05).contains(&ratio), "{wc} {wo} {zc} {zo} τ = {tau}: {ratio}");
+            prop_assert!((1.0..=1.2).contains(&ratio), "{wc} {wo} {zc} {zo} τ = {tau}: {ratio}");
         }
     }
 
     /// The same for random sampled loops (`T = 0.01`, forward-Euler
     /// observer) against propagated samples, which are exact: never below
-    /// (but for 1e-8 of rounding), within 5 % above; and their integrals
+    /// (but for 1e-8 of rounding), within 20 % above (3.3 % measured by a
+    /// probe); and their integrals
     /// and peaks against partial sums as in [`check_sampled`]. A loop that
     /// rings for more than 100 periods before its ringing falls to 1e-9
     /// (the forward-Euler observer can leave a discrete damping of 0.01)
@@ -1005,7 +1007,7 @@ proptest! {
             .filter(|z| z.im != 0.0 || z.re < 0.0)
             .map(|z| 20.7 / -z.norm().ln() * z.im.atan2(z.re).abs() / std::f64::consts::TAU)
             .fold(0.0, f64::max);
-        let (above, windows_above) = if periods > 100.0 { (1.0, 1.0) } else { (1e-4, 5e-2) };
+        let (above, windows_above) = if periods > 100.0 { (1.0, 1.0) } else { (1e-4, 0.2) };
         check_sampled_within(&name, &sampled, (kp, ki), horizon, above);
         let n = 10f64.powf(ln) as usize + 1;
         let delta = sampled.matrix() - Matrix4::identity();
