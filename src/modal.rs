@@ -1251,6 +1251,32 @@ impl Track {
         curved && x >= t0 && x <= t1 && peak.abs() + self.noise_f <= 0.999 * self.sup
     }
 
+    /// Closes the window that ends at the boundary `at` (basis `b`): its
+    /// peak is the larger of what it held and the boundary's value, which
+    /// opens the next window (an extremum found at or before `at` counts
+    /// in the window closed).
+    fn close_window(&mut self, s: &Signal, at: f64, b: &[f64; 8]) {
+        if let Some((tc, fc)) = self.pending {
+            if tc <= at {
+                self.window_max = self.window_max.max(fc);
+                self.pending = None;
+            }
+        }
+        let v = s.f.at(b).abs();
+        self.windows += self.window_max.max(v);
+        self.windows_seen += 1.0;
+        self.window_max = v;
+    }
+
+    /// Ends a grid step: the window under way holds the step's extremum and
+    /// its end value.
+    fn end_step(&mut self) {
+        if let Some((_, fc)) = self.pending.take() {
+            self.window_max = self.window_max.max(fc);
+        }
+        self.window_max = self.window_max.max(self.f.abs());
+    }
+
     fn split(&mut self, s: &Signal, b: &[f64; 8]) {
         let int = s.int.at(b);
         let f = s.f.at(b);
@@ -1402,18 +1428,47 @@ fn retire<const K: usize>(
     done
 }
 
+/// At a look point `t` (basis `b`): mutes the ringing fast block where
+/// [`mute`] may, then tells whether the walk may end there ([`retire`]).
+/// `windows`: the windowed signals' count, the dwell, and whether windows
+/// are open with the start of the next one.
+fn checkpoint<const K: usize>(
+    lp: &Loop,
+    (tracks, signals): (&mut [Track; K], &mut [Signal; K]),
+    (t, b): (f64, &[f64; 8]),
+    (windowed, dwell, windows): (usize, Option<f64>, (bool, f64)),
+    (ringing, muted): (&mut Option<usize>, &mut Option<usize>),
+) -> bool {
+    let tails = lp.tails(t);
+    if let Some(o) = *ringing {
+        if mute(tracks, signals, b, &tails, o, windowed, dwell, windows.0) {
+            (*muted, *ringing) = (Some(o), None);
+        }
+    }
+    retire(
+        lp,
+        tracks,
+        signals,
+        (t, b),
+        &tails,
+        windowed,
+        dwell,
+        windows,
+    )
+}
+
 /// The first function's index of the faster block when the loop is
 /// decoupled and that block rings fast enough to set the grid's step where
 /// its part dies out (`ω ≥ rate/10`: π/4 of phase is then below the grid's
 /// ratio at 20 time constants): the block [`mute`] may silence.
-fn fast_ringing(lp: &Loop) -> Option<(usize, f64)> {
+fn fast_ringing(lp: &Loop) -> Option<usize> {
     lp.decoupled?;
     let (fast, o) = if lp.a.rate > lp.d.rate {
         (&lp.a, 0)
     } else {
         (&lp.d, 2)
     };
-    (fast.omega >= 0.1 * fast.rate).then_some((o, fast.rate))
+    (fast.omega >= 0.1 * fast.rate).then_some(o)
 }
 
 /// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): when
@@ -1597,16 +1652,7 @@ pub(crate) fn norms<const K: usize>(
                 let basis = lp.basis(tb);
                 points += 1;
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
-                    if let Some((tc, fc)) = track.pending {
-                        if tc < tb {
-                            track.window_max = track.window_max.max(fc);
-                            track.pending = None;
-                        }
-                    }
-                    let v = s.f.at(&basis).abs();
-                    track.windows += track.window_max.max(v);
-                    track.windows_seen += 1.0;
-                    track.window_max = v;
+                    track.close_window(s, tb, &basis);
                 }
                 next_k += 1;
                 if next_k > MAX_WINDOWS {
@@ -1618,37 +1664,17 @@ pub(crate) fn norms<const K: usize>(
                 }
             }
         }
-        for track in tracks.iter_mut() {
-            if let Some((_, fc)) = track.pending.take() {
-                track.window_max = track.window_max.max(fc);
-            }
-            track.window_max = track.window_max.max(track.f.abs());
-        }
+        tracks.iter_mut().for_each(Track::end_step);
         t = next;
         if t >= look && t < t_end {
-            let tails = lp.tails(t);
-            if let Some((o, _)) = ringing {
-                let (m, w) = (&mut tracks, &mut signals);
-                if mute(m, w, &b1, &tails, o, windowed, dwell, windows_open) {
-                    (muted, ringing) = (Some(o), None);
-                }
-            }
-            look = look_after(lp, t, ringing.is_some());
-            let at = (t, &b1);
             let windows = (
                 windows_open,
                 dwell.map_or(0.0, |tau| tau * f64::from(next_k)),
             );
-            if retire(
-                lp,
-                &mut tracks,
-                &signals,
-                at,
-                &tails,
-                windowed,
-                dwell,
-                windows,
-            ) {
+            let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
+            let done = checkpoint(lp, walk, (t, &b1), (windowed, dwell, windows), state);
+            look = look_after(lp, t, ringing.is_some());
+            if done {
                 t_end = t;
                 break;
             }

@@ -802,6 +802,30 @@ fn window_reference<const K: usize>(
     core::array::from_fn(|k| sums[k] + peaks[k])
 }
 
+/// The dwell-window sums of eq. 22's loop `g = [b, kP, kI, l, η]` for the
+/// three impulse rows, over the crate's bounds from `block_norms` against
+/// [`window_reference`] sampled `per_period` times per period of the
+/// fastest mode over 40 slowest time constants; `None` when that
+/// propagation would take more than `max_steps` steps.
+fn window_ratios(g: [f64; 5], tau: f64, per_period: f64, max_steps: f64) -> Option<[f64; 3]> {
+    let [b, kp, ki, l, eta] = g;
+    let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
+    let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
+    let rows = impulse_rows(kp, ki);
+    let ev = phi.complex_eigenvalues();
+    let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
+    let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let t_end = 40.0 / slowest;
+    let dt = 2.0 * std::f64::consts::PI / (per_period * fastest);
+    if t_end / dt > max_steps {
+        return None;
+    }
+    let pairs = rows.map(|r| (r, input));
+    let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
+    let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
+    Some(core::array::from_fn(|k| got[k][2] / want[k]))
+}
+
 /// Ringing blocks. A slow, lightly damped controller (`ζ = 0.1`) under a
 /// fast observer: once the observer's part has died out, the walk stops and
 /// the controller's ringing is summed in closed form (its zeros and extrema
@@ -827,26 +851,15 @@ fn ringing_blocks_in_closed_form_or_muted() {
         let name = format!("{wc} {zc} {wo} {zo}");
         let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
         check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
-        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
-        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = impulse_rows(kp, ki);
-        let pairs = rows.map(|r| (r, input));
-        let ev = phi.complex_eigenvalues();
-        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
-        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let t_end = 40.0 / slowest;
-        let dt = 2.0 * std::f64::consts::PI / (400.0 * fastest);
         // windows longer than the whole response, and 20 s long (the walk's
         // 48 windows then outlast the ringing)
-        for tau in [2.0 * t_end, 20.0] {
-            let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
-            let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
-            for (g, w) in got.iter().zip(want) {
-                let ratio = g[2] / w;
+        let response = 40.0 / lp.spectrum().decay_rate;
+        for tau in [2.0 * response, 20.0] {
+            let ratios = window_ratios([b, kp, ki, l, eta], tau, 400.0, f64::INFINITY).unwrap();
+            for ratio in ratios {
                 assert!(
                     (1.0..=1.0 + 1e-3).contains(&ratio),
-                    "{name} τ = {tau}: windows {:e} against {w:e} ({ratio})",
-                    g[2]
+                    "{name} τ = {tau}: windows {ratio} of the reference"
                 );
             }
         }
@@ -954,20 +967,9 @@ proptest! {
     ) {
         let (b, wc, wo, tau) = (1.0, 10f64.powf(lwc), 10f64.powf(lwo), 10f64.powf(ltau));
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
-        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = impulse_rows(kp, ki);
-        let ev = phi.complex_eigenvalues();
-        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
-        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let t_end = 40.0 / slowest;
-        let dt = 2.0 * std::f64::consts::PI / (400.0 * fastest);
-        prop_assume!(t_end / dt < 3e6);
-        let pairs = rows.map(|r| (r, input));
-        let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
-        let want = window_reference(&phi, &rows, &input, tau, (t_end, dt));
-        for (g, w) in got.iter().zip(want) {
-            let ratio = g[2] / w;
+        let ratios = window_ratios([b, kp, ki, l, eta], tau, 400.0, 3e6);
+        prop_assume!(ratios.is_some());
+        for ratio in ratios.unwrap() {
             prop_assert!((1.0..=1.2).contains(&ratio), "{wc} {wo} {zc} {zo} τ = {tau}: {ratio}");
         }
     }
@@ -1067,17 +1069,7 @@ fn hidden_extremum_pairs_found_by_a_probe() {
             14.12432355541622,
         ),
     ] {
-        let (phi, blocks) = (eq22(b, kp, ki, l, eta), eq22_blocks(b, kp, ki, l, eta));
-        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = impulse_rows(kp, ki);
-        let pairs = rows.map(|r| (r, input));
-        let ev = phi.complex_eigenvalues();
-        let slowest = ev.iter().map(|z| -z.re).fold(f64::MAX, f64::min);
-        let fastest = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let dt = 2.0 * std::f64::consts::PI / (4000.0 * fastest);
-        let got = ClosedLoop::block_norms(blocks, false, &pairs, Some((tau, 3))).unwrap();
-        let want = window_reference(&phi, &rows, &input, tau, (40.0 / slowest, dt));
-        let ratio = got[1][2] / want[1];
+        let ratio = window_ratios([b, kp, ki, l, eta], tau, 4000.0, f64::INFINITY).unwrap()[1];
         assert!(
             (1.0..=1.0 + 1e-3).contains(&ratio),
             "{b} {kp} {ki} {l} {eta} τ = {tau}: {ratio}"

@@ -8,7 +8,7 @@
 //! how many samples its slowest mode lasts.
 
 use super::{
-    fast_ringing, hidden_turn, look_after, mute, retire, values, Loop, Norms, Signal, Track,
+    checkpoint, fast_ringing, hidden_turn, look_after, values, Loop, Norms, Signal, Track,
     MAX_POINTS, MAX_SPLITS, MAX_WINDOWS,
 };
 
@@ -109,16 +109,7 @@ pub(crate) fn sequence_norms<const K: usize>(
                 let basis = lp.basis_at(kb);
                 points += 1;
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
-                    if let Some((kc, fc)) = track.pending {
-                        if kc <= kb as f64 {
-                            track.window_max = track.window_max.max(fc);
-                            track.pending = None;
-                        }
-                    }
-                    let v = s.f.at(&basis).abs();
-                    track.windows += track.window_max.max(v);
-                    track.windows_seen += 1.0;
-                    track.window_max = v;
+                    track.close_window(s, kb as f64, &basis);
                 }
                 next_w += 1;
                 if next_w > u64::from(MAX_WINDOWS) {
@@ -130,36 +121,17 @@ pub(crate) fn sequence_norms<const K: usize>(
                 }
             }
         }
-        for track in tracks.iter_mut() {
-            if let Some((_, fc)) = track.pending.take() {
-                track.window_max = track.window_max.max(fc);
-            }
-            track.window_max = track.window_max.max(track.f.abs());
-        }
+        tracks.iter_mut().for_each(Track::end_step);
         k = next;
         if k as f64 >= look && k < k_end {
-            let tails = lp.tails(k as f64);
             let tau = dwell.map(|n| n as f64);
-            if let Some((o, _)) = ringing {
-                let (m, w) = (&mut tracks, &mut signals);
-                if mute(m, w, &b1, &tails, o, windowed, tau, windows_open) {
-                    (muted, ringing) = (Some(o), None);
-                }
-            }
-            look = look_after(lp, k as f64, ringing.is_some());
-            let at = (k as f64, &b1);
             // the next window covers samples from next_w·N − 1 on
             let windows = (windows_open, tau.map_or(0.0, |n| next_w as f64 * n - 1.0));
-            if retire(
-                lp,
-                &mut tracks,
-                &signals,
-                at,
-                &tails,
-                windowed,
-                tau,
-                windows,
-            ) {
+            let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
+            let at = (k as f64, &b1);
+            let done = checkpoint(lp, walk, at, (windowed, tau, windows), state);
+            look = look_after(lp, k as f64, ringing.is_some());
+            if done {
                 k_end = k;
                 break;
             }
