@@ -320,6 +320,8 @@ pub(crate) struct Loop {
     /// the diagonal similarity `S` (powers of two) that balances each block:
     /// the loop is held as `S⁻¹ Φ S`, a signal `c Mᵗ s₀` as `(c S)·(S⁻¹ s₀)`
     scale: V4,
+    /// the slow block in closed form ([`Loop::slow`])
+    slow: Option<Slow>,
 }
 
 /// What a [`Loop`] may occupy. Loops are built, checked and moved by value
@@ -408,6 +410,7 @@ impl Loop {
             budget: KAPPA * f64::EPSILON * cond,
             decoupled: decoupling(&ba, &bd, a, c, d),
             scale,
+            slow: None,
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
@@ -437,6 +440,7 @@ impl Loop {
                 lp.decoupled = None;
             }
         }
+        lp.slow = lp.closed_form();
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
             && young.iter().all(|(s, l)| s.is_finite() && l.is_finite())
             && lp.budget.is_finite();
@@ -567,23 +571,69 @@ impl Loop {
         (m.size(&sup), m.size(&sum))
     }
 
-    /// The slow block, when this is a decoupled loop whose slow block is
-    /// an oscillating pair.
-    fn ring(&self) -> Option<Ring> {
+    /// The slow block in closed form, when this is a decoupled loop whose
+    /// slow block is an oscillating pair ([`Ring`]) or two real modes,
+    /// positive in sampled time ([`Pair`]).
+    fn slow(&self) -> Option<Slow> {
+        self.slow
+    }
+
+    fn closed_form(&self) -> Option<Slow> {
         self.decoupled?;
         let (slow, at, other) = if self.a.rate <= self.d.rate {
             (&self.a, 0, 2)
         } else {
             (&self.d, 2, 0)
         };
-        let z = slow.nodes[0];
+        let [z, w] = slow.nodes;
         // (both blocks are stable: `Loop::new`)
         if z.im == 0.0 {
-            return None;
+            let sampled = self.time == Time::Sampled;
+            // sampled: `μ = 1 + δ > 0`, so `μᵏ = e^{k ln μ}`
+            if sampled && z.re.min(w.re) <= -1.0 {
+                return None;
+            }
+            let (hi, lo) = (z.re.max(w.re), z.re.min(w.re));
+            let pair = if sampled {
+                let s0 = cx::ln_1p(hi);
+                // μ₀/μ₁ = 1 + (δ₀ − δ₁)/(1 + δ₁), without cancellation
+                let h = 0.5 * cx::ln_1p((hi - lo) / (1.0 + lo));
+                let c = s0 - h;
+                // sinh h/h (its differences of `expm1` do not cancel)
+                let shc = if h == 0.0 {
+                    1.0
+                } else {
+                    0.5 * (cx::exp_m1(h) - cx::exp_m1(-h)) / h
+                };
+                Pair {
+                    at,
+                    other,
+                    s0,
+                    c,
+                    h,
+                    k1_scale: exp(-c) / shc,
+                    sampled,
+                }
+            } else {
+                let h = 0.5 * (hi - lo);
+                Pair {
+                    at,
+                    other,
+                    s0: hi,
+                    c: hi - h,
+                    h,
+                    k1_scale: 1.0,
+                    sampled,
+                }
+            };
+            let fine = [pair.s0, pair.c, pair.h, pair.k1_scale]
+                .iter()
+                .all(|v| v.is_finite());
+            return (fine && pair.s0 < 0.0).then_some(Slow::Pair(pair));
         }
         // the node with positive imaginary part
         let z = C::new(z.re, z.im.abs());
-        Some(match self.time {
+        Some(Slow::Ring(match self.time {
             Time::Continuous => Ring {
                 at,
                 other,
@@ -603,12 +653,12 @@ impl Loop {
                     delta: Some(z),
                 }
             }
-        })
+        }))
     }
 
     /// What `m` may add from `t` on (`tails` the envelopes there): the
-    /// envelopes' bounds, or, when they are looser, those of [`Ring`]: the
-    /// slow pair's part in closed form plus the envelopes of the other
+    /// envelopes' bounds, or, when they are looser, those of [`Slow`]: the
+    /// slow block's part in closed form plus the envelopes of the other
     /// block's part. Without `with_l1` the ring's integral is not summed
     /// (`l1` is then the envelopes'; `loose` is what the least of the two
     /// would have, either way).
@@ -622,10 +672,10 @@ impl Loop {
             fast: (sup, l1),
             wave: None,
         };
-        let Some(ring) = self.ring() else {
+        let Some(ring) = self.slow() else {
             return plain;
         };
-        let o = ring.other;
+        let o = ring.other();
         let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].0;
         let fast_sup = part(o) + part(o + 1);
         let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].1;
@@ -767,10 +817,11 @@ struct Rest {
     /// how far `l1` and `sup` may lie above the truth
     loose: f64,
     loose_sup: f64,
-    /// the fast block's part, `(sup, ∫)`, when the slow one is a [`Ring`]
+    /// the fast block's part, `(sup, ∫)`, when the slow one is in closed
+    /// form ([`Slow`])
     fast: (f64, f64),
-    /// the slow part's `(R, φ)` when it is a [`Ring`]
-    wave: Option<(f64, f64)>,
+    /// the slow part's [`Wave`] when the slow block is in closed form
+    wave: Option<Wave>,
 }
 
 /// The slow block of a decoupled loop when it is an oscillating pair
@@ -780,7 +831,7 @@ struct Rest {
 /// its zeros and extrema are known, its norms from any time on are closed
 /// forms (sampled: geometric sums over the runs of one sign), and the walk
 /// need not follow its ringing once the other block's part has died out.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Ring {
     /// index of the slow block's first function (0 or 2), of the other's
     at: usize,
@@ -821,17 +872,12 @@ impl Ring {
         ((phi + theta + n * pi) / self.omega).max(t)
     }
 
-    /// `sup_{x≥t}` of the slow part: at `t` or at the first extremum after
-    /// it (`tan(ωx − φ) = σ/ω`), beyond which the extrema shrink by `q`.
-    /// Sampled: the samples around each extremum, until `R ρᵏ` falls below
-    /// the largest (`|h_k| ≤ R ρᵏ`; between extrema `|h|` falls to a zero
-    /// and rises again, so the samples next to the extrema are the
-    /// candidates).
-    fn sup_from(&self, wave: (f64, f64), t: f64) -> f64 {
-        self.sup_between(wave, t, f64::INFINITY)
-    }
-
-    /// The slow part's peak over `[t, end]` (sampled: the samples there).
+    /// The slow part's peak over `[t, end]`: at `t` or at the first
+    /// extremum after it (`tan(ωx − φ) = σ/ω`), beyond which the extrema
+    /// shrink by `q`. Sampled: the samples around each extremum, until `R
+    /// ρᵏ` falls below the largest (`|h_k| ≤ R ρᵏ`; between extrema `|h|`
+    /// falls to a zero and rises again, so the samples next to the extrema
+    /// are the candidates).
     fn sup_between(&self, wave: (f64, f64), t: f64, end: f64) -> f64 {
         let psi = cx::atan2(self.sigma, self.omega);
         let last = if end.is_finite() {
@@ -952,8 +998,329 @@ impl Ring {
     }
 }
 
-/// Dwell windows of a [`Ring`] summed one by one.
+/// Dwell windows of a [`Ring`] (or of a [`Pair`] before its last
+/// extremum) summed one by one.
 const RING_WINDOWS: u32 = 64;
+
+/// A signal's part on the slow block in closed form: [`Ring`] `(R, φ, R)`,
+/// [`Pair`] `(α, β, m)` with `m` the size its rounding scales with.
+type Wave = (f64, f64, f64);
+
+/// The slow block of a decoupled loop, whose part of a signal has norms in
+/// closed form from any time on: the walk may end once the other block's
+/// part has died out, however long the slow part lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Slow {
+    Ring(Ring),
+    Pair(Pair),
+}
+
+impl Slow {
+    /// The other block's first function.
+    fn other(&self) -> usize {
+        match self {
+            Slow::Ring(r) => r.other,
+            Slow::Pair(p) => p.other,
+        }
+    }
+
+    fn wave(&self, m: &Modal) -> Wave {
+        match self {
+            Slow::Ring(r) => {
+                let (a, phi) = r.wave(m);
+                (a, phi, a)
+            }
+            Slow::Pair(p) => p.wave(m),
+        }
+    }
+
+    /// `∫_t^∞` (sampled: `Σ_{k≥t}`) of the slowest mode's `e^{s(x−t)}`,
+    /// the scale of the closed forms' rounding.
+    fn decay_sum(&self) -> f64 {
+        match self {
+            Slow::Ring(r) => r.decay_sum(),
+            Slow::Pair(p) => p.decay_sum(),
+        }
+    }
+
+    /// The closed forms' rounding at `t`.
+    fn err(&self, w: Wave, t: f64) -> f64 {
+        match self {
+            Slow::Ring(r) => r.err((w.0, w.1), t),
+            Slow::Pair(p) => p.err(w, t),
+        }
+    }
+
+    fn sup_from(&self, w: Wave, t: f64) -> f64 {
+        self.sup_between(w, t, f64::INFINITY)
+    }
+
+    /// The slow part's peak over `[t, end]` (sampled: the samples there).
+    fn sup_between(&self, w: Wave, t: f64, end: f64) -> f64 {
+        match self {
+            Slow::Ring(r) => r.sup_between((w.0, w.1), t, end),
+            Slow::Pair(p) => p.sup_between(w, t, end),
+        }
+    }
+
+    /// `∫_t^∞ |f|` (sampled: `Σ_{k≥t} |f_k|`) of the slow part.
+    fn l1_from(&self, w: Wave, t: f64) -> f64 {
+        match self {
+            Slow::Ring(r) => r.l1_from((w.0, w.1), t),
+            Slow::Pair(p) => p.l1_from(w, t),
+        }
+    }
+
+    /// The dwell windows from `x0` on, as [`Ring::windows`].
+    fn windows(&self, w: Wave, x0: f64, tau: f64) -> f64 {
+        match self {
+            Slow::Ring(r) => r.windows((w.0, w.1), x0, tau),
+            Slow::Pair(p) => p.windows(w, x0, tau),
+        }
+    }
+
+    /// How far [`Slow::windows`] from `x0` on may lie above the truth,
+    /// besides the rounding: the part bounded rather than summed.
+    fn windows_slack(&self, w: Wave, x0: f64, tau: f64) -> f64 {
+        let last = x0 + f64::from(RING_WINDOWS) * tau;
+        match self {
+            Slow::Ring(r) => r.windows_rest((w.0, w.1), last, tau),
+            Slow::Pair(p) if p.settled(w) <= last => 0.0,
+            Slow::Pair(p) => p.windows_rest(w, last, tau),
+        }
+    }
+}
+
+/// The slow block of a decoupled loop when its modes are real (sampled:
+/// `μ = 1 + δ`, both positive). With `s₀ ≥ s₁` their exponents (`λ`, or
+/// `ln μ` per sample), `c` the mean and `h = (s₀ − s₁)/2`, a signal's part
+/// there, `k₀ p₀ + k₁ p₁`, is `e^{cx}(k₀ cosh hx + K sinh(hx)/h)` (`K =
+/// k₁`; sampled `K = k₁ e^{−c} h/sinh h`, as `p₁ = (μ₀ᵏ − μ₁ᵏ)/(μ₀ − μ₁)`):
+/// a form without cancellation however close the modes (`sinh(hx)/h → x`
+/// as they coincide), evaluated as `e^{s₀x}(k₀(1 + v)/2 + K q(x))` with
+/// `v = e^{−2hx}` and `q = (1 − v)/(2h)`.
+///
+/// Such a part has at most one zero, where `tanh(hx)/h = −k₀/K`, and one
+/// extremum, where `tanh(hx)/h = −(c k₀ + K)/(c K + h² k₀)`, which comes
+/// later; past it `|f|` falls, so each dwell window peaks at its start.
+/// Its integral from `x` on (sampled: the tail sum) and its sum over
+/// points `τ` apart are parts of the same form, whose coefficients are
+/// geometric sums of the two modes ([`Pair::geometric`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pair {
+    /// index of the slow block's first function (0 or 2), of the other's
+    at: usize,
+    other: usize,
+    /// the slower exponent, the mean, the half difference (`h ≥ 0`)
+    s0: f64,
+    c: f64,
+    h: f64,
+    /// `K/k₁`
+    k1_scale: f64,
+    sampled: bool,
+}
+
+impl Pair {
+    /// `(k₀, K, 0)`.
+    fn wave(&self, m: &Modal) -> Wave {
+        (m.k[self.at], m.k[self.at + 1] * self.k1_scale, 0.0)
+    }
+
+    /// `(e^{s₀x}, v, q)` at `x ≥ 0`: `v = e^{−2hx}` and `q = (1 − v)/(2h)`
+    /// (`x` at `h = 0`; at most `x`, rising), `1 − v` by `expm1` where it
+    /// would cancel.
+    fn terms(&self, x: f64) -> (f64, f64, f64) {
+        let u = 2.0 * self.h * x;
+        let (v, q) = if self.h == 0.0 {
+            (1.0, x)
+        } else if u < 0.5 {
+            let w = -cx::exp_m1(-u);
+            (1.0 - w, w / (2.0 * self.h))
+        } else {
+            let v = exp(-u);
+            (v, (1.0 - v) / (2.0 * self.h))
+        };
+        (exp(self.s0 * x), v, q)
+    }
+
+    fn q(&self, x: f64) -> f64 {
+        self.terms(x).2
+    }
+
+    fn value(&self, (p, k, _): Wave, x: f64) -> f64 {
+        let (e, v, q) = self.terms(x);
+        e * (0.5 * p * (1.0 + v) + k * q)
+    }
+
+    /// `|f(x)|` with its rounding.
+    fn at(&self, (p, k, _): Wave, x: f64) -> f64 {
+        let (e, v, q) = self.terms(x);
+        (e * (0.5 * p * (1.0 + v) + k * q)).abs() + self.rounding(x, e * (p.abs() + k.abs() * q))
+    }
+
+    /// The rounding of a value at `x ≥ 0` of size `size` (`e^{s₀x}(|k₀| +
+    /// |K| q)`): the exponentials' arguments carry `ε·|s x|`, the rest a
+    /// few `ε`.
+    fn rounding(&self, x: f64, size: f64) -> f64 {
+        let s1 = self.s0 - 2.0 * self.h;
+        256.0 * f64::EPSILON * (2.0 - s1 * x) * size
+    }
+
+    fn err(&self, (p, k, _): Wave, x: f64) -> f64 {
+        let (e, _, q) = self.terms(x);
+        self.rounding(x, e * (p.abs() + k.abs() * q))
+    }
+
+    /// Where `tanh(hx)/h = r` (`x = r` at `h = 0`), if anywhere.
+    fn solve(&self, r: f64) -> Option<f64> {
+        let y = self.h * r;
+        let x = if self.h == 0.0 {
+            r
+        } else if y.abs() < 1.0 {
+            // atanh y = ln(1 + 2y/(1 − y))/2
+            0.5 * cx::ln_1p(2.0 * y / (1.0 - y)) / self.h
+        } else {
+            f64::NAN
+        };
+        x.is_finite().then_some(x)
+    }
+
+    fn zero(&self, (p, k, _): Wave) -> Option<f64> {
+        self.solve(-p / k)
+    }
+
+    fn turn(&self, (p, k, _): Wave) -> Option<f64> {
+        let (c, h) = (self.c, self.h);
+        self.solve(-(c * p + k) / (c * k + h * h * p))
+    }
+
+    /// From when on `|f|` falls: the extremum (sampled: two samples past
+    /// it, whose computed time may be off by its rounding); never, should
+    /// a zero have no extremum after it (not so in exact arithmetic).
+    fn settled(&self, w: Wave) -> f64 {
+        match (self.zero(w), self.turn(w)) {
+            (_, Some(x)) if self.sampled => cx::floor(x) + 2.0,
+            (_, Some(x)) => x,
+            (None, None) => f64::NEG_INFINITY,
+            (Some(_), None) => f64::INFINITY,
+        }
+    }
+
+    fn decay_sum(&self) -> f64 {
+        if self.sampled {
+            1.0 / -cx::exp_m1(self.s0)
+        } else {
+            1.0 / -self.s0
+        }
+    }
+
+    /// The part whose value at `x` is `Σ_{j≥0} f(x + jτ)` (`tau: Some(τ)`),
+    /// or the tail from `x` on (`None`: `∫_x^∞ f`, sampled `Σ_{j≥x} f_j`).
+    /// Each mode's share is geometric, `aᵢ = 1/(1 − e^{sᵢτ})` (`∫`:
+    /// `−1/sᵢ`), so the coefficients are `k₀ m + K D` and `K m + k₀ h² D`
+    /// with `m = (a₀ + a₁)/2` and `D = (a₀ − a₁)/(2h)`, the latter written
+    /// without the difference.
+    fn geometric(&self, (p, k, _): Wave, tau: Option<f64>) -> Wave {
+        let s1 = self.s0 - 2.0 * self.h;
+        let tau = match (tau, self.sampled) {
+            (Some(tau), _) => tau,
+            (None, true) => 1.0,
+            (None, false) => {
+                let (m, d) = (-self.c / (self.s0 * s1), 1.0 / (self.s0 * s1));
+                return (p * m + k * d, k * m + p * self.h * self.h * d, 0.0);
+            }
+        };
+        let (g0, g1) = (-cx::exp_m1(self.s0 * tau), -cx::exp_m1(s1 * tau));
+        let m = 0.5 * (1.0 / g0 + 1.0 / g1);
+        let d = exp(self.s0 * tau) * self.q(tau) / (g0 * g1);
+        (p * m + k * d, k * m + p * self.h * self.h * d, 0.0)
+    }
+
+    /// The peak over `[t, end]`: at the ends or at the extremum (sampled:
+    /// the samples around it).
+    fn sup_between(&self, w: Wave, t: f64, end: f64) -> f64 {
+        let mut best = self.at(w, t);
+        if end.is_finite() {
+            best = best.max(self.at(w, end));
+        }
+        if let Some(x) = self.turn(w) {
+            if self.sampled {
+                let k = cx::floor(x);
+                for k in [k - 1.0, k, k + 1.0, k + 2.0] {
+                    if k >= t && k <= end {
+                        best = best.max(self.at(w, k));
+                    }
+                }
+            } else if x >= t && x <= end {
+                best = best.max(self.at(w, x));
+            }
+        }
+        best
+    }
+
+    /// `∫_t^∞ |f|` (sampled: `Σ_{k≥t} |f_k|`) from the tail `T`, split at
+    /// the zero `z`: `|T(t) − T(z)| + |T(z)|`. Every split gives at most
+    /// the truth (the triangle inequality) and the zero's gives it: the
+    /// most over the candidates around the computed zero (sampled: the
+    /// first sample past it, give or take one).
+    fn l1_from(&self, w: Wave, t: f64) -> f64 {
+        let tail = self.geometric(w, None);
+        let at_t = self.value(tail, t);
+        let mut best = at_t.abs();
+        let mut err = self.err(tail, t);
+        let mut split = |z: f64| {
+            let at_z = self.value(tail, z);
+            best = best.max((at_t - at_z).abs() + at_z.abs());
+            err = err.max(self.err(tail, z));
+        };
+        if let Some(z) = self.zero(w) {
+            if self.sampled {
+                let k = cx::ceil(z);
+                for k in [k - 1.0, k, k + 1.0] {
+                    if k > t {
+                        split(k);
+                    }
+                }
+            } else if z > t {
+                split(z);
+            }
+        }
+        best + 3.0 * err
+    }
+
+    /// `Σ` over the windows `[x₀ + jτ, x₀ + (j+1)τ]`, `j ≥ 0`, of the peak
+    /// in each (sampled: over the samples, `τ = N`): one by one until
+    /// `|f|` falls, then each at its start, a geometric sum of one sign;
+    /// should `|f|` still rise after [`RING_WINDOWS`] windows, the rest is
+    /// bounded by [`Pair::windows_rest`].
+    fn windows(&self, w: Wave, x0: f64, tau: f64) -> f64 {
+        let settled = self.settled(w);
+        let (mut sum, mut x) = (0.0, x0);
+        for _ in 0..RING_WINDOWS {
+            if x >= settled {
+                break;
+            }
+            sum += self.sup_between(w, x, x + tau);
+            x += tau;
+        }
+        if x >= settled {
+            let g = self.geometric(w, Some(tau));
+            sum + self.at(g, x)
+        } else {
+            sum + self.windows_rest(w, x, tau)
+        }
+    }
+
+    /// A bound on the windows from `x` on: the one at `y` peaks at most at
+    /// `e^{s₀y}(|k₀| + |K| q(y + τ))`, and `q(y + τ) ≤ q(x + τ) + y − x`.
+    fn windows_rest(&self, w: Wave, x: f64, tau: f64) -> f64 {
+        let (p, k, _) = w;
+        let g = -cx::exp_m1(self.s0 * tau);
+        let first = (p.abs() + k.abs() * self.q(x + tau)) / g;
+        let ramp = k.abs() * tau * exp(self.s0 * tau) / (g * g);
+        exp(self.s0 * x) * (first + ramp) + self.err(w, x) / g
+    }
+}
 
 /// The eight functions from the divided differences at the subsets of
 /// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`); with `blocks_only`
@@ -1322,7 +1689,7 @@ impl Track {
                 // later one at most at its mean plus its variation, or, for
                 // a ring, at its closed-form peak plus the fast part's
                 let plain = tail_f / tau + tail_df;
-                let (current, later) = match (lp.ring(), rf.wave) {
+                let (current, later) = match (lp.slow(), rf.wave) {
                     (Some(ring), Some(wave)) => {
                         let (fast, err) = (rf.fast.0, ring.err(wave, t_end));
                         let rest = ring.sup_between(wave, t_end, next_window) + fast + err;
@@ -1408,13 +1775,12 @@ fn retire<const K: usize>(
             let rd = lp.rest(&s.df, t, tails, false);
             let tv = track.tv + (track.f - track.seg_f).abs();
             // what `finish` would add to the windows beyond their truth
-            let loose = match (windows_open, lp.ring(), rf.wave) {
+            let loose = match (windows_open, lp.slow(), rf.wave) {
                 (false, _, _) => rf.loose / tau + rd.loose,
-                // the ring's windows are summed one by one but for a
-                // geometric remainder
+                // the closed form's windows are exact but for what
+                // `windows_slack` tells
                 (true, Some(ring), Some(wave)) => {
-                    let last = next_window + f64::from(RING_WINDOWS) * tau;
-                    let rest = ring.windows_rest(wave, last, tau);
+                    let rest = ring.windows_slack(wave, next_window, tau);
                     rf.loose_sup + rf.fast.1 / tau + rd.fast.1 + rest
                 }
                 _ => rf.sup + rf.l1 / tau + rd.l1,
@@ -1545,7 +1911,7 @@ fn mute<const K: usize>(
 fn look_after(lp: &Loop, t: f64, ringing: bool) -> f64 {
     let (slow, fast) = (lp.a.rate.min(lp.d.rate), lp.a.rate.max(lp.d.rate));
     let next = next_look(t, slow);
-    if (ringing || lp.ring().is_some()) && t * fast < 40.0 {
+    if (ringing || lp.slow().is_some()) && t * fast < 40.0 {
         next.min(next_look(t, fast))
     } else {
         next

@@ -866,6 +866,69 @@ fn ringing_blocks_in_closed_form_or_muted() {
     }
 }
 
+/// Real slow blocks. A controller critically damped (a double pole, the
+/// bandwidth tuning's default), nearly so on either side (a pair of real
+/// poles 2e-9 apart, or a complex pair with `ω` of 4e-5) or overdamped,
+/// under a faster observer: once the observer's part has died out, the
+/// walk stops and the controller's part is summed in closed form (one zero
+/// and one extremum at most, then geometric window sums). Integrals and
+/// peaks against the quadrature within 1e-4, never below. Dwell-window
+/// sums against window maxima of a propagation, never below: one window
+/// longer than the response, in closed form, within 1e-5 (7.1e-6
+/// measured, the reference's sampling); windows of `τ = 0.05/ω_c`, most of
+/// them past the 48th and bounded by their mean plus their variation,
+/// within 1e-2 (0.45 % measured). Sampled (`T = 0.01`, where stable):
+/// against partial sums, and windows of `5/ω_c` against propagated samples
+/// within 1e-6 (2.2e-9 measured).
+#[test]
+fn real_slow_blocks_in_closed_form() {
+    for zc in [1.0, 1.0 + 1e-9, 1.0 - 1e-9, 1.3, 4.0] {
+        for (wc, wo, zo) in [(1.0, 30.0, 0.8), (0.2, 5.0, 1.5), (3.0, 400.0, 0.3)] {
+            let b = 0.5;
+            let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+            let name = format!("ζ_c {zc}, ω_c {wc}, ω_o {wo}, ζ_o {zo}");
+            let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+            check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
+            let response = 40.0 / lp.spectrum().decay_rate;
+            for (tau, above) in [(0.05 / wc, 1e-2), (2.0 * response, 1e-5)] {
+                let ratios = window_ratios([b, kp, ki, l, eta], tau, 400.0, 2e7).unwrap();
+                for ratio in ratios {
+                    assert!(
+                        (1.0..=1.0 + above).contains(&ratio),
+                        "{name} τ = {tau}: windows {ratio} of the reference"
+                    );
+                }
+            }
+            let t = 0.01;
+            let sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+            let r = sampled.spectral_radius();
+            // (ω_o = 400 at T = 0.01 is past the forward-Euler observer's
+            // stability)
+            if r.is_nan() || r >= 1.0 {
+                continue;
+            }
+            let horizon = (35.0 / -r.ln()) as usize;
+            check_sampled(&name, &sampled, kp, ki, horizon);
+            let delta = sampled.matrix() - Matrix4::identity();
+            let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+            let rows = impulse_rows(kp, ki);
+            let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
+            let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+            let n = (5.0 / (wc * t)) as usize;
+            let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
+            let rows = rows.map(|r| [r[0], r[1], r[2], r[3]]);
+            let want = sampled_window_sums(&sampled, &rows, n, horizon);
+            for (g, w) in got.iter().zip(want) {
+                let ratio = g[2] / w;
+                assert!(
+                    (1.0 - 1e-8..=1.0 + 1e-6).contains(&ratio),
+                    "{name} sampled, N = {n}: windows {ratio} of the reference"
+                );
+            }
+        }
+    }
+}
+
 /// Sampled dwell-window sums `Σ_w max_{wN−1 ≤ m ≤ (w+1)N−1} |h_m|` against
 /// the same sums over propagated samples (exact but for their rounding), on
 /// loops whose slow block rings (closed-form windows once the fast block's
