@@ -32,11 +32,12 @@
 //! Young's inequality), is added to every norm.
 //!
 //! In the decoupled form a signal is its two blocks' parts, and two of
-//! them shorten the walk: a slow block that rings ([`Ring`]) has norms in
-//! closed form from any time on, so the walk ends once the other part has
-//! died out; a fast block that rings is dropped ([`mute`]) once its part
-//! adds less than [`NEGLIGIBLE`] of every norm, its envelopes added, so the
-//! grid no longer steps at its period.
+//! them shorten the walk: the slow block's part has norms in closed form
+//! from any time on ([`Slow`]: a ringing pair, [`Ring`], or two real modes,
+//! [`Pair`]), so the walk ends once the other part has died out; a fast
+//! block that rings is dropped ([`mute`]) once its part adds less than
+//! [`NEGLIGIBLE`] of every norm, its envelopes added, so the grid no longer
+//! steps at its period.
 
 use nalgebra::{Matrix2, Matrix4, RowVector2, RowVector4, Vector2, Vector4};
 
@@ -659,7 +660,7 @@ impl Loop {
     /// What `m` may add from `t` on (`tails` the envelopes there): the
     /// envelopes' bounds, or, when they are looser, those of [`Slow`]: the
     /// slow block's part in closed form plus the envelopes of the other
-    /// block's part. Without `with_l1` the ring's integral is not summed
+    /// block's part. Without `with_l1` the slow part's integral is not summed
     /// (`l1` is then the envelopes'; `loose` is what the least of the two
     /// would have, either way).
     fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8], with_l1: bool) -> Rest {
@@ -672,22 +673,22 @@ impl Loop {
             fast: (sup, l1),
             wave: None,
         };
-        let Some(ring) = self.slow() else {
+        let Some(slow) = self.slow() else {
             return plain;
         };
-        let o = ring.other();
+        let o = slow.other();
         let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].0;
         let fast_sup = part(o) + part(o + 1);
         let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].1;
         let fast_l1 = part(o) + part(o + 1);
-        let wave = ring.wave(m);
+        let wave = slow.wave(m);
         let s_l1 = if with_l1 {
-            ring.l1_from(wave, t)
+            slow.l1_from(wave, t)
         } else {
             f64::INFINITY
         };
-        let (s_sup, err) = (ring.sup_from(wave, t), ring.err(wave, t));
-        let sum = ring.decay_sum();
+        let (s_sup, err) = (slow.sup_from(wave, t), slow.err(wave, t));
+        let sum = slow.decay_sum();
         let split = Rest {
             sup: s_sup + fast_sup + err,
             l1: s_l1 + fast_l1 + err * sum,
@@ -1002,9 +1003,9 @@ impl Ring {
 /// extremum) summed one by one.
 const RING_WINDOWS: u32 = 64;
 
-/// A signal's part on the slow block in closed form: [`Ring`] `(R, φ, R)`,
-/// [`Pair`] `(α, β, m)` with `m` the size its rounding scales with.
-type Wave = (f64, f64, f64);
+/// A signal's part on the slow block in closed form: [`Ring`] `(R, φ)`,
+/// [`Pair`] `(k₀, K)`.
+type Wave = (f64, f64);
 
 /// The slow block of a decoupled loop, whose part of a signal has norms in
 /// closed form from any time on: the walk may end once the other block's
@@ -1026,10 +1027,7 @@ impl Slow {
 
     fn wave(&self, m: &Modal) -> Wave {
         match self {
-            Slow::Ring(r) => {
-                let (a, phi) = r.wave(m);
-                (a, phi, a)
-            }
+            Slow::Ring(r) => r.wave(m),
             Slow::Pair(p) => p.wave(m),
         }
     }
@@ -1046,7 +1044,7 @@ impl Slow {
     /// The closed forms' rounding at `t`.
     fn err(&self, w: Wave, t: f64) -> f64 {
         match self {
-            Slow::Ring(r) => r.err((w.0, w.1), t),
+            Slow::Ring(r) => r.err(w, t),
             Slow::Pair(p) => p.err(w, t),
         }
     }
@@ -1058,7 +1056,7 @@ impl Slow {
     /// The slow part's peak over `[t, end]` (sampled: the samples there).
     fn sup_between(&self, w: Wave, t: f64, end: f64) -> f64 {
         match self {
-            Slow::Ring(r) => r.sup_between((w.0, w.1), t, end),
+            Slow::Ring(r) => r.sup_between(w, t, end),
             Slow::Pair(p) => p.sup_between(w, t, end),
         }
     }
@@ -1066,7 +1064,7 @@ impl Slow {
     /// `∫_t^∞ |f|` (sampled: `Σ_{k≥t} |f_k|`) of the slow part.
     fn l1_from(&self, w: Wave, t: f64) -> f64 {
         match self {
-            Slow::Ring(r) => r.l1_from((w.0, w.1), t),
+            Slow::Ring(r) => r.l1_from(w, t),
             Slow::Pair(p) => p.l1_from(w, t),
         }
     }
@@ -1074,7 +1072,7 @@ impl Slow {
     /// The dwell windows from `x0` on, as [`Ring::windows`].
     fn windows(&self, w: Wave, x0: f64, tau: f64) -> f64 {
         match self {
-            Slow::Ring(r) => r.windows((w.0, w.1), x0, tau),
+            Slow::Ring(r) => r.windows(w, x0, tau),
             Slow::Pair(p) => p.windows(w, x0, tau),
         }
     }
@@ -1084,7 +1082,7 @@ impl Slow {
     fn windows_slack(&self, w: Wave, x0: f64, tau: f64) -> f64 {
         let last = x0 + f64::from(RING_WINDOWS) * tau;
         match self {
-            Slow::Ring(r) => r.windows_rest((w.0, w.1), last, tau),
+            Slow::Ring(r) => r.windows_rest(w, last, tau),
             Slow::Pair(p) if p.settled(w) <= last => 0.0,
             Slow::Pair(p) => p.windows_rest(w, last, tau),
         }
@@ -1121,9 +1119,9 @@ struct Pair {
 }
 
 impl Pair {
-    /// `(k₀, K, 0)`.
+    /// `(k₀, K)`.
     fn wave(&self, m: &Modal) -> Wave {
-        (m.k[self.at], m.k[self.at + 1] * self.k1_scale, 0.0)
+        (m.k[self.at], m.k[self.at + 1] * self.k1_scale)
     }
 
     /// `(e^{s₀x}, v, q)` at `x ≥ 0`: `v = e^{−2hx}` and `q = (1 − v)/(2h)`
@@ -1147,28 +1145,30 @@ impl Pair {
         self.terms(x).2
     }
 
-    fn value(&self, (p, k, _): Wave, x: f64) -> f64 {
+    /// `f(x)` and its rounding: the exponentials' arguments carry `ε·|s
+    /// x|`, the rest a few `ε` of the size `e^{s₀x}(|k₀| + |K| q)`.
+    fn eval(&self, (p, k): Wave, x: f64) -> (f64, f64) {
         let (e, v, q) = self.terms(x);
-        e * (0.5 * p * (1.0 + v) + k * q)
+        let s1 = self.s0 - 2.0 * self.h;
+        let size = e * (p.abs() + k.abs() * q);
+        (
+            e * (0.5 * p * (1.0 + v) + k * q),
+            256.0 * f64::EPSILON * (2.0 - s1 * x) * size,
+        )
+    }
+
+    fn value(&self, w: Wave, x: f64) -> f64 {
+        self.eval(w, x).0
     }
 
     /// `|f(x)|` with its rounding.
-    fn at(&self, (p, k, _): Wave, x: f64) -> f64 {
-        let (e, v, q) = self.terms(x);
-        (e * (0.5 * p * (1.0 + v) + k * q)).abs() + self.rounding(x, e * (p.abs() + k.abs() * q))
+    fn at(&self, w: Wave, x: f64) -> f64 {
+        let (v, err) = self.eval(w, x);
+        v.abs() + err
     }
 
-    /// The rounding of a value at `x ≥ 0` of size `size` (`e^{s₀x}(|k₀| +
-    /// |K| q)`): the exponentials' arguments carry `ε·|s x|`, the rest a
-    /// few `ε`.
-    fn rounding(&self, x: f64, size: f64) -> f64 {
-        let s1 = self.s0 - 2.0 * self.h;
-        256.0 * f64::EPSILON * (2.0 - s1 * x) * size
-    }
-
-    fn err(&self, (p, k, _): Wave, x: f64) -> f64 {
-        let (e, _, q) = self.terms(x);
-        self.rounding(x, e * (p.abs() + k.abs() * q))
+    fn err(&self, w: Wave, x: f64) -> f64 {
+        self.eval(w, x).1
     }
 
     /// Where `tanh(hx)/h = r` (`x = r` at `h = 0`), if anywhere.
@@ -1185,11 +1185,11 @@ impl Pair {
         x.is_finite().then_some(x)
     }
 
-    fn zero(&self, (p, k, _): Wave) -> Option<f64> {
+    fn zero(&self, (p, k): Wave) -> Option<f64> {
         self.solve(-p / k)
     }
 
-    fn turn(&self, (p, k, _): Wave) -> Option<f64> {
+    fn turn(&self, (p, k): Wave) -> Option<f64> {
         let (c, h) = (self.c, self.h);
         self.solve(-(c * p + k) / (c * k + h * h * p))
     }
@@ -1220,20 +1220,20 @@ impl Pair {
     /// `−1/sᵢ`), so the coefficients are `k₀ m + K D` and `K m + k₀ h² D`
     /// with `m = (a₀ + a₁)/2` and `D = (a₀ − a₁)/(2h)`, the latter written
     /// without the difference.
-    fn geometric(&self, (p, k, _): Wave, tau: Option<f64>) -> Wave {
+    fn geometric(&self, (p, k): Wave, tau: Option<f64>) -> Wave {
         let s1 = self.s0 - 2.0 * self.h;
         let tau = match (tau, self.sampled) {
             (Some(tau), _) => tau,
             (None, true) => 1.0,
             (None, false) => {
                 let (m, d) = (-self.c / (self.s0 * s1), 1.0 / (self.s0 * s1));
-                return (p * m + k * d, k * m + p * self.h * self.h * d, 0.0);
+                return (p * m + k * d, k * m + p * self.h * self.h * d);
             }
         };
         let (g0, g1) = (-cx::exp_m1(self.s0 * tau), -cx::exp_m1(s1 * tau));
         let m = 0.5 * (1.0 / g0 + 1.0 / g1);
         let d = exp(self.s0 * tau) * self.q(tau) / (g0 * g1);
-        (p * m + k * d, k * m + p * self.h * self.h * d, 0.0)
+        (p * m + k * d, k * m + p * self.h * self.h * d)
     }
 
     /// The peak over `[t, end]`: at the ends or at the extremum (sampled:
@@ -1314,7 +1314,7 @@ impl Pair {
     /// A bound on the windows from `x` on: the one at `y` peaks at most at
     /// `e^{s₀y}(|k₀| + |K| q(y + τ))`, and `q(y + τ) ≤ q(x + τ) + y − x`.
     fn windows_rest(&self, w: Wave, x: f64, tau: f64) -> f64 {
-        let (p, k, _) = w;
+        let (p, k) = w;
         let g = -cx::exp_m1(self.s0 * tau);
         let first = (p.abs() + k.abs() * self.q(x + tau)) / g;
         let ramp = k.abs() * tau * exp(self.s0 * tau) / (g * g);
@@ -1687,14 +1687,14 @@ impl Track {
             Some(tau) if windows_open => {
                 // the window under way peaks before `t_end` or after; each
                 // later one at most at its mean plus its variation, or, for
-                // a ring, at its closed-form peak plus the fast part's
+                // a slow block in closed form, at its peak plus the fast part's
                 let plain = tail_f / tau + tail_df;
                 let (current, later) = match (lp.slow(), rf.wave) {
-                    (Some(ring), Some(wave)) => {
-                        let (fast, err) = (rf.fast.0, ring.err(wave, t_end));
-                        let rest = ring.sup_between(wave, t_end, next_window) + fast + err;
+                    (Some(slow), Some(wave)) => {
+                        let (fast, err) = (rf.fast.0, slow.err(wave, t_end));
+                        let rest = slow.sup_between(wave, t_end, next_window) + fast + err;
                         let later =
-                            ring.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1;
+                            slow.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1;
                         (env_f.min(rest), plain.min(later))
                     }
                     _ => (env_f, plain),
@@ -1779,8 +1779,8 @@ fn retire<const K: usize>(
                 (false, _, _) => rf.loose / tau + rd.loose,
                 // the closed form's windows are exact but for what
                 // `windows_slack` tells
-                (true, Some(ring), Some(wave)) => {
-                    let rest = ring.windows_slack(wave, next_window, tau);
+                (true, Some(slow), Some(wave)) => {
+                    let rest = slow.windows_slack(wave, next_window, tau);
                     rf.loose_sup + rf.fast.1 / tau + rd.fast.1 + rest
                 }
                 _ => rf.sup + rf.l1 / tau + rd.l1,
@@ -1906,8 +1906,8 @@ fn mute<const K: usize>(
 
 /// When to look next: on the slowest time scale ([`next_look`]) and, up to
 /// 40 of its time constants, on the fast block's while it rings unmuted (to
-/// [`mute`] it) or while the slow block is a [`Ring`] (whose closed forms
-/// let the walk stop once the fast block's part has died out).
+/// [`mute`] it) or while the slow block is in closed form ([`Slow`], which
+/// lets the walk stop once the fast block's part has died out).
 fn look_after(lp: &Loop, t: f64, ringing: bool) -> f64 {
     let (slow, fast) = (lp.a.rate.min(lp.d.rate), lp.a.rate.max(lp.d.rate));
     let next = next_look(t, slow);
