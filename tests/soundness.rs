@@ -400,6 +400,42 @@ fn check_sampled_within(
     }
 }
 
+/// An observer pole pair next to the negative axis, `μ ≈ −0.5 ± 2e-8 i`
+/// (`ζ_o = 1` with `ω_o T` between 1 and 2; the last bit of `l₂` makes the
+/// pair complex), found by a probe: powers taken in polar form carried
+/// `k·ε·π` of absolute error in the angle, which the pair's divided
+/// difference divides by `Im μ`, and bounds came out up to 4e-9 below the
+/// truth. Against partial sums over 751 samples (their own rounding far
+/// below 1e-12): never below by more than 1e-12, within 1e-6 above.
+#[test]
+fn poles_next_to_the_negative_axis() {
+    let (b, kp, ki, t, l1, l2) = (1.0, 0.3, 0.02, 1.0, 3.0, 2.250_000_000_000_000_4);
+    let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l1, l2);
+    let r = sampled.spectral_radius();
+    let horizon = (35.0 / -r.ln()) as usize;
+    let rows = [
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [ki, kp, 0.0, 1.0],
+    ];
+    let sums = partial_sums(&sampled, &rows, horizon);
+    let rate = sampled.ultimate_bounds(&RATE).unwrap();
+    let var = sampled.ultimate_bounds(&VARIATION).unwrap();
+    for (q, (sum, peak), l1, sup) in [
+        ("x̃₂", sums[0], rate.estimation, var.estimation),
+        ("e", sums[1], rate.tracking, var.tracking),
+        ("u+d", sums[2], rate.effort, var.effort),
+    ] {
+        let sum = sum * t;
+        for (what, got, want) in [("Σ", l1, sum), ("max", sup, peak)] {
+            assert!(
+                got >= want * (1.0 - 1e-12) && got <= want * (1.0 + 1e-6),
+                "{what}|{q}|: bound {got:e}, reference {want:e}"
+            );
+        }
+    }
+}
+
 /// `ω_c = 1.5e-4` rad/s at `T = 0.01` s (the 49 s call), with a
 /// forward-Euler observer of bandwidth 10 rad/s: about 3e7 samples to
 /// settle, certified from a grid of a few hundred.

@@ -112,7 +112,24 @@ impl C {
             };
         }
         let (log_r, arg) = self.log1p();
-        Pow1p::Complex { log_r, arg }
+        // near the negative axis `arg` is about ±π, and `k·arg` carries an
+        // absolute error of `k·ε·π`, which a conjugate pair's divided
+        // difference `Im (1 + δ)ᵏ / Im δ` divides by the small `Im δ` (1e-8
+        // of it for `1 + δ = −0.5 ± 2e-8 i`, found by a probe): the angle
+        // of `−(1 + δ)` instead, and the sign `(−1)ᵏ`
+        let x = 1.0 + self.re;
+        if x < 0.0 {
+            return Pow1p::Complex {
+                log_r,
+                arg: atan2(-self.im, -x),
+                alternating: true,
+            };
+        }
+        Pow1p::Complex {
+            log_r,
+            arg,
+            alternating: false,
+        }
     }
 
     /// `(ln|1 + δ|, arg(1 + δ))`, accurate for small `δ`.
@@ -130,8 +147,12 @@ pub(crate) enum Pow1p {
     Zero,
     /// `1 + δ = ±e^{log}` (negative when `alternating`)
     Real { log: f64, alternating: bool },
-    /// `1 + δ = e^{log_r + i·arg}`
-    Complex { log_r: f64, arg: f64 },
+    /// `1 + δ = ±e^{log_r + i·arg}` (negative when `alternating`)
+    Complex {
+        log_r: f64,
+        arg: f64,
+        alternating: bool,
+    },
 }
 
 impl Pow1p {
@@ -148,8 +169,13 @@ impl Pow1p {
                 let negative = alternating && k % 2 == 1;
                 C::new(if negative { -m } else { m }, 0.0)
             }
-            Pow1p::Complex { log_r, arg } => {
+            Pow1p::Complex {
+                log_r,
+                arg,
+                alternating,
+            } => {
                 let m = exp(n * log_r);
+                let m = if alternating && k % 2 == 1 { -m } else { m };
                 let (s, c) = sin_cos(n * arg);
                 C::new(m * c, m * s)
             }
