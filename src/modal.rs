@@ -1951,7 +1951,10 @@ pub(crate) fn norms<const K: usize>(
     let (slowest, fastest) = lp.scales();
     let omega = lp.a.omega.max(lp.d.omega);
     let mut t_end = 50.0 / slowest;
-    let first = 0.02 / fastest.max(omega);
+    // a tenth of the fastest time scale: over the first step every mode
+    // `e^{λt}` is within 5e-6 of its cubic Taylor polynomial, which the
+    // cubic of `hidden_turn` follows
+    let first = 0.1 / fastest.max(omega);
     // 10^(1/12): twelve points per decade
     let ratio = 1.211_527_658_628_588_4;
     let pi = core::f64::consts::PI;
