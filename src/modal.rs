@@ -572,6 +572,19 @@ impl Loop {
         (m.size(&sup), m.size(&sum))
     }
 
+    /// [`Loop::rest`] from the envelopes alone.
+    fn plain_rest(m: &Modal, tails: &[(f64, f64); 8]) -> Rest {
+        let (sup, l1) = Loop::envelope(m, tails);
+        Rest {
+            sup,
+            l1,
+            loose: l1,
+            loose_sup: sup,
+            fast: (sup, l1),
+            wave: None,
+        }
+    }
+
     /// The slow block in closed form, when this is a decoupled loop whose
     /// slow block is an oscillating pair ([`Ring`]) or two real modes,
     /// positive in sampled time ([`Pair`]).
@@ -664,15 +677,7 @@ impl Loop {
     /// (`l1` is then the envelopes'; `loose` is what the least of the two
     /// would have, either way).
     fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8], with_l1: bool) -> Rest {
-        let (sup, l1) = Loop::envelope(m, tails);
-        let plain = Rest {
-            sup,
-            l1,
-            loose: l1,
-            loose_sup: sup,
-            fast: (sup, l1),
-            wave: None,
-        };
+        let plain = Loop::plain_rest(m, tails);
         let Some(slow) = self.slow() else {
             return plain;
         };
@@ -1759,9 +1764,8 @@ fn retire<const K: usize>(
         if track.retired {
             continue;
         }
-        let rf = lp.rest(&s.f, t, tails, false);
         if s.peak_only && i >= windowed {
-            if rf.sup <= track.sup {
+            if lp.rest(&s.f, t, tails, false).sup <= track.sup {
                 track.retired = true;
             } else {
                 done = false;
@@ -1769,10 +1773,24 @@ fn retire<const K: usize>(
             continue;
         }
         let l1 = track.l1 + (s.int.at(b) - track.seg_int).abs();
+        // the closed form can end the walk only once the other block's part
+        // is negligible (`finish` may add twice its integral); until then
+        // the envelopes alone decide, at less cost and never less cautiously
+        let quiet = lp.slow().is_some_and(|slow| {
+            s.peak_only || 2.0 * s.f.part(slow.other(), tails).1 <= NEGLIGIBLE * l1
+        });
+        let rest = |m: &Modal| {
+            if quiet {
+                lp.rest(m, t, tails, false)
+            } else {
+                Loop::plain_rest(m, tails)
+            }
+        };
+        let rf = rest(&s.f);
         let sup_fine = rf.sup <= track.sup || rf.loose_sup <= NEGLIGIBLE * track.sup;
         let mut fine = sup_fine && (s.peak_only || rf.loose <= NEGLIGIBLE * l1);
         if let (true, Some(tau)) = (i < windowed, dwell) {
-            let rd = lp.rest(&s.df, t, tails, false);
+            let rd = rest(&s.df);
             let tv = track.tv + (track.f - track.seg_f).abs();
             // what `finish` would add to the windows beyond their truth
             let loose = match (windows_open, lp.slow(), rf.wave) {
