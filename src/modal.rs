@@ -1675,13 +1675,26 @@ impl Track {
         windowed: bool,
         (windows_open, next_window): (bool, f64),
     ) -> Norms {
+        let (r_f, r_f1, r_df1, r_int) =
+            (self.noise_f, self.noise_f1, self.noise_df1, self.noise_int);
+        // retired (peak only, no windows): what lies past the retirement was
+        // below the peak found by then
+        if self.retired {
+            return Norms {
+                l1: f64::INFINITY,
+                sup: self.sup + self.sup_extra + r_f,
+                windows: 0.0,
+            };
+        }
         // a peak needs no integral, nor a signal without windows its
         // derivative's
         let rf = lp.rest(&s.f, t_end, tails, !s.peak_only);
-        let rd = lp.rest(&s.df, t_end, tails, windowed);
+        let rd = if windowed {
+            lp.rest(&s.df, t_end, tails, true)
+        } else {
+            Loop::plain_rest(&s.df, tails)
+        };
         let (env_f, tail_f, tail_df) = (rf.sup, rf.l1, rd.l1);
-        let (r_f, r_f1, r_df1, r_int) =
-            (self.noise_f, self.noise_f1, self.noise_df1, self.noise_int);
         let segments = self.segments + 2.0;
         let l1_err = r_f1 + segments * 2.0 * r_int;
         let tv_err = r_df1 + segments * 2.0 * r_f;
