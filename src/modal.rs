@@ -647,26 +647,21 @@ impl Loop {
         }
         // the node with positive imaginary part
         let z = C::new(z.re, z.im.abs());
-        Some(Slow::Ring(match self.time {
-            Time::Continuous => Ring {
-                at,
-                other,
-                sigma: z.re,
-                omega: z.im,
-                im: z.im,
-                delta: None,
-            },
+        let (sigma, omega, delta) = match self.time {
+            Time::Continuous => (z.re, z.im, None),
             Time::Sampled => {
                 let (log_r, arg) = z.log1p();
-                Ring {
-                    at,
-                    other,
-                    sigma: log_r,
-                    omega: arg,
-                    im: z.im,
-                    delta: Some(z),
-                }
+                (log_r, arg, Some(z))
             }
+        };
+        Some(Slow::Ring(Ring {
+            at,
+            other,
+            sigma,
+            omega,
+            psi: cx::atan2(sigma, omega),
+            im: z.im,
+            delta,
         }))
     }
 
@@ -844,6 +839,8 @@ struct Ring {
     other: usize,
     sigma: f64,
     omega: f64,
+    /// `atan2(σ, ω)`: extrema where `ωx − φ = ψ + nπ`
+    psi: f64,
     /// `Im λ` (sampled: `Im μ`), which scales the second function
     im: f64,
     /// sampled: the node `δ = μ − 1` with positive imaginary part
@@ -885,21 +882,27 @@ impl Ring {
     /// falls to a zero and rises again, so the samples next to the extrema
     /// are the candidates).
     fn sup_between(&self, wave: (f64, f64), t: f64, end: f64) -> f64 {
-        let psi = cx::atan2(self.sigma, self.omega);
+        self.peak(wave, (t, self.at(wave, t)), end).0
+    }
+
+    /// [`Ring::sup_between`] from `t` (where `|f|` is `at_t`) to `end`,
+    /// with `|f(end)|` (zero for an infinite `end`).
+    fn peak(&self, wave: (f64, f64), (t, at_t): (f64, f64), end: f64) -> (f64, f64) {
+        let psi = self.psi;
         let last = if end.is_finite() {
             self.at(wave, end)
         } else {
             0.0
         };
-        let mut best = self.at(wave, t).max(last);
+        let mut best = at_t.max(last);
         let (mut x, mut lo) = (t, t);
         for _ in 0..64 {
             let e = self.next(wave.1, psi, x);
             if e > end {
-                return best;
+                return (best, last);
             }
             if self.delta.is_none() {
-                return best.max(self.at(wave, e));
+                return (best.max(self.at(wave, e)), last);
             }
             lo = cx::floor(e).max(t);
             best = best.max(self.at(wave, lo));
@@ -907,12 +910,12 @@ impl Ring {
                 best = best.max(self.at(wave, lo + 1.0));
             }
             if wave.0 * exp(self.sigma * lo) <= best {
-                return best;
+                return (best, last);
             }
             x = e + 0.5 * core::f64::consts::PI / self.omega;
         }
         // every sample from the last candidate on is at most `R ρᵏ`
-        best.max(wave.0 * exp(self.sigma * lo))
+        (best.max(wave.0 * exp(self.sigma * lo)), last)
     }
 
     /// `∫_t^∞` of the slow part's magnitude: to its first zero `z₀ ≥ t` by
@@ -980,21 +983,30 @@ impl Ring {
     }
 
     /// `Σ` over the windows `[x₀ + jτ, x₀ + (j+1)τ]`, `j ≥ 0`, of the slow
-    /// part's peak in each (sampled: over the samples, `τ = N`); 64
-    /// windows one by one, the rest bounded by `R e^{σx}` at their starts
-    /// (a geometric sum).
+    /// part's peak in each (sampled: over the samples, `τ = N`): one by
+    /// one until what is left is below 1e-13 of the sum (at most
+    /// [`RING_WINDOWS`]), the rest bounded by `R e^{σx}` at their starts (a
+    /// geometric sum), each window's rounding added.
     fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
-        let mut sum = 0.0;
+        let (mut sum, mut err) = (0.0, 0.0);
         let mut x = x0;
+        let mut at_x = self.at(wave, x);
+        // `R e^{σx}` and the rest's geometric factor, for the stop
+        let (decay, g) = (exp(self.sigma * tau), -cx::exp_m1(self.sigma * tau));
+        let mut envelope = wave.0 * exp(self.sigma * x0);
         for _ in 0..RING_WINDOWS {
             // (or fewer, once the remainder is below 1e-13 of the sum)
-            if self.windows_rest(wave, x, tau) <= 1e-13 * sum {
+            if envelope / g <= 1e-13 * sum {
                 break;
             }
-            sum += self.sup_between(wave, x, x + tau);
-            x += tau;
+            // a window's end opens the next
+            let (peak, at_end) = self.peak(wave, (x, at_x), x + tau);
+            sum += peak;
+            err += self.err(wave, x);
+            (x, at_x) = (x + tau, at_end);
+            envelope *= decay;
         }
-        sum + self.windows_rest(wave, x, tau) + self.err(wave, x0) * 64.0
+        sum + self.windows_rest(wave, x, tau) + err
     }
 
     /// What [`Ring::windows`] leaves past the windows from `x` on: at most
@@ -1004,9 +1016,12 @@ impl Ring {
     }
 }
 
-/// Dwell windows of a [`Ring`] (or of a [`Pair`] before its last
-/// extremum) summed one by one.
-const RING_WINDOWS: u32 = 64;
+/// Most dwell windows of a [`Ring`] (or of a [`Pair`] before its last
+/// extremum) summed one by one: enough for a ring that loses only 3 % a
+/// window (a slow observer against windows of 300 samples), whose walk
+/// would otherwise follow it for 20 of its time constants; at most 3072
+/// peaks of a closed form per call.
+const RING_WINDOWS: u32 = 1024;
 
 /// A signal's part on the slow block in closed form: [`Ring`] `(R, φ)`,
 /// [`Pair`] `(k₀, K)`.

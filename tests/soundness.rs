@@ -970,9 +970,10 @@ fn real_slow_blocks_in_closed_form() {
 /// loops whose slow block rings (closed-form windows once the fast block's
 /// part has died out) or whose fast block is muted: within 1e-8 below and
 /// 1e-4 above while the windows are summed one by one (in the walk or in
-/// closed form), 1e-2 above where the response outlasts the walk's 48
-/// windows (the rest is bounded by each window's mean plus its variation,
-/// see `MAX_WINDOWS`: here 1.4e-4 and 2.0e-3 above).
+/// closed form; 1e-6 for a slow ring's hundreds of windows), 1e-2 above
+/// where the response outlasts the walk's 48 windows (the rest is bounded
+/// by each window's mean plus its variation, see `MAX_WINDOWS`: here
+/// 1.4e-4 and 2.0e-3 above).
 #[test]
 fn sampled_windows_against_propagation() {
     for ([b, wc, wo, zc, zo], n, above) in [
@@ -980,6 +981,10 @@ fn sampled_windows_against_propagation() {
         ([40.9, 1.15, 5.63, 0.27, 0.67], 50, 1e-2),
         ([1.81, 0.294, 0.0162, 1.09, 0.13], 20_000, 1e-4),
         ([20.2, 0.001, 31.1, 0.62, 0.23], 314, 1e-2),
+        // a slow ring losing 3 % a window: its 330 windows past the walk's
+        // end summed one by one in closed form (4e-12 above measured; 0.2 %
+        // above when only 64 were, the rest by their means and variations)
+        ([0.0369, 7.59, 0.112, 2.31, 0.261], 314, 1e-6),
     ] {
         let t = 0.01;
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
