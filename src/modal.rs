@@ -888,7 +888,6 @@ impl Ring {
     /// [`Ring::sup_between`] from `t` (where `|f|` is `at_t`) to `end`,
     /// with `|f(end)|` (zero for an infinite `end`).
     fn peak(&self, wave: (f64, f64), (t, at_t): (f64, f64), end: f64) -> (f64, f64) {
-        let psi = self.psi;
         let last = if end.is_finite() {
             self.at(wave, end)
         } else {
@@ -897,7 +896,7 @@ impl Ring {
         let mut best = at_t.max(last);
         let (mut x, mut lo) = (t, t);
         for _ in 0..64 {
-            let e = self.next(wave.1, psi, x);
+            let e = self.next(wave.1, self.psi, x);
             if e > end {
                 return (best, last);
             }
