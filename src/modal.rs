@@ -1016,11 +1016,13 @@ impl Ring {
 }
 
 /// Most dwell windows of a [`Ring`] (or of a [`Pair`] before its last
-/// extremum) summed one by one: enough for a ring that loses only 3 % a
-/// window (a slow observer against windows of 300 samples), whose walk
-/// would otherwise follow it for 20 of its time constants; at most 3072
-/// peaks of a closed form per call.
-const RING_WINDOWS: u32 = 1024;
+/// extremum) summed one by one: the rest past them is below 1e-9 of the
+/// first for a ring that loses 8 % a window (a slow observer against
+/// windows of 300 samples), so the walk may end without following it for
+/// 20 of its time constants. More would cost more in closed-form peaks
+/// than they save in walking (measured on `cert_cost -- scan`: 64 windows
+/// gave a 90th percentile of 53 µs, 256 of 50 µs, 1024 of 65 µs).
+const RING_WINDOWS: u32 = 256;
 
 /// A signal's part on the slow block in closed form: [`Ring`] `(R, φ)`,
 /// [`Pair`] `(k₀, K)`.

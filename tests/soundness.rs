@@ -981,9 +981,10 @@ fn sampled_windows_against_propagation() {
         ([40.9, 1.15, 5.63, 0.27, 0.67], 50, 1e-2),
         ([1.81, 0.294, 0.0162, 1.09, 0.13], 20_000, 1e-4),
         ([20.2, 0.001, 31.1, 0.62, 0.23], 314, 1e-2),
-        // a slow ring losing 3 % a window: its 330 windows past the walk's
-        // end summed one by one in closed form (4e-12 above measured; 0.2 %
-        // above when only 64 were, the rest by their means and variations)
+        // a slow ring losing 9 % a window: its windows past the walk's end
+        // summed one by one in closed form (4e-12 above measured; 0.2 %
+        // above when only 64 could be, the rest by their means and
+        // variations)
         ([0.0369, 7.59, 0.112, 2.31, 0.261], 314, 1e-6),
     ] {
         let t = 0.01;
