@@ -2183,13 +2183,7 @@ fn values<const K: usize>(
 /// least, if there `q` crosses zero or falls below 5 % of
 /// `min(|v0|, |v1|)`.
 fn dip(v0: f64, v1: f64, m0: f64, m1: f64) -> Option<f64> {
-    let q = |s: f64| {
-        let (s2, s3) = (s * s, s * s * s);
-        (2.0 * s3 - 3.0 * s2 + 1.0) * v0
-            + (s3 - 2.0 * s2 + s) * m0
-            + (3.0 * s2 - 2.0 * s3) * v1
-            + (s3 - s2) * m1
-    };
+    let q = |s: f64| cubic((v0, m0), (v1, m1), s);
     // q'(s) = a s² + b s + c
     let a = 6.0 * (v0 - v1) + 3.0 * (m0 + m1);
     let b = -6.0 * (v0 - v1) - 4.0 * m0 - 2.0 * m1;
@@ -2217,6 +2211,16 @@ fn dip(v0: f64, v1: f64, m0: f64, m1: f64) -> Option<f64> {
         }
     }
     best.map(|(s, _)| s)
+}
+
+/// The cubic Hermite interpolant on `[0, 1]` at `s`, from the values and
+/// slopes `(v0, m0)` at 0 and `(v1, m1)` at 1.
+fn cubic((v0, m0): (f64, f64), (v1, m1): (f64, f64), s: f64) -> f64 {
+    let (s2, s3) = (s * s, s * s * s);
+    (2.0 * s3 - 3.0 * s2 + 1.0) * v0
+        + (s3 - 2.0 * s2 + s) * m0
+        + (3.0 * s2 - 2.0 * s3) * v1
+        + (s3 - s2) * m1
 }
 
 /// A point of a function being located: time, value, derivative.
@@ -2316,13 +2320,7 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: Knot, b: Knot) {
 fn hermite(a: Knot, b: Knot) -> f64 {
     let w = b.t - a.t;
     let (va, vb, ma, mb) = (a.v, b.v, a.d * w, b.d * w);
-    let p = |s: f64| {
-        let (s2, s3) = (s * s, s * s * s);
-        (2.0 * s3 - 3.0 * s2 + 1.0) * va
-            + (s3 - 2.0 * s2 + s) * ma
-            + (3.0 * s2 - 2.0 * s3) * vb
-            + (s3 - s2) * mb
-    };
+    let p = |s: f64| cubic((va, ma), (vb, mb), s);
     let dp = |s: f64| {
         let s2 = s * s;
         6.0 * (s2 - s) * (va - vb) + (3.0 * s2 - 4.0 * s + 1.0) * ma + (3.0 * s2 - 2.0 * s) * mb

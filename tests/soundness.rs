@@ -862,6 +862,17 @@ fn window_ratios(g: [f64; 5], tau: f64, per_period: f64, max_steps: f64) -> Opti
     Some(core::array::from_fn(|k| got[k][2] / want[k]))
 }
 
+/// [`window_ratios`] at 400 samples per period, asserted never below the
+/// reference and at most `above` over it.
+fn check_windows(name: &str, g: [f64; 5], tau: f64, max_steps: f64, above: f64) {
+    for ratio in window_ratios(g, tau, 400.0, max_steps).unwrap() {
+        assert!(
+            (1.0..=1.0 + above).contains(&ratio),
+            "{name} τ = {tau}: windows {ratio} of the reference"
+        );
+    }
+}
+
 /// Ringing blocks. A slow, lightly damped controller (`ζ = 0.1`) under a
 /// fast observer: once the observer's part has died out, the walk stops and
 /// the controller's ringing is summed in closed form (its zeros and extrema
@@ -891,13 +902,7 @@ fn ringing_blocks_in_closed_form_or_muted() {
         // 48 windows then outlast the ringing)
         let response = 40.0 / lp.spectrum().decay_rate;
         for tau in [2.0 * response, 20.0] {
-            let ratios = window_ratios([b, kp, ki, l, eta], tau, 400.0, f64::INFINITY).unwrap();
-            for ratio in ratios {
-                assert!(
-                    (1.0..=1.0 + 1e-3).contains(&ratio),
-                    "{name} τ = {tau}: windows {ratio} of the reference"
-                );
-            }
+            check_windows(&name, [b, kp, ki, l, eta], tau, f64::INFINITY, 1e-3);
         }
     }
 }
@@ -927,13 +932,7 @@ fn real_slow_blocks_in_closed_form() {
             check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 1e-4);
             let response = 40.0 / lp.spectrum().decay_rate;
             for (tau, above) in [(0.05 / wc, 1e-2), (2.0 * response, 1e-5)] {
-                let ratios = window_ratios([b, kp, ki, l, eta], tau, 400.0, 2e7).unwrap();
-                for ratio in ratios {
-                    assert!(
-                        (1.0..=1.0 + above).contains(&ratio),
-                        "{name} τ = {tau}: windows {ratio} of the reference"
-                    );
-                }
+                check_windows(&name, [b, kp, ki, l, eta], tau, 2e7, above);
             }
             let t = 0.01;
             let sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
@@ -945,17 +944,8 @@ fn real_slow_blocks_in_closed_form() {
             }
             let horizon = (35.0 / -r.ln()) as usize;
             check_sampled(&name, &sampled, kp, ki, horizon);
-            let delta = sampled.matrix() - Matrix4::identity();
-            let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
-            let rows = impulse_rows(kp, ki);
-            let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
-            let blocks = [block(0, 0), block(0, 2), block(2, 2)];
             let n = (5.0 / (wc * t)) as usize;
-            let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
-            let rows = rows.map(|r| [r[0], r[1], r[2], r[3]]);
-            let want = sampled_window_sums(&sampled, &rows, n, horizon);
-            for (g, w) in got.iter().zip(want) {
-                let ratio = g[2] / w;
+            for ratio in sampled_window_ratios(&sampled, (kp, ki), n, horizon) {
                 assert!(
                     (1.0 - 1e-8..=1.0 + 1e-6).contains(&ratio),
                     "{name} sampled, N = {n}: windows {ratio} of the reference"
@@ -990,29 +980,34 @@ fn sampled_windows_against_propagation() {
         let t = 0.01;
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
         let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
-        let delta = sampled.matrix() - Matrix4::identity();
-        let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
-        let input = Vector4::new(0.0, 0.0, 0.0, 1.0);
-        let rows = [
-            [0.0, 0.0, 0.0, 1.0],
-            [0.0, 1.0, 0.0, 0.0],
-            [ki, kp, 0.0, 1.0],
-        ];
-        let pairs = rows.map(|r| (RowVector4::new(r[0], r[1], r[2], r[3]), input));
-        let blocks = [block(0, 0), block(0, 2), block(2, 2)];
-        let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
-        let slowest = -sampled.spectral_radius().ln();
-        let horizon = (35.0 / slowest) as usize;
-        let want = sampled_window_sums(&sampled, &rows, n, horizon);
-        for (k, want) in want.into_iter().enumerate() {
-            let ratio = got[k][2] / want;
+        let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
+        let ratios = sampled_window_ratios(&sampled, (kp, ki), n, horizon);
+        for (k, ratio) in ratios.into_iter().enumerate() {
             assert!(
                 (1.0 - 1e-8..=1.0 + above).contains(&ratio),
-                "{b} {wc} {wo} {zc} {zo} N = {n}, row {k}: windows {:e} against {want:e}",
-                got[k][2]
+                "{b} {wc} {wo} {zc} {zo} N = {n}, row {k}: windows {ratio} of the reference"
             );
         }
     }
+}
+
+/// The window sums of a sampled loop's three impulse rows over windows of
+/// `n` samples, the crate's (`block_norms` on the blocks of `Φ_d − I`)
+/// over [`sampled_window_sums`] from `horizon` propagated samples.
+fn sampled_window_ratios(
+    sampled: &SampledLoop<f64>,
+    (kp, ki): (f64, f64),
+    n: usize,
+    horizon: usize,
+) -> [f64; 3] {
+    let delta = sampled.matrix() - Matrix4::identity();
+    let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
+    let rows = impulse_rows(kp, ki);
+    let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
+    let blocks = [block(0, 0), block(0, 2), block(2, 2)];
+    let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
+    let want = sampled_window_sums(sampled, &rows.map(|r| [r[0], r[1], r[2], r[3]]), n, horizon);
+    core::array::from_fn(|k| got[k][2] / want[k])
 }
 
 /// `Σ_w max_{wN−1 ≤ m ≤ (w+1)N−1} |h_m|` for the three impulse rows of a
@@ -1117,16 +1112,7 @@ proptest! {
         let (above, windows_above) = if periods > 100.0 { (1.0, 1.0) } else { (1e-4, 0.2) };
         check_sampled_within(&name, &sampled, (kp, ki), horizon, above);
         let n = 10f64.powf(ln) as usize + 1;
-        let delta = sampled.matrix() - Matrix4::identity();
-        let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
-        let rows = impulse_rows(kp, ki);
-        let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
-        let blocks = [block(0, 0), block(0, 2), block(2, 2)];
-        let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((n as f64, 3))).unwrap();
-        let rows = rows.map(|r| [r[0], r[1], r[2], r[3]]);
-        let want = sampled_window_sums(&sampled, &rows, n, horizon);
-        for (g, w) in got.iter().zip(want) {
-            let ratio = g[2] / w;
+        for ratio in sampled_window_ratios(&sampled, (kp, ki), n, horizon) {
             prop_assert!((1.0 - 1e-8..=1.0 + windows_above).contains(&ratio), "{name} N = {n}: {ratio}");
         }
     }
@@ -1190,20 +1176,8 @@ fn hidden_extremum_pairs_found_by_a_probe() {
         7.062605855466783e-2,
     );
     let (kp, ki) = (8.31643150436419e-1, 1.771030049371248e1);
-    let delta = sampled.matrix() - Matrix4::identity();
-    let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
-    let rows = impulse_rows(kp, ki);
-    let pairs = rows.map(|r| (r, Vector4::new(0.0, 0.0, 0.0, 1.0)));
-    let blocks = [block(0, 0), block(0, 2), block(2, 2)];
-    let got = ClosedLoop::block_norms(blocks, true, &pairs, Some((213.0, 3))).unwrap();
     let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
-    let want = sampled_window_sums(
-        &sampled,
-        &rows.map(|r| [r[0], r[1], r[2], r[3]]),
-        213,
-        horizon,
-    );
-    let ratio = got[1][2] / want[1];
+    let ratio = sampled_window_ratios(&sampled, (kp, ki), 213, horizon)[1];
     assert!(
         (1.0 - 1e-12..=1.0 + 1e-3).contains(&ratio),
         "sampled: {ratio}"
