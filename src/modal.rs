@@ -940,7 +940,10 @@ impl Ring {
     /// a run of one sign (between the first samples past consecutive zeros
     /// of `cos(ωx − φ)`) the sum is geometric, `R Re(e^{−iφ}(μᵃ − μᵇ)/(1 −
     /// μ))`; once `R ρᵃ` is below 1e-13 of the sum (or after 4096 runs) the
-    /// rest is at most `R ρᵃ/(1 − ρ)`.
+    /// rest is at most `R ρᵃ/(1 − ρ)`. Runs after the first are `⌊π/ω⌋` or
+    /// one more samples long, so `μᵇ` is `μᵃ` times one of two powers
+    /// computed once (the product's rounding, a few ε a run, is far inside
+    /// [`Ring::err`], which grows by `256·ε·π` a run).
     fn sum_from(&self, (r, phi): (f64, f64), t: f64, delta: C) -> f64 {
         let (sin_phi, cos_phi) = cx::sin_cos(phi);
         let power = |k: f64| {
@@ -957,17 +960,25 @@ impl Ring {
             (r * (cos_phi * qr + sin_phi * qi)).abs()
         };
         let half = core::f64::consts::PI / self.omega;
+        let short = cx::floor(half);
+        let steps = [power(short), power(short + 1.0)];
         let mut a = t;
         let mut pa = power(a);
         let mut z = self.next(phi, 0.5 * core::f64::consts::PI, t);
         let mut sum = 0.0;
         for _ in 0..4096 {
-            // |μᵃ| = ρᵃ
-            if r * cx::hypot(pa.0, pa.1) <= 1e-13 * sum {
+            // |μᵃ| = ρᵃ (at most the sum of the parts' magnitudes)
+            if r * (pa.0.abs() + pa.1.abs()) <= 1e-13 * sum {
                 break;
             }
             let b = cx::ceil(z).max(a);
-            let pb = power(b);
+            let pb = match b - a - short {
+                0.0 | 1.0 => {
+                    let (x, y) = steps[usize::from(b - a > short)];
+                    (pa.0 * x - pa.1 * y, pa.0 * y + pa.1 * x)
+                }
+                _ => power(b),
+            };
             sum += run(pa, pb);
             (a, pa) = (b, pb);
             z += half;
@@ -1705,8 +1716,12 @@ impl Track {
         // a peak needs no integral, nor a signal without windows its
         // derivative's
         let rf = lp.rest(&s.f, t_end, tails, !s.peak_only);
+        // the derivative's integral from here on bounds the variation, used
+        // by windows no longer summed one by one, and by the open ones
+        // unless the slow block's closed form sums them
+        let closed_windows = windows_open && lp.slow().is_some() && rf.wave.is_some();
         let rd = if windowed {
-            lp.rest(&s.df, t_end, tails, true)
+            lp.rest(&s.df, t_end, tails, !closed_windows)
         } else {
             Loop::plain_rest(&s.df, tails)
         };

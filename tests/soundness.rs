@@ -991,6 +991,45 @@ fn sampled_windows_against_propagation() {
     }
 }
 
+/// Loops with a block that turns `π/32` a sample or more, whose walk takes
+/// the samples one by one (a recurrence between exact evaluations, its
+/// drift bounded and added): an observer ringing at 0.33, 0.64 and 0.14
+/// rad a sample over a controller of about its decay, one with a mode
+/// alternating in sign (`μ ≈ −0.96`) and one whose pair sits next to the
+/// negative axis (`μ ≈ −0.9 ± 0.19i`). Against partial sums (integrals and
+/// peaks) and propagated window maxima: within 1e-8 below (the references'
+/// own rounding) and 1e-6 above while windows are summed one by one
+/// (`N = 100` and `314`: the walk ends within 48 windows; measured at most
+/// 1.2e-9 above).
+#[test]
+fn fast_rings_sample_by_sample() {
+    for [b, wc, wo, zc, zo] in [
+        [1.163, 0.682, 33.26, 1.003, 0.1816],
+        [2.135, 1.086, 62.45, 2.057, 0.3333],
+        [1.922, 0.2498, 139.5, 1.808, 1.056],
+        [6.672, 0.8594, 13.99, 2.969, 0.1646],
+        [0.5, 0.8, 191.0, 0.8, 0.995],
+    ] {
+        let t = 0.01;
+        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let name = format!("{b} {wc} {wo} {zc} {zo}");
+        let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
+        check_sampled_within(&name, &sampled, (kp, ki), horizon, 1e-6);
+        for n in [100, 314] {
+            for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
+                .into_iter()
+                .enumerate()
+            {
+                assert!(
+                    (1.0 - 1e-8..=1.0 + 1e-6).contains(&ratio),
+                    "{name} N = {n}, row {k}: windows {ratio} of the reference"
+                );
+            }
+        }
+    }
+}
+
 /// The window sums of a sampled loop's three impulse rows over windows of
 /// `n` samples, the crate's (`block_norms` on the blocks of `Φ_d − I`)
 /// over [`sampled_window_sums`] from `horizon` propagated samples.

@@ -8,8 +8,8 @@
 //! how many samples its slowest mode lasts.
 
 use super::{
-    checkpoint, fast_ringing, hidden_turn, look_after, values, Loop, Norms, Signal, Track,
-    MAX_POINTS, MAX_SPLITS, MAX_WINDOWS,
+    checkpoint, fast_ringing, hermite, hidden_turn, look_after, values, Block, Knot, Loop, Norms,
+    Signal, Track, MAX_POINTS, MAX_SPLITS, MAX_WINDOWS,
 };
 
 /// Largest horizon (in samples) that f64 indexes exactly.
@@ -55,6 +55,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut next_w: u64 = 1;
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
+    let mut b_k = b0;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
@@ -66,38 +67,99 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         let mut next = ((k as f64) * ratio) as u64;
         next = next.max(k + 1);
+        // a block ringing so fast that the grid would take most samples:
+        // every sample, until its ringing ends
+        let mut dense_until = None;
         for (b, o) in [(a, 0), (d, 2)] {
             if let Some(step) = osc(b, k, muted == Some(o)) {
                 next = next.min(k + step);
+                if step <= DENSE_STEP && lp.decoupled.is_some() {
+                    let life = super::cx::ceil(b.osc_life).min(k_end as f64) as u64;
+                    dense_until = dense_until.max(Some(life));
+                }
             }
         }
         next = next.min(k_end);
         // the last window evaluated one by one ends on a grid point (see
         // the continuous walk)
-        if let (true, Some(n)) = (windows_open, dwell) {
-            next = next.min(u64::from(MAX_WINDOWS) * n - 1).max(k + 1);
-        }
-        let mut b1 = lp.basis_at(next);
-        let mut ends = values(&tracks, &signals, &b1);
-        // a turn and back within the step, as in the continuous walk
-        for _ in 0..4 {
-            if next < k + 2 || splits >= MAX_SPLITS {
-                break;
-            }
-            let span = (k as f64, next as f64);
-            let Some(m) = hidden_turn(&tracks, &signals, span, &ends) else {
-                break;
+        let last_window = match (windows_open, dwell) {
+            (true, Some(n)) => u64::from(MAX_WINDOWS) * n - 1,
+            _ => u64::MAX,
+        };
+        next = next.min(last_window).max(k + 1);
+        let b1;
+        if let Some(life) = dense_until {
+            // to the next look (or the end, or the last window), within
+            // what is left of the budget (a sample costs a sixteenth of an
+            // evaluation)
+            let left =
+                MAX_POINTS.saturating_sub(points + tracks.iter().map(|t| t.work).sum::<u32>());
+            let look_at = if look < k_end as f64 {
+                super::cx::ceil(look) as u64
+            } else {
+                k_end
             };
-            next = (m as u64).clamp(k + 1, next - 1);
-            b1 = lp.basis_at(next);
-            ends = values(&tracks, &signals, &b1);
-            (points, splits) = (points + 1, splits + 1);
-        }
-        for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
-            if !track.retired {
-                let sup_only = s.peak_only && i >= windowed;
-                advance(lp, track, s, (k, next), ends[i], sup_only);
+            let k1 = life
+                .min(look_at)
+                .min(last_window)
+                .min(k + u64::from(left) * 8)
+                .max(k + 1);
+            // peak-only signals whose envelope from here on is below their
+            // peak are done (as at a look, `retire`): a run would follow
+            // each at every sample
+            let tails = lp.tails(k as f64);
+            for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
+                if !track.retired && s.peak_only && i >= windowed {
+                    track.retired = lp.rest(&s.f, k as f64, &tails, false).sup <= track.sup;
+                }
             }
+            points += 1;
+            let k1 = k1.min(k + DENSE_RUN);
+            let open = dwell.filter(|_| windows_open);
+            points += dense(
+                lp,
+                (&mut tracks, &signals),
+                (k, k1),
+                &b_k,
+                (windowed, open, &mut next_w),
+            );
+            next = k1;
+            b1 = lp.basis_at(next);
+            let ends = values(&tracks, &signals, &b1);
+            for (track, (s, (f1, df1, ddf1))) in tracks.iter_mut().zip(signals.iter().zip(ends)) {
+                if !track.retired {
+                    track.f = f1;
+                    track.df = df1;
+                    track.ddf = ddf1;
+                    track.sup = track.sup.max(f1.abs());
+                    track.seg_f = f1;
+                    track.seg_int = s.int.at(&b1);
+                }
+            }
+        } else {
+            let mut b = lp.basis_at(next);
+            let mut ends = values(&tracks, &signals, &b);
+            // a turn and back within the step, as in the continuous walk
+            for _ in 0..4 {
+                if next < k + 2 || splits >= MAX_SPLITS {
+                    break;
+                }
+                let span = (k as f64, next as f64);
+                let Some(m) = hidden_turn(&tracks, &signals, span, &ends) else {
+                    break;
+                };
+                next = (m as u64).clamp(k + 1, next - 1);
+                b = lp.basis_at(next);
+                ends = values(&tracks, &signals, &b);
+                (points, splits) = (points + 1, splits + 1);
+            }
+            for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
+                if !track.retired {
+                    let sup_only = s.peak_only && i >= windowed;
+                    advance(lp, track, s, (k, next, &b), ends[i], sup_only);
+                }
+            }
+            b1 = b;
         }
         if let (true, Some(n)) = (windows_open, dwell) {
             loop {
@@ -123,6 +185,7 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         tracks.iter_mut().for_each(Track::end_step);
         k = next;
+        b_k = b1;
         if k as f64 >= look && k < k_end {
             let tau = dwell.map(|n| n as f64);
             // the next window covers samples from next_w·N − 1 on
@@ -160,40 +223,44 @@ fn advance(
     lp: &Loop,
     track: &mut Track,
     s: &Signal,
-    (k0, k1): (u64, u64),
+    (k0, k1, b1): (u64, u64, &[f64; 8]),
     (f1, df1, ddf1): (f64, f64, f64),
     sup_only: bool,
 ) {
-    let mut left = (k0, track.f);
+    // (sample, value, forward difference)
+    let mut left = (k0, track.f, track.df);
     // the forward difference changes sign: hⱼ at the first such j is an
     // extremum (unless it cannot raise the peak, when only that is wanted)
     let ends = (k0 as f64, k1 as f64);
     let below = || track.below_peak(ends, track.ddf, (f1, df1, ddf1));
     if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 && !(sup_only && below()) {
-        let j = first_change(
+        let (j, bj) = first_change(
             lp,
-            &s.df,
-            (k0, track.df),
-            (k1, df1),
+            (&s.df, &s.ddf),
+            (k0, track.df, track.ddf),
+            (k1, df1, ddf1),
             track.df < 0.0,
             &mut track.work,
         );
         if j < k1 {
-            track.work += 1;
-            let fc = s.f.at(&lp.basis_at(j));
+            let bj = bj.unwrap_or_else(|| {
+                track.work += 1;
+                lp.basis_at(j)
+            });
+            let (fc, dfc) = (s.f.at(&bj), s.df.at(&bj));
             if !s.peak_only {
-                zero_between(lp, track, s, left, (j, fc));
+                zero_between(lp, track, s, (left, (j, fc, dfc)), &bj);
             }
             track.sup = track.sup.max(fc.abs());
             track.pending = Some((j as f64, fc.abs()));
             track.tv += (fc - track.seg_f).abs();
             track.seg_f = fc;
             track.segments += 1.0;
-            left = (j, fc);
+            left = (j, fc, dfc);
         }
     }
     if !s.peak_only {
-        zero_between(lp, track, s, left, (k1, f1));
+        zero_between(lp, track, s, (left, (k1, f1, df1)), b1);
     }
     if (track.df < 0.0) != (df1 < 0.0) {
         // the last extremum may sit on k1 itself
@@ -207,12 +274,27 @@ fn advance(
     track.sup = track.sup.max(f1.abs());
 }
 
-/// Closes the run of one sign at the first sample of the other sign.
-fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64, f64)) {
+/// Closes the run of one sign at the first sample of the other sign
+/// (`a`, `b`: sample, value and forward difference; `b_end`: the basis at
+/// `b`).
+fn zero_between(
+    lp: &Loop,
+    track: &mut Track,
+    s: &Signal,
+    (a, b): ((u64, f64, f64), (u64, f64, f64)),
+    b_end: &[f64; 8],
+) {
     if (a.1 < 0.0) != (b.1 < 0.0) {
-        let m = first_change(lp, &s.f, a, b, a.1 < 0.0, &mut track.work);
-        track.work += 1;
-        let int = s.int.at(&lp.basis_at(m));
+        let (m, bm) = first_change(lp, (&s.f, &s.df), a, b, a.1 < 0.0, &mut track.work);
+        let bm = match bm {
+            Some(bm) => bm,
+            None if m == b.0 => *b_end,
+            None => {
+                track.work += 1;
+                lp.basis_at(m)
+            }
+        };
+        let int = s.int.at(&bm);
         track.l1 += (int - track.seg_int).abs();
         track.seg_int = int;
         track.segments += 1.0;
@@ -221,51 +303,257 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: (u64, f64), b: (u64
 
 /// A `j` in `(lo, hi]` where `m` has left the sign class `negative` it
 /// has at `lo` while `m` at `j − 1` is still in it (it has left it by
-/// `hi`; `m_lo`, `m_hi` are its values at the ends). Regula falsi on the
-/// integers (the sequence is smooth on the scale of a grid step, so the
-/// secant lands within a sample in a few steps, and two more close the
-/// bracket), with a bisection whenever a step fails to halve the bracket:
-/// never more than about twice the steps of plain bisection.
+/// `hi`; `m_lo`, `m_hi` are its values at the ends), with the basis at `j`
+/// when it was evaluated there. Newton's method on the integers, in the
+/// bracket: each probe gives `m` and its forward difference `dm` (the same
+/// basis, one more product), whose line crosses zero at `x = j − m/dm`;
+/// the next probe is `⌊x⌋`, or `⌊x⌋ + 1` when that is where the line
+/// crosses. The sequence is smooth on the scale of a grid step, so after
+/// the first probe (the secant's) the line lands within a sample and the
+/// next two close the bracket. A probe that does not at least halve the
+/// bracket, twice running, is followed by a bisection.
 fn first_change(
     lp: &Loop,
-    m: &super::Modal,
-    (lo, m_lo): (u64, f64),
-    (hi, m_hi): (u64, f64),
+    (m, dm): (&super::Modal, &super::Modal),
+    (lo, m_lo, d_lo): (u64, f64, f64),
+    (hi, m_hi, d_hi): (u64, f64, f64),
     negative: bool,
     work: &mut u32,
-) -> u64 {
+) -> (u64, Option<[f64; 8]>) {
+    // the first estimate: the root of the cubic through the ends' values
+    // and differences (a difference is the slope half a sample on)
+    let knot = |k: u64, v: f64, d: f64| Knot { t: k as f64, v, d };
+    let mut x = hermite(knot(lo, m_lo, d_lo), knot(hi, m_hi, d_hi));
     let (mut lo, mut hi) = (lo, hi);
-    let (mut f_lo, mut f_hi) = (m_lo, m_hi);
-    // which end moved last (for the Illinois step), and whether the last
-    // step at least halved the bracket
-    let mut last_lo: Option<bool> = None;
-    let mut bisect = false;
+    let mut b_hi = None;
+    let mut stalls = 0;
     while hi - lo > 1 {
         *work += 1;
         let span = hi - lo;
-        let secant = lo as f64 + (span as f64) * (f_lo / (f_lo - f_hi));
-        let mid = if bisect || !secant.is_finite() {
+        let mid = if stalls >= 2 || !x.is_finite() {
+            stalls = 0;
             lo + span / 2
         } else {
-            (secant as u64).clamp(lo + 1, hi - 1)
+            (super::cx::floor(x).max(0.0) as u64).clamp(lo + 1, hi - 1)
         };
-        let v = m.at(&lp.basis_at(mid));
+        let b = lp.basis_at(mid);
+        let (v, dv) = (m.at(&b), dm.at(&b));
         if (v < 0.0) == negative {
             lo = mid;
-            f_lo = v;
-            if last_lo == Some(true) {
-                f_hi *= 0.5;
-            }
-            last_lo = Some(true);
         } else {
             hi = mid;
-            f_hi = v;
-            if last_lo == Some(false) {
-                f_lo *= 0.5;
-            }
-            last_lo = Some(false);
+            b_hi = Some(b);
         }
-        bisect = !bisect && 2 * (hi - lo) > span;
+        x = mid as f64 - v / dv;
+        // the line crosses within the next sample: probe it
+        if x > mid as f64 && x <= (mid + 1) as f64 {
+            x = (mid + 1) as f64;
+        }
+        stalls = if 2 * (hi - lo) > span { stalls + 1 } else { 0 };
     }
-    hi
+    (hi, b_hi)
+}
+
+/// A ringing block that turns `π/16` a sample or more sets grid steps of
+/// four samples or fewer, each zero and extremum between them one or two
+/// evaluations more: the walk then takes the samples one by one
+/// ([`dense`]), a few products each instead of an evaluation.
+const DENSE_STEP: u64 = 8;
+
+/// Samples of a [`dense`] run between exact evaluations of the functions.
+const ANCHOR: u64 = 16;
+
+/// Most samples of one [`dense`] run: before each, the peak-only signals
+/// are checked for retirement.
+const DENSE_RUN: u64 = 256;
+
+/// One block's pair `(p₀, p₁)` carried from one sample to the next,
+/// `(p₀, p₁) ← (m p₀ + q p₁, p₀ + m p₁)` with `m` the mean of the block's
+/// two `μ` and `q` the square of their half difference (`−(Im μ)²` for a
+/// complex pair), from an exact evaluation. `e` bounds how far the pair
+/// has drifted from the exact values: the same recurrence in absolute
+/// values, plus each step's rounding and that of `m` and `q`. (The matrix
+/// of absolute values has spectral radius `max |μ|` for real modes, at
+/// most `√2` times it for a complex pair, so the bound stays within a few
+/// hundred ε of the values between anchors.)
+#[derive(Debug, Clone, Copy)]
+struct Recur {
+    p: (f64, f64),
+    e: (f64, f64),
+    m: f64,
+    q: f64,
+    /// `|m|` and `|q|` with their rounding bounds (`dm`, `dq`) added, and
+    /// what a step's rounding adds to `e` per unit of `|p₀|`, `|p₁|`:
+    /// `(dm + 2.01u|m|, dq + 2.01u|q|)` for `p₀`, `(2.01u, dm + 2.01u|m|)`
+    /// for `p₁` (`u = ε/2`; each new value is two products and a sum, of
+    /// rounding at most `2.01u` times the terms' magnitudes)
+    am: f64,
+    aq: f64,
+    r0: (f64, f64),
+    r1: (f64, f64),
+}
+
+impl Recur {
+    fn new(b: &Block, p: (f64, f64)) -> Self {
+        let (x, y) = (b.nodes[0], b.nodes[1]);
+        let (mx, my) = (1.0 + x.re, 1.0 + y.re);
+        // half the difference: real, or imaginary for a complex pair
+        let (hr, hi) = (0.5 * (x.re - y.re), 0.5 * (x.im - y.im));
+        let q = hr * hr - hi * hi;
+        let m = 0.5 * (mx + my);
+        let u = 2.01 * 0.5 * f64::EPSILON;
+        // the rounding of m (from 1 + δ and the mean) and of q (from the
+        // half difference, squared)
+        let dm = 2.0 * u * (mx.abs() + my.abs());
+        let dq = 3.0 * u * q.abs();
+        Self {
+            p,
+            e: (0.0, 0.0),
+            m,
+            q,
+            am: m.abs() + dm,
+            aq: q.abs() + dq,
+            r0: (dm + u * m.abs(), dq + u * q.abs()),
+            r1: (u, dm + u * m.abs()),
+        }
+    }
+
+    fn step(&mut self) {
+        let ((p0, p1), (e0, e1)) = (self.p, self.e);
+        self.p = (self.m * p0 + self.q * p1, p0 + self.m * p1);
+        let (a0, a1) = (p0.abs(), p1.abs());
+        self.e = (
+            self.am * e0 + self.aq * e1 + self.r0.0 * a0 + self.r0.1 * a1,
+            e0 + self.am * e1 + self.r1.0 * a0 + self.r1.1 * a1,
+        );
+    }
+}
+
+/// Samples `k0 ..< k1` one by one, for a decoupled loop (its signals are
+/// the four block functions'): each track closes its segments at `k0` (its
+/// state is exact there, basis `b0`) and adds `Σ|hⱼ|` and `Σ|hⱼ₊₁ − hⱼ|`
+/// over the run, its peak and, while windows of `N` samples are open
+/// (`open`), the windows closing before `k1` (advancing `next_w`), each
+/// with the drift of [`Recur`] and the sums' own rounding added. The
+/// functions are evaluated exactly every [`ANCHOR`] samples and carried by
+/// the recurrence between. The caller sets the tracks' state at `k1`.
+/// Returns the cost in evaluations.
+fn dense<const K: usize>(
+    lp: &Loop,
+    (tracks, signals): (&mut [Track; K], &[Signal; K]),
+    (k0, k1): (u64, u64),
+    b0: &[f64; 8],
+    (windowed, open, next_w): (usize, Option<u64>, &mut u64),
+) -> u32 {
+    for (track, s) in tracks.iter_mut().zip(signals) {
+        if !track.retired {
+            let int = s.int.at(b0);
+            track.l1 += (int - track.seg_int).abs();
+            track.seg_int = int;
+            track.tv += (track.f - track.seg_f).abs();
+            track.seg_f = track.f;
+            track.segments += 2.0;
+        }
+    }
+    // the followed tracks' coefficients on the four block functions,
+    // packed (the loop below is a few products per track and sample)
+    let mut idx = [0usize; K];
+    let mut kf = [[0.0; 4]; K];
+    let mut kd = [[0.0; 4]; K];
+    let mut n = 0;
+    for (i, (track, s)) in tracks.iter().zip(signals).enumerate() {
+        if !track.retired {
+            idx[n] = i;
+            kf[n] = [s.f.k[0], s.f.k[1], s.f.k[2], s.f.k[3]];
+            kd[n] = [s.df.k[0], s.df.k[1], s.df.k[2], s.df.k[3]];
+            n += 1;
+        }
+    }
+    let windowed = (0..n).filter(|&t| idx[t] < windowed).count();
+    let windows = open.is_some();
+    // per track: Σ|h|, Σ|Δh|, the peak inside the run and in the window
+    // under way, windows closed
+    let mut sum = [0.0; K];
+    let mut var = [0.0; K];
+    let mut peak = [0.0f64; K];
+    let mut in_window = [0.0f64; K];
+    let mut closed = 0.0;
+    // per function: the drift summed over the run, and its largest
+    let (mut drift, mut worst) = ([0.0; 4], [0.0f64; 4]);
+    let mut kb = open.map_or(u64::MAX, |w| *next_w * w - 1);
+    let mut rec = [
+        Recur::new(&lp.a, (b0[0], b0[1])),
+        Recur::new(&lp.d, (b0[2], b0[3])),
+    ];
+    let mut evals = 0;
+    let mut anchor = ANCHOR;
+    // (the larger of two finite numbers)
+    let larger = |a: f64, b: f64| if b > a { b } else { a };
+    // the first sample's values are the tracks' own, exact
+    for t in 0..n {
+        let track = &tracks[idx[t]];
+        (sum[t], var[t]) = (track.f.abs(), track.df.abs());
+    }
+    for j in k0 + 1..k1 {
+        anchor -= 1;
+        if anchor == 0 {
+            let b = lp.basis_at(j);
+            rec = [
+                Recur::new(&lp.a, (b[0], b[1])),
+                Recur::new(&lp.d, (b[2], b[3])),
+            ];
+            (evals, anchor) = (evals + 1, ANCHOR);
+        } else {
+            rec.iter_mut().for_each(Recur::step);
+        }
+        let [ra, rd] = rec;
+        let b = [ra.p.0, ra.p.1, rd.p.0, rd.p.1];
+        let e = [ra.e.0, ra.e.1, rd.e.0, rd.e.1];
+        for i in 0..4 {
+            drift[i] += e[i];
+            worst[i] = larger(worst[i], e[i]);
+        }
+        let dot = |k: &[f64; 4]| (k[0] * b[0] + k[2] * b[2]) + (k[1] * b[1] + k[3] * b[3]);
+        if j == kb {
+            // a window closes at this sample, which opens the next
+            for t in 0..windowed {
+                let (track, v) = (&mut tracks[idx[t]], dot(&kf[t]).abs());
+                track.windows += track.window_max.max(in_window[t]).max(v);
+                track.windows_seen += 1.0;
+                (track.window_max, in_window[t]) = (v, 0.0);
+            }
+            closed += 1.0;
+            *next_w += 1;
+            kb = open.map_or(u64::MAX, |w| *next_w * w - 1);
+        }
+        for t in 0..n {
+            let v = dot(&kf[t]).abs();
+            sum[t] += v;
+            var[t] += dot(&kd[t]).abs();
+            peak[t] = larger(peak[t], v);
+            in_window[t] = larger(in_window[t], v);
+        }
+    }
+    // the drift on each signal: its coefficients' sizes times the
+    // functions' drift; and the sums' rounding, `n·ε` of them
+    let rounding = 1.0 + (k1 - k0) as f64 * f64::EPSILON;
+    for t in 0..n {
+        let (track, s) = (&mut tracks[idx[t]], &signals[idx[t]]);
+        let size = |m: &super::Modal, d: &[f64; 4]| -> f64 {
+            (0..4).map(|f| (m.k[f].abs() + m.ka[f]) * d[f]).sum()
+        };
+        let at_most = size(&s.f, &worst);
+        if !s.peak_only {
+            track.l1 += sum[t] * rounding + size(&s.f, &drift);
+        }
+        track.tv += var[t] * rounding + size(&s.df, &drift);
+        if k1 > k0 + 1 {
+            track.sup = track.sup.max(peak[t] + at_most);
+            if windows && t < windowed {
+                track.windows += closed * at_most;
+                track.window_max = track.window_max.max(in_window[t]) + at_most;
+            }
+        }
+    }
+    evals + ((k1 - k0) / ANCHOR) as u32
 }
