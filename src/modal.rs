@@ -1780,6 +1780,22 @@ const MAX_SPLITS: u32 = 256;
 /// to the bound, not dropped.
 const NEGLIGIBLE: f64 = 1e-9;
 
+/// [`NEGLIGIBLE`] for a walk that has spent half its evaluations
+/// ([`MAX_POINTS`]): a hostile loop, ringing for hundreds of periods while
+/// both blocks last, ends a third sooner for bounds still far inside their
+/// stated factor (1e-4 above the truth).
+const RELAXED: f64 = 1e-6;
+
+/// What a walk that has spent `spent` evaluations may leave to the
+/// envelopes, relative to a norm.
+fn negligible(spent: u32) -> f64 {
+    if spent > MAX_POINTS / 2 {
+        RELAXED
+    } else {
+        NEGLIGIBLE
+    }
+}
+
 /// A zero or an extremum is located until what its misplacement may add
 /// to a norm is a tenth of the rounding of the values, or of this much of
 /// the norm so far: a few Newton steps more than √ε of the time would take,
@@ -1790,14 +1806,15 @@ const LOCATE: f64 = 1e-12;
 /// the peak-only tracks whose envelope is below their peak (their `sup`
 /// can no longer grow: what `finish` adds for `t_end ≥ t` is at most the
 /// envelope at `t`), and tells whether every track is done, that is, what
-/// the envelopes add past `t` to each norm is at most [`NEGLIGIBLE`] of it
-/// (the walk may then end at `t`, `finish` adding the envelopes from `t`).
+/// the envelopes add past `t` to each norm is at most `negligible` of it
+/// ([`negligible`]; the walk may then end at `t`, `finish` adding the
+/// envelopes from `t`).
 #[allow(clippy::too_many_arguments)]
 fn retire<const K: usize>(
     lp: &Loop,
     tracks: &mut [Track; K],
     signals: &[Signal; K],
-    (t, b): (f64, &[f64; 8]),
+    (t, b, negligible): (f64, &[f64; 8], f64),
     tails: &[(f64, f64); 8],
     windowed: usize,
     dwell: Option<f64>,
@@ -1821,7 +1838,7 @@ fn retire<const K: usize>(
         // is negligible (`finish` may add twice its integral); until then
         // the envelopes alone decide, at less cost and never less cautiously
         let quiet = lp.slow().is_some_and(|slow| {
-            s.peak_only || 2.0 * s.f.part(slow.other(), tails).1 <= NEGLIGIBLE * l1
+            s.peak_only || 2.0 * s.f.part(slow.other(), tails).1 <= negligible * l1
         });
         let rest = |m: &Modal| {
             if quiet {
@@ -1831,8 +1848,8 @@ fn retire<const K: usize>(
             }
         };
         let rf = rest(&s.f);
-        let sup_fine = rf.sup <= track.sup || rf.loose_sup <= NEGLIGIBLE * track.sup;
-        let mut fine = sup_fine && (s.peak_only || rf.loose <= NEGLIGIBLE * l1);
+        let sup_fine = rf.sup <= track.sup || rf.loose_sup <= negligible * track.sup;
+        let mut fine = sup_fine && (s.peak_only || rf.loose <= negligible * l1);
         if let (true, Some(tau)) = (i < windowed, dwell) {
             let rd = rest(&s.df);
             let tv = track.tv + (track.f - track.seg_f).abs();
@@ -1848,8 +1865,8 @@ fn retire<const K: usize>(
                 _ => rf.sup + rf.l1 / tau + rd.l1,
             };
             fine = fine
-                && rd.loose <= NEGLIGIBLE * tv
-                && loose <= NEGLIGIBLE * (track.windows + track.window_max);
+                && rd.loose <= negligible * tv
+                && loose <= negligible * (track.windows + track.window_max);
         }
         done = done && fine;
     }
@@ -1863,13 +1880,15 @@ fn retire<const K: usize>(
 fn checkpoint<const K: usize>(
     lp: &Loop,
     (tracks, signals): (&mut [Track; K], &mut [Signal; K]),
-    (t, b): (f64, &[f64; 8]),
+    (t, b, spent): (f64, &[f64; 8], u32),
     (windowed, dwell, windows): (usize, Option<f64>, (bool, f64)),
     (ringing, muted): (&mut Option<usize>, &mut Option<usize>),
 ) -> bool {
     let tails = lp.tails(t);
+    let negligible = negligible(spent);
     if let Some(o) = *ringing {
-        if mute(tracks, signals, b, &tails, o, windowed, dwell, windows.0) {
+        let at = (b, &tails, negligible);
+        if mute(tracks, signals, at, o, windowed, dwell, windows.0) {
             (*muted, *ringing) = (Some(o), None);
         }
     }
@@ -1877,7 +1896,7 @@ fn checkpoint<const K: usize>(
         lp,
         tracks,
         signals,
-        (t, b),
+        (t, b, negligible),
         &tails,
         windowed,
         dwell,
@@ -1901,7 +1920,8 @@ fn fast_ringing(lp: &Loop) -> Option<usize> {
 
 /// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): when
 /// the part of the fast block `o` in every signal still followed adds at
-/// most [`NEGLIGIBLE`] of its norms from `t` on, drops that part from the
+/// most `negligible` of its norms from `t` on ([`negligible`]), drops that
+/// part from the
 /// signals (`|h| ≤ |h − h_o| + |h_o|`): each track closes its segments at
 /// `t` on the whole signal, adds the part's envelopes (to the integrals,
 /// the peak and the open windows), and follows the rest, which no longer
@@ -1910,14 +1930,13 @@ fn fast_ringing(lp: &Loop) -> Option<usize> {
 fn mute<const K: usize>(
     tracks: &mut [Track; K],
     signals: &mut [Signal; K],
-    b: &[f64; 8],
-    tails: &[(f64, f64); 8],
+    (b, tails, negligible): (&[f64; 8], &[(f64, f64); 8], f64),
     o: usize,
     windowed: usize,
     dwell: Option<f64>,
     windows_open: bool,
 ) -> bool {
-    let negligible = tracks
+    let small = tracks
         .iter()
         .zip(signals.iter())
         .enumerate()
@@ -1926,21 +1945,21 @@ fn mute<const K: usize>(
                 return true;
             }
             let (sup, l1) = s.f.part(o, tails);
-            let mut fine = sup <= NEGLIGIBLE * track.sup;
+            let mut fine = sup <= negligible * track.sup;
             if !s.peak_only {
                 let now = track.l1 + (s.int.at(b) - track.seg_int).abs();
-                fine = fine && l1 <= NEGLIGIBLE * now;
+                fine = fine && l1 <= negligible * now;
             }
             if let (true, Some(tau)) = (i < windowed, dwell) {
                 let (_, tv) = s.df.part(o, tails);
                 let now = track.tv + (track.f - track.seg_f).abs();
                 fine = fine
-                    && tv <= NEGLIGIBLE * now
-                    && sup + l1 / tau + tv <= NEGLIGIBLE * (track.windows + track.window_max);
+                    && tv <= negligible * now
+                    && sup + l1 / tau + tv <= negligible * (track.windows + track.window_max);
             }
             fine
         });
-    if !negligible {
+    if !small {
         return false;
     }
     for (i, (track, s)) in tracks.iter_mut().zip(signals.iter_mut()).enumerate() {
@@ -2102,8 +2121,10 @@ pub(crate) fn norms<const K: usize>(
                 windows_open,
                 dwell.map_or(0.0, |tau| tau * f64::from(next_k)),
             );
+            let spent = points + tracks.iter().map(|t| t.work).sum::<u32>();
             let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
-            let done = checkpoint(lp, walk, (t, &b1), (windowed, dwell, windows), state);
+            let at = (t, &b1, spent);
+            let done = checkpoint(lp, walk, at, (windowed, dwell, windows), state);
             look = look_after(lp, t, ringing.is_some());
             if done {
                 t_end = t;
@@ -2329,9 +2350,12 @@ fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: Knot, b: Knot) {
     }
 }
 
-/// The root in `(a.t, b.t)` of the cubic through the knots `a`, `b` (values
-/// and derivatives), from the secant by a few guarded Newton steps: a start
-/// within `O(w⁴)` of the function's own root.
+/// A start for a root search in `(a.t, b.t)`: one guarded Newton step on
+/// the cubic through the knots `a`, `b` (values and derivatives) from the
+/// secant. (More steps would approach the cubic's root, within `O(w⁴)` of
+/// the function's own, but the searches' own Newton steps cost less than
+/// the difference: measured on the slowest loops of `cert_cost -- scan`,
+/// one step 2 to 3 % fewer instructions than two, 7 to 8 % fewer than four.)
 fn hermite(a: Knot, b: Knot) -> f64 {
     let w = b.t - a.t;
     let (va, vb, ma, mb) = (a.v, b.v, a.d * w, b.d * w);
@@ -2340,25 +2364,22 @@ fn hermite(a: Knot, b: Knot) -> f64 {
         let s2 = s * s;
         6.0 * (s2 - s) * (va - vb) + (3.0 * s2 - 4.0 * s + 1.0) * ma + (3.0 * s2 - 2.0 * s) * mb
     };
-    let (mut lo, mut hi) = (0.0, 1.0);
     let mut s = va / (va - vb);
     if !(s > 0.0 && s < 1.0) {
         s = 0.5;
     }
-    for _ in 0..4 {
-        let v = p(s);
-        if (v < 0.0) == (va < 0.0) {
-            lo = s;
-        } else {
-            hi = s;
-        }
-        let next = s - v / dp(s);
-        s = if next > lo && next < hi {
-            next
-        } else {
-            0.5 * (lo + hi)
-        };
-    }
+    let v = p(s);
+    let (lo, hi) = if (v < 0.0) == (va < 0.0) {
+        (s, 1.0)
+    } else {
+        (0.0, s)
+    };
+    let next = s - v / dp(s);
+    let s = if next > lo && next < hi {
+        next
+    } else {
+        0.5 * (lo + hi)
+    };
     a.t + s * w
 }
 

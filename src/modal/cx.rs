@@ -258,10 +258,10 @@ impl PowPair {
         }
     }
 
-    /// `zᵏ[hi, lo]`, or `None` when the nodes straddle zero; `hi`, `lo`
-    /// are the nodes' [`C::pow1p_form`] (of the pair given to
-    /// [`PowPair::new`], in that order).
-    pub(crate) fn at(&self, k: u64, hi: &Pow1p, lo: &Pow1p) -> Option<f64> {
+    /// `zᵏ[hi, lo]`, or `None` when the nodes straddle zero, given the
+    /// powers `(xᵏ, yᵏ)` of the pair (in the order given to
+    /// [`PowPair::new`]) and the lower node's [`C::pow1p_form`].
+    pub(crate) fn at(&self, k: u64, lo: &Pow1p, (x_k, y_k): (f64, f64)) -> Option<f64> {
         let gap = self.gap;
         Some(if k == 0 {
             0.0
@@ -272,9 +272,9 @@ impl PowPair {
             // where the powers are close; directly where they are not
             let log_ratio = (k as f64) * l;
             if log_ratio <= 1.0 {
-                lo.pow(k).re * exp_m1(log_ratio) / gap
+                y_k * exp_m1(log_ratio) / gap
             } else {
-                (hi.pow(k).re - lo.pow(k).re) / gap
+                (x_k - y_k) / gap
             }
         } else {
             return None;
@@ -320,9 +320,9 @@ pub(crate) fn pair<S: Scalar>(a: S, b: S, exp_kernel: Option<f64>, k: u64) -> Op
         return Some(S::from_real(match exp_kernel {
             Some(t) => pair_exp(hi, lo, exp(hi * t), t),
             None => {
-                let form = |x: f64| C::new(x, 0.0).pow1p_form();
+                let (x, y) = (C::new(hi, 0.0).pow1p_form(), C::new(lo, 0.0).pow1p_form());
                 return PowPair::new(hi, lo)
-                    .at(k, &form(hi), &form(lo))
+                    .at(k, &y, (x.pow(k).re, y.pow(k).re))
                     .map(S::from_real);
             }
         }));

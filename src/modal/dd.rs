@@ -172,15 +172,21 @@ impl<S: Scalar> Nodes<S> {
         }
     }
 
-    /// `zᵏ[zᵢ, zⱼ]` for a real pair, in the closed form of [`PowPair`].
-    fn pair_at(&self, p: &PowPair, i: usize, j: usize, k: u64) -> Option<f64> {
+    /// `zᵏ[zᵢ, zⱼ]` for a real pair, in the closed form of [`PowPair`],
+    /// given the nodes' powers `(fᵢ, fⱼ)`.
+    fn pair_at(
+        &self,
+        p: &PowPair,
+        (i, j): (usize, usize),
+        k: u64,
+        (fi, fj): (S, S),
+    ) -> Option<f64> {
         // the order `PowPair::new` was given: the larger node first
-        let (hi, lo) = if self.nodes[i].real() >= self.nodes[j].real() {
-            (i, j)
+        if self.nodes[i].real() >= self.nodes[j].real() {
+            p.at(k, &self.leaf[j], (fi.real(), fj.real()))
         } else {
-            (j, i)
-        };
-        p.at(k, &self.leaf[hi], &self.leaf[lo])
+            p.at(k, &self.leaf[i], (fj.real(), fi.real()))
+        }
     }
 
     /// `((f(zᵢ) + f(zᵢ₊₁))/2, f[zᵢ, zᵢ₊₁])` for the block of nodes `i`,
@@ -215,7 +221,7 @@ impl<S: Scalar> Nodes<S> {
                 } else {
                     pair_exp(b.real(), a.real(), fb.real(), t)
                 }),
-                (Kernel::Pow(k), Some(p)) => self.pair_at(p, i, i + 1, k),
+                (Kernel::Pow(k), Some(p)) => self.pair_at(p, (i, i + 1), k, (fa, fb)),
                 (Kernel::Pow(k), None) => pair(a, b, None, k).map(S::real),
             };
             if let Some(v) = closed {
@@ -304,7 +310,10 @@ impl<'a, S: Scalar> Table<'a, S> {
             if a.is_real() && b.is_real() && scale <= 1.0 {
                 let closed = match (self.kernel, &sub.pow) {
                     (Kernel::Exp(t), _) => pair(a, b, Some(t), 0),
-                    (Kernel::Pow(k), Some(p)) => self.nodes.pair_at(p, i, j, k).map(S::from_real),
+                    (Kernel::Pow(k), Some(p)) => {
+                        let powers = (self.get(1 << i), self.get(1 << j));
+                        self.nodes.pair_at(p, (i, j), k, powers).map(S::from_real)
+                    }
                     (Kernel::Pow(k), None) => pair(a, b, None, k),
                 };
                 if let Some(v) = closed {

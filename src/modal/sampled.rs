@@ -90,8 +90,8 @@ pub(crate) fn sequence_norms<const K: usize>(
         let b1;
         if let Some(life) = dense_until {
             // to the next look (or the end, or the last window), within
-            // what is left of the budget (a sample costs a sixteenth of an
-            // evaluation)
+            // what is left of the budget (a sample costs about a fifth of
+            // an evaluation, anchors included)
             let left =
                 MAX_POINTS.saturating_sub(points + tracks.iter().map(|t| t.work).sum::<u32>());
             let look_at = if look < k_end as f64 {
@@ -102,7 +102,7 @@ pub(crate) fn sequence_norms<const K: usize>(
             let k1 = life
                 .min(look_at)
                 .min(last_window)
-                .min(k + u64::from(left) * 8)
+                .min(k + u64::from(left) * 5)
                 .max(k + 1);
             // peak-only signals whose envelope from here on is below their
             // peak are done (as at a look, `retire`): a run would follow
@@ -190,8 +190,9 @@ pub(crate) fn sequence_norms<const K: usize>(
             let tau = dwell.map(|n| n as f64);
             // the next window covers samples from next_w·N − 1 on
             let windows = (windows_open, tau.map_or(0.0, |n| next_w as f64 * n - 1.0));
+            let spent = points + tracks.iter().map(|t| t.work).sum::<u32>();
             let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
-            let at = (k as f64, &b1);
+            let at = (k as f64, &b1, spent);
             let done = checkpoint(lp, walk, at, (windowed, tau, windows), state);
             look = look_after(lp, k as f64, ringing.is_some());
             if done {
@@ -354,11 +355,14 @@ fn first_change(
     (hi, b_hi)
 }
 
-/// A ringing block that turns `π/16` a sample or more sets grid steps of
-/// four samples or fewer, each zero and extremum between them one or two
-/// evaluations more: the walk then takes the samples one by one
-/// ([`dense`]), a few products each instead of an evaluation.
-const DENSE_STEP: u64 = 8;
+/// A ringing block that turns `π/128` a sample or more sets grid steps of
+/// 32 samples or fewer, and each track's zeros and extrema between them
+/// cost two or three evaluations each: the walk then takes the samples one
+/// by one ([`dense`]), a few products each. (Where the two cost about the
+/// same: on the slowest loops of `cert_cost -- scan`, 32 samples took 13 %
+/// fewer instructions than 16 or 8 on an observer turning 0.025 rad a
+/// sample, the same on the others.)
+const DENSE_STEP: u64 = 32;
 
 /// Samples of a [`dense`] run between exact evaluations of the functions.
 const ANCHOR: u64 = 16;
@@ -370,31 +374,24 @@ const DENSE_RUN: u64 = 256;
 /// One block's pair `(p₀, p₁)` carried from one sample to the next,
 /// `(p₀, p₁) ← (m p₀ + q p₁, p₀ + m p₁)` with `m` the mean of the block's
 /// two `μ` and `q` the square of their half difference (`−(Im μ)²` for a
-/// complex pair), from an exact evaluation. `e` bounds how far the pair
-/// has drifted from the exact values: the same recurrence in absolute
-/// values, plus each step's rounding and that of `m` and `q`. (The matrix
-/// of absolute values has spectral radius `max |μ|` for real modes, at
-/// most `√2` times it for a complex pair, so the bound stays within a few
-/// hundred ε of the values between anchors.)
+/// complex pair), from an exact evaluation. Each step rounds by at most
+/// `R|p|` (componentwise: the two products and the sum, and `m` and `q`
+/// themselves), and what is off propagates by the recurrence, at most by
+/// its matrix in absolute values `|B|` (with the rounding of `m` and `q`):
+/// fewer than [`ANCHOR`] steps from an exact value the pair is off by at
+/// most `G R P`, `G = Σ_{i<ANCHOR} |B|ⁱ` and `P` the largest `|p|` on the
+/// way. (`|B|` has spectral radius `max |μ|` for real modes, at most `√2`
+/// times it for a complex pair: `G` stays below a few hundred.)
 #[derive(Debug, Clone, Copy)]
 struct Recur {
-    p: (f64, f64),
-    e: (f64, f64),
     m: f64,
     q: f64,
-    /// `|m|` and `|q|` with their rounding bounds (`dm`, `dq`) added, and
-    /// what a step's rounding adds to `e` per unit of `|p₀|`, `|p₁|`:
-    /// `(dm + 2.01u|m|, dq + 2.01u|q|)` for `p₀`, `(2.01u, dm + 2.01u|m|)`
-    /// for `p₁` (`u = ε/2`; each new value is two products and a sum, of
-    /// rounding at most `2.01u` times the terms' magnitudes)
-    am: f64,
-    aq: f64,
-    r0: (f64, f64),
-    r1: (f64, f64),
+    /// `G R`
+    gr: [[f64; 2]; 2],
 }
 
 impl Recur {
-    fn new(b: &Block, p: (f64, f64)) -> Self {
+    fn new(b: &Block) -> Self {
         let (x, y) = (b.nodes[0], b.nodes[1]);
         let (mx, my) = (1.0 + x.re, 1.0 + y.re);
         // half the difference: real, or imaginary for a complex pair
@@ -406,27 +403,56 @@ impl Recur {
         // half difference, squared)
         let dm = 2.0 * u * (mx.abs() + my.abs());
         let dq = 3.0 * u * q.abs();
+        let (am, aq) = (m.abs() + dm, q.abs() + dq);
+        // a step's rounding per unit of |p₀|, |p₁|: two products and a sum
+        // for p₀, a product and a sum for p₁
+        let r = [[dm + u * m.abs(), dq + u * q.abs()], [u, dm + u * m.abs()]];
+        // G = Σ |B|ⁱ, |B| = [[am, aq], [1, am]]
+        let mul = |x: [[f64; 2]; 2], y: [[f64; 2]; 2]| {
+            let e = |i: usize, j: usize| x[i][0] * y[0][j] + x[i][1] * y[1][j];
+            [[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]
+        };
+        let b = [[am, aq], [1.0, am]];
+        let (mut g, mut power) = ([[1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, 1.0]]);
+        for _ in 1..ANCHOR {
+            power = mul(power, b);
+            for (gi, pi) in g.iter_mut().zip(&power) {
+                gi[0] += pi[0];
+                gi[1] += pi[1];
+            }
+        }
+        // (rounding of G R itself: far below the slack in each bound)
         Self {
-            p,
-            e: (0.0, 0.0),
             m,
             q,
-            am: m.abs() + dm,
-            aq: q.abs() + dq,
-            r0: (dm + u * m.abs(), dq + u * q.abs()),
-            r1: (u, dm + u * m.abs()),
+            gr: mul(g, r),
         }
     }
 
-    fn step(&mut self) {
-        let ((p0, p1), (e0, e1)) = (self.p, self.e);
-        self.p = (self.m * p0 + self.q * p1, p0 + self.m * p1);
-        let (a0, a1) = (p0.abs(), p1.abs());
-        self.e = (
-            self.am * e0 + self.aq * e1 + self.r0.0 * a0 + self.r0.1 * a1,
-            e0 + self.am * e1 + self.r1.0 * a0 + self.r1.1 * a1,
-        );
+    fn step(&self, (p0, p1): (f64, f64)) -> (f64, f64) {
+        (self.m * p0 + self.q * p1, p0 + self.m * p1)
     }
+
+    /// What the pair may be off by, fewer than [`ANCHOR`] steps from an
+    /// exact value, with at most `(P₀, P₁)` on the way.
+    fn drift(&self, (p0, p1): (f64, f64)) -> (f64, f64) {
+        let g = &self.gr;
+        (g[0][0] * p0 + g[0][1] * p1, g[1][0] * p0 + g[1][1] * p1)
+    }
+}
+
+/// A followed track in a [`dense`] run: its coefficients on the four block
+/// functions (of `h` and of its difference), and over the run `Σ|h|`,
+/// `Σ|Δh|`, the peak and the peak in the window under way.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lane {
+    track: usize,
+    kf: [f64; 4],
+    kd: [f64; 4],
+    sum: f64,
+    var: f64,
+    peak: f64,
+    in_window: f64,
 }
 
 /// Samples `k0 ..< k1` one by one, for a decoupled loop (its signals are
@@ -437,7 +463,7 @@ impl Recur {
 /// with the drift of [`Recur`] and the sums' own rounding added. The
 /// functions are evaluated exactly every [`ANCHOR`] samples and carried by
 /// the recurrence between. The caller sets the tracks' state at `k1`.
-/// Returns the cost in evaluations.
+/// Returns its cost in evaluations.
 fn dense<const K: usize>(
     lp: &Loop,
     (tracks, signals): (&mut [Track; K], &[Signal; K]),
@@ -455,105 +481,108 @@ fn dense<const K: usize>(
             track.segments += 2.0;
         }
     }
-    // the followed tracks' coefficients on the four block functions,
-    // packed (the loop below is a few products per track and sample)
-    let mut idx = [0usize; K];
-    let mut kf = [[0.0; 4]; K];
-    let mut kd = [[0.0; 4]; K];
+    // the followed tracks, packed (the loop below is a few products per
+    // track and sample); the first sample's values are the tracks' own
+    let mut lanes = [Lane::default(); K];
     let mut n = 0;
     for (i, (track, s)) in tracks.iter().zip(signals).enumerate() {
         if !track.retired {
-            idx[n] = i;
-            kf[n] = [s.f.k[0], s.f.k[1], s.f.k[2], s.f.k[3]];
-            kd[n] = [s.df.k[0], s.df.k[1], s.df.k[2], s.df.k[3]];
+            lanes[n] = Lane {
+                track: i,
+                kf: [s.f.k[0], s.f.k[1], s.f.k[2], s.f.k[3]],
+                kd: [s.df.k[0], s.df.k[1], s.df.k[2], s.df.k[3]],
+                sum: track.f.abs(),
+                var: track.df.abs(),
+                ..Lane::default()
+            };
             n += 1;
         }
     }
-    let windowed = (0..n).filter(|&t| idx[t] < windowed).count();
+    let lanes = &mut lanes[..n];
+    let windowed = lanes.iter().filter(|l| l.track < windowed).count();
     let windows = open.is_some();
-    // per track: Σ|h|, Σ|Δh|, the peak inside the run and in the window
-    // under way, windows closed
-    let mut sum = [0.0; K];
-    let mut var = [0.0; K];
-    let mut peak = [0.0f64; K];
-    let mut in_window = [0.0f64; K];
     let mut closed = 0.0;
     // per function: the drift summed over the run, and its largest
     let (mut drift, mut worst) = ([0.0; 4], [0.0f64; 4]);
     let mut kb = open.map_or(u64::MAX, |w| *next_w * w - 1);
-    let mut rec = [
-        Recur::new(&lp.a, (b0[0], b0[1])),
-        Recur::new(&lp.d, (b0[2], b0[3])),
-    ];
-    let mut evals = 0;
-    let mut anchor = ANCHOR;
+    let rec = [Recur::new(&lp.a), Recur::new(&lp.d)];
+    let mut b = [b0[0], b0[1], b0[2], b0[3]];
+    // the largest |p| since the last exact evaluation (each step's rounding
+    // scales with its input), and the samples since
+    let (mut big, mut since) = (b.map(f64::abs), 0.0);
     // (the larger of two finite numbers)
     let larger = |a: f64, b: f64| if b > a { b } else { a };
-    // the first sample's values are the tracks' own, exact
-    for t in 0..n {
-        let track = &tracks[idx[t]];
-        (sum[t], var[t]) = (track.f.abs(), track.df.abs());
-    }
+    // closes a stretch from an exact evaluation: its samples' drift
+    let mut close = |big: &[f64; 4], since: f64| {
+        let (a, d) = (
+            rec[0].drift((big[0], big[1])),
+            rec[1].drift((big[2], big[3])),
+        );
+        for (i, e) in [a.0, a.1, d.0, d.1].into_iter().enumerate() {
+            drift[i] += since * e;
+            worst[i] = larger(worst[i], e);
+        }
+    };
+    let mut anchor = ANCHOR;
     for j in k0 + 1..k1 {
         anchor -= 1;
         if anchor == 0 {
-            let b = lp.basis_at(j);
-            rec = [
-                Recur::new(&lp.a, (b[0], b[1])),
-                Recur::new(&lp.d, (b[2], b[3])),
-            ];
-            (evals, anchor) = (evals + 1, ANCHOR);
+            close(&big, since);
+            let x = lp.basis_at(j);
+            b = [x[0], x[1], x[2], x[3]];
+            (big, since, anchor) = (b.map(f64::abs), 0.0, ANCHOR);
         } else {
-            rec.iter_mut().for_each(Recur::step);
-        }
-        let [ra, rd] = rec;
-        let b = [ra.p.0, ra.p.1, rd.p.0, rd.p.1];
-        let e = [ra.e.0, ra.e.1, rd.e.0, rd.e.1];
-        for i in 0..4 {
-            drift[i] += e[i];
-            worst[i] = larger(worst[i], e[i]);
+            let (a, d) = (rec[0].step((b[0], b[1])), rec[1].step((b[2], b[3])));
+            b = [a.0, a.1, d.0, d.1];
+            for (m, p) in big.iter_mut().zip(b) {
+                *m = larger(*m, p.abs());
+            }
+            since += 1.0;
         }
         let dot = |k: &[f64; 4]| (k[0] * b[0] + k[2] * b[2]) + (k[1] * b[1] + k[3] * b[3]);
         if j == kb {
             // a window closes at this sample, which opens the next
-            for t in 0..windowed {
-                let (track, v) = (&mut tracks[idx[t]], dot(&kf[t]).abs());
-                track.windows += track.window_max.max(in_window[t]).max(v);
+            for lane in lanes[..windowed].iter_mut() {
+                let (track, v) = (&mut tracks[lane.track], dot(&lane.kf).abs());
+                track.windows += track.window_max.max(lane.in_window).max(v);
                 track.windows_seen += 1.0;
-                (track.window_max, in_window[t]) = (v, 0.0);
+                (track.window_max, lane.in_window) = (v, 0.0);
             }
             closed += 1.0;
             *next_w += 1;
             kb = open.map_or(u64::MAX, |w| *next_w * w - 1);
         }
-        for t in 0..n {
-            let v = dot(&kf[t]).abs();
-            sum[t] += v;
-            var[t] += dot(&kd[t]).abs();
-            peak[t] = larger(peak[t], v);
-            in_window[t] = larger(in_window[t], v);
+        for lane in lanes.iter_mut() {
+            let v = dot(&lane.kf).abs();
+            lane.sum += v;
+            lane.var += dot(&lane.kd).abs();
+            lane.peak = larger(lane.peak, v);
+            lane.in_window = larger(lane.in_window, v);
         }
     }
+    close(&big, since);
     // the drift on each signal: its coefficients' sizes times the
     // functions' drift; and the sums' rounding, `n·ε` of them
     let rounding = 1.0 + (k1 - k0) as f64 * f64::EPSILON;
-    for t in 0..n {
-        let (track, s) = (&mut tracks[idx[t]], &signals[idx[t]]);
+    for (t, lane) in lanes.iter().enumerate() {
+        let (track, s) = (&mut tracks[lane.track], &signals[lane.track]);
         let size = |m: &super::Modal, d: &[f64; 4]| -> f64 {
             (0..4).map(|f| (m.k[f].abs() + m.ka[f]) * d[f]).sum()
         };
         let at_most = size(&s.f, &worst);
         if !s.peak_only {
-            track.l1 += sum[t] * rounding + size(&s.f, &drift);
+            track.l1 += lane.sum * rounding + size(&s.f, &drift);
         }
-        track.tv += var[t] * rounding + size(&s.df, &drift);
+        track.tv += lane.var * rounding + size(&s.df, &drift);
         if k1 > k0 + 1 {
-            track.sup = track.sup.max(peak[t] + at_most);
+            track.sup = track.sup.max(lane.peak + at_most);
             if windows && t < windowed {
                 track.windows += closed * at_most;
-                track.window_max = track.window_max.max(in_window[t]) + at_most;
+                track.window_max = track.window_max.max(lane.in_window) + at_most;
             }
         }
     }
-    evals + ((k1 - k0) / ANCHOR) as u32
+    // (measured: a sample costs about a fifth of an evaluation, anchors
+    // included, on `cert_cost -- case` of the slowest ringing loops)
+    ((k1 - k0) / 5) as u32
 }
