@@ -355,17 +355,19 @@ fn first_change(
     (hi, b_hi)
 }
 
-/// A ringing block that turns `π/128` a sample or more sets grid steps of
-/// 32 samples or fewer, and each track's zeros and extrema between them
+/// A ringing block that turns `π/64` a sample or more sets grid steps of
+/// 16 samples or fewer, and each track's zeros and extrema between them
 /// cost two or three evaluations each: the walk then takes the samples one
-/// by one ([`dense`]), a few products each. (Where the two cost about the
-/// same: on the slowest loops of `cert_cost -- scan`, 32 samples took 13 %
-/// fewer instructions than 16 or 8 on an observer turning 0.025 rad a
-/// sample, the same on the others.)
-const DENSE_STEP: u64 = 32;
+/// by one ([`dense`]), a few products each. (About where the two cost the
+/// same: on the slowest loops of `cert_cost -- scan`, an observer turning
+/// 0.049 rad a sample, steps of 16, took 16 % fewer instructions sample by
+/// sample; one turning 0.026 rad, steps of 30, 47 % more.)
+const DENSE_STEP: u64 = 16;
 
-/// Samples of a [`dense`] run between exact evaluations of the functions.
-const ANCHOR: u64 = 16;
+/// Samples of a [`dense`] run between exact evaluations of the functions
+/// (32 took 9 % fewer instructions than 16 on the slowest ringing loops of
+/// `cert_cost -- scan`; the drift bound grows with it, see [`Recur`]).
+const ANCHOR: u64 = 32;
 
 /// Most samples of one [`dense`] run: before each, the peak-only signals
 /// are checked for retirement.
@@ -380,8 +382,10 @@ const DENSE_RUN: u64 = 256;
 /// its matrix in absolute values `|B|` (with the rounding of `m` and `q`):
 /// fewer than [`ANCHOR`] steps from an exact value the pair is off by at
 /// most `G R P`, `G = Σ_{i<ANCHOR} |B|ⁱ` and `P` the largest `|p|` on the
-/// way. (`|B|` has spectral radius `max |μ|` for real modes, at most `√2`
-/// times it for a complex pair: `G` stays below a few hundred.)
+/// way. (`|B|` has spectral radius `max |μ|` for real modes and at most
+/// `√2` times it for a complex pair, the most for one turning `π/4` a
+/// sample: `G R` is then at most about `1.6·10⁵ · 2ε`, a drift below 1e-10
+/// of the values.)
 #[derive(Debug, Clone, Copy)]
 struct Recur {
     m: f64,
