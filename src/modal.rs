@@ -1780,16 +1780,19 @@ const MAX_SPLITS: u32 = 256;
 /// to the bound, not dropped.
 const NEGLIGIBLE: f64 = 1e-9;
 
-/// [`NEGLIGIBLE`] for a walk that has spent half its evaluations
-/// ([`MAX_POINTS`]): a hostile loop, ringing for hundreds of periods while
-/// both blocks last, ends a third sooner for bounds still far inside their
-/// stated factor (1e-4 above the truth).
+/// [`NEGLIGIBLE`] for a walk that has spent an eighth of its evaluations
+/// ([`MAX_POINTS`], four times what the paper's loops take): a hostile
+/// loop, ringing for dozens of periods while both blocks last, ends a third
+/// sooner, its bounds still far inside their stated factor (1e-4 above the
+/// truth). Measured on 600 loops of `cert_cost -- dump` against the walk
+/// that always aims for 1e-9: at most 5.6e-8 higher, the slowest calls
+/// 11 to 25 % fewer instructions.
 const RELAXED: f64 = 1e-6;
 
 /// What a walk that has spent `spent` evaluations may leave to the
 /// envelopes, relative to a norm.
 fn negligible(spent: u32) -> f64 {
-    if spent > MAX_POINTS / 2 {
+    if spent > MAX_POINTS / 8 {
         RELAXED
     } else {
         NEGLIGIBLE
