@@ -1578,10 +1578,12 @@ struct Track {
     pending: Option<(f64, f64)>,
     /// evaluations spent locating zeros and extrema
     work: u32,
-    /// rounding bounds of the values and of the antiderivative (see
-    /// [`LOCATE`]), and of the integrals of `|f|` and `|f'|`: those of the
-    /// whole signal, kept when a fast block is muted
+    /// rounding bounds of the values of `f`, `f'`, `f''` and of the
+    /// antiderivative (see [`LOCATE`]), and of the integrals of `|f|` and
+    /// `|f'|`: those of the whole signal, kept when a fast block is muted
     noise_f: f64,
+    noise_df: f64,
+    noise_ddf: f64,
     noise_int: f64,
     noise_f1: f64,
     noise_df1: f64,
@@ -1603,11 +1605,14 @@ impl Track {
     fn new(lp: &Loop, s: &Signal, b0: &[f64; 8]) -> Self {
         let f = s.f.at(b0);
         let (noise_f, noise_f1) = lp.rounding(&s.f);
+        let (noise_df, noise_df1) = lp.rounding(&s.df);
         Self {
             noise_f,
+            noise_df,
+            noise_ddf: lp.rounding(&s.ddf).0,
             noise_int: lp.rounding(&s.int).0,
             noise_f1,
-            noise_df1: lp.rounding(&s.df).1,
+            noise_df1,
             sup_extra: 0.0,
             f,
             df: s.df.at(b0),

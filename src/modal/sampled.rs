@@ -235,33 +235,42 @@ fn advance(
     let ends = (k0 as f64, k1 as f64);
     let below = || track.below_peak(ends, track.ddf, (f1, df1, ddf1));
     if (track.df < 0.0) != (df1 < 0.0) && k1 > k0 + 1 && !(sup_only && below()) {
-        let (j, bj) = first_change(
+        let (j, at) = first_change(
             lp,
             (&s.df, &s.ddf),
             (k0, track.df, track.ddf),
             (k1, df1, ddf1),
-            track.df < 0.0,
+            (track.df < 0.0, track.noise_df + track.noise_ddf),
             &mut track.work,
         );
         if j < k1 {
-            let bj = bj.unwrap_or_else(|| {
+            let at = at.unwrap_or_else(|| {
                 track.work += 1;
-                lp.basis_at(j)
+                At::On(lp.basis_at(j))
             });
-            let (fc, dfc) = (s.f.at(&bj), s.df.at(&bj));
+            // read off the sample before: f and f' there plus their
+            // differences, f carrying the difference's rounding too (in
+            // the peak, and in the variation on both sides of it)
+            let ((fc, dfc), off) = match &at {
+                At::On(b) => ((s.f.at(b), s.df.at(b)), 0.0),
+                At::After(b) => {
+                    let (f, df, ddf) = (s.f.at(b), s.df.at(b), s.ddf.at(b));
+                    ((f + df, df + ddf), track.noise_df)
+                }
+            };
             if !s.peak_only {
-                zero_between(lp, track, s, (left, (j, fc, dfc)), &bj);
+                zero_between(lp, track, s, (left, (j, fc, dfc)), at);
             }
-            track.sup = track.sup.max(fc.abs());
-            track.pending = Some((j as f64, fc.abs()));
-            track.tv += (fc - track.seg_f).abs();
+            track.sup = track.sup.max(fc.abs() + off);
+            track.pending = Some((j as f64, fc.abs() + off));
+            track.tv += (fc - track.seg_f).abs() + 2.0 * off;
             track.seg_f = fc;
             track.segments += 1.0;
             left = (j, fc, dfc);
         }
     }
     if !s.peak_only {
-        zero_between(lp, track, s, (left, (k1, f1, df1)), b1);
+        zero_between(lp, track, s, (left, (k1, f1, df1)), At::On(*b1));
     }
     if (track.df < 0.0) != (df1 < 0.0) {
         // the last extremum may sit on k1 itself
@@ -276,36 +285,56 @@ fn advance(
 }
 
 /// Closes the run of one sign at the first sample of the other sign
-/// (`a`, `b`: sample, value and forward difference; `b_end`: the basis at
+/// (`a`, `b`: sample, value and forward difference; `end`: the basis at
 /// `b`).
 fn zero_between(
     lp: &Loop,
     track: &mut Track,
     s: &Signal,
     (a, b): ((u64, f64, f64), (u64, f64, f64)),
-    b_end: &[f64; 8],
+    end: At,
 ) {
     if (a.1 < 0.0) != (b.1 < 0.0) {
-        let (m, bm) = first_change(lp, (&s.f, &s.df), a, b, a.1 < 0.0, &mut track.work);
-        let bm = match bm {
-            Some(bm) => bm,
-            None if m == b.0 => *b_end,
+        let sign = (a.1 < 0.0, track.noise_f + track.noise_df);
+        let (m, at) = first_change(lp, (&s.f, &s.df), a, b, sign, &mut track.work);
+        let at = match at {
+            Some(at) => at,
+            None if m == b.0 => end,
             None => {
                 track.work += 1;
-                lp.basis_at(m)
+                At::On(lp.basis_at(m))
             }
         };
-        let int = s.int.at(&bm);
+        // the tail sum at m is the one at m − 1 less h there, whose
+        // rounding is then added
+        let int = match &at {
+            At::On(b) => s.int.at(b),
+            At::After(b) => {
+                track.l1 += track.noise_f;
+                s.int.at(b) - s.f.at(b)
+            }
+        };
         track.l1 += (int - track.seg_int).abs();
         track.seg_int = int;
         track.segments += 1.0;
     }
 }
 
+/// What a search knows of the sample it returns: the basis there, or at
+/// the sample before, whose value plus forward difference gave the sign.
+#[derive(Debug, Clone, Copy)]
+enum At {
+    On([f64; 8]),
+    After([f64; 8]),
+}
+
 /// A `j` in `(lo, hi]` where `m` has left the sign class `negative` it
 /// has at `lo` while `m` at `j − 1` is still in it (it has left it by
-/// `hi`; `m_lo`, `m_hi` are its values at the ends), with the basis at `j`
-/// when it was evaluated there. Newton's method on the integers, in the
+/// `hi`; `m_lo`, `m_hi` are its values at the ends), with what it
+/// evaluated there ([`At`]). A probe in the class whose value plus forward
+/// difference (the next sample's value, `m` and `dm` rounded by at most
+/// `margin` together) lies outside it by more than `margin` ends the search
+/// at the next sample unevaluated. Newton's method on the integers, in the
 /// bracket: each probe gives `m` and its forward difference `dm` (the same
 /// basis, one more product), whose line crosses zero at `x = j − m/dm`;
 /// the next probe is `⌊x⌋`, or `⌊x⌋ + 1` when that is where the line
@@ -318,9 +347,9 @@ fn first_change(
     (m, dm): (&super::Modal, &super::Modal),
     (lo, m_lo, d_lo): (u64, f64, f64),
     (hi, m_hi, d_hi): (u64, f64, f64),
-    negative: bool,
+    (negative, margin): (bool, f64),
     work: &mut u32,
-) -> (u64, Option<[f64; 8]>) {
+) -> (u64, Option<At>) {
     // the first estimate: the root of the cubic through the ends' values
     // and differences (a difference is the slope half a sample on)
     let knot = |k: u64, v: f64, d: f64| Knot { t: k as f64, v, d };
@@ -341,9 +370,18 @@ fn first_change(
         let (v, dv) = (m.at(&b), dm.at(&b));
         if (v < 0.0) == negative {
             lo = mid;
+            let next = v + dv;
+            let out = if negative {
+                next > margin
+            } else {
+                next < -margin
+            };
+            if out && mid + 1 < hi {
+                return (mid + 1, Some(At::After(b)));
+            }
         } else {
             hi = mid;
-            b_hi = Some(b);
+            b_hi = Some(At::On(b));
         }
         x = mid as f64 - v / dv;
         // the line crosses within the next sample: probe it
