@@ -893,6 +893,16 @@ impl Ring {
         } else {
             0.0
         };
+        self.peak_to(wave, (t, at_t), (end, last))
+    }
+
+    /// [`Ring::peak`] given `|f(end)|` too.
+    fn peak_to(
+        &self,
+        wave: (f64, f64),
+        (t, at_t): (f64, f64),
+        (end, last): (f64, f64),
+    ) -> (f64, f64) {
         let mut best = at_t.max(last);
         let (mut x, mut lo) = (t, t);
         for _ in 0..64 {
@@ -996,11 +1006,20 @@ impl Ring {
     /// part's peak in each (sampled: over the samples, `τ = N`): one by
     /// one until what is left is below 1e-13 of the sum (at most
     /// [`RING_WINDOWS`]), the rest bounded by `R e^{σx}` at their starts (a
-    /// geometric sum), each window's rounding added.
+    /// geometric sum), each window's rounding added. The part at the
+    /// windows' ends is `|Re z|` for `z = R e^{(σ + iω)x − iφ}`, carried from
+    /// one end to the next by the factor `e^{(σ + iω)τ}` (a few ε a window,
+    /// far inside [`Ring::err`]).
     fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
         let (mut sum, mut err) = (0.0, 0.0);
         let mut x = x0;
-        let mut at_x = self.at(wave, x);
+        let polar = |r: f64, angle: f64| {
+            let (s, c) = cx::sin_cos(angle);
+            C::new(r * c, r * s)
+        };
+        let mut z = polar(wave.0 * exp(self.sigma * x0), self.omega * x0 - wave.1);
+        let step = polar(exp(self.sigma * tau), self.omega * tau);
+        let mut at_x = z.re.abs();
         // `R e^{σx}` and the rest's geometric factor, for the stop
         let (decay, g) = (exp(self.sigma * tau), -cx::exp_m1(self.sigma * tau));
         let mut envelope = wave.0 * exp(self.sigma * x0);
@@ -1010,7 +1029,8 @@ impl Ring {
                 break;
             }
             // a window's end opens the next
-            let (peak, at_end) = self.peak(wave, (x, at_x), x + tau);
+            z = z * step;
+            let (peak, at_end) = self.peak_to(wave, (x, at_x), (x + tau, z.re.abs()));
             sum += peak;
             err += self.err(wave, x);
             (x, at_x) = (x + tau, at_end);
