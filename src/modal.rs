@@ -36,8 +36,11 @@
 //! from any time on ([`Slow`]: a ringing pair, [`Ring`], or two real modes,
 //! [`Pair`]), so the walk ends once the other part has died out; a fast
 //! block that rings is dropped ([`mute`]) once its part adds less than
-//! [`NEGLIGIBLE`] of every norm, its envelopes added, so the grid no longer
-//! steps at its period.
+//! [`NEGLIGIBLE`] of every norm ([`RELAXED`] once the walk has spent an
+//! eighth of its evaluations), its envelopes added, so the grid no longer
+//! steps at its period. At the samples, a block that rings fast enough to
+//! make the grid take most samples is followed sample by sample
+//! (`sampled::dense`).
 
 use nalgebra::{Matrix2, Matrix4, RowVector2, RowVector4, Vector2, Vector4};
 
@@ -1892,8 +1895,10 @@ fn retire<const K: usize>(
                 }
                 _ => rf.sup + rf.l1 / tau + rd.l1,
             };
+            // (the variation counts only once the windows are past one by
+            // one: `finish`)
             fine = fine
-                && rd.loose <= negligible * tv
+                && (windows_open || rd.loose <= negligible * tv)
                 && loose <= negligible * (track.windows + track.window_max);
         }
         done = done && fine;

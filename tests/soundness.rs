@@ -1120,9 +1120,10 @@ proptest! {
     /// and peaks against partial sums as in [`check_sampled`]. A loop that
     /// rings for more than 100 periods before its ringing falls to 1e-9
     /// (the forward-Euler observer can leave a discrete damping of 0.01)
-    /// needs more than the walk's 4096 evaluations: past them its bounds
-    /// come from the envelopes, valid but looser (0.4 % measured), and only
-    /// a factor of two is asserted there.
+    /// may need more than the walk's 4096 evaluations: past them its bounds
+    /// come from the envelopes, valid but looser, and only a factor of two
+    /// is asserted there (one ringing for 1100 periods came out within
+    /// 1e-4; with a budget of 768 evaluations it was 17 times the truth).
     #[test]
     fn random_sampled_loops_are_bounded_from_above(
         lb in -2.0..2.0_f64,

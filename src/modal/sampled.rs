@@ -1,11 +1,14 @@
 //! Norms of sampled signals `hₖ = c Φ_dᵏ s₀`: the same eight functions as
 //! the continuous case, with `μᵏ` in place of `e^{λt}`, evaluated at
 //! integers only. Zero crossings and extrema are located between integer
-//! grid points by bisection on the sign of `hₖ` and of the forward
-//! difference `hₖ₊₁ − hₖ`; `Σ|hₖ|` over a run of one sign is the difference
-//! of the tail sums `Tₖ = Σ_{j≥k} hⱼ = c (I − Φ_d)⁻¹ Φ_dᵏ s₀` at its ends. The
-//! work depends on how many decades the loop's time constants span, not on
-//! how many samples its slowest mode lasts.
+//! grid points by Newton's method on the sign of `hₖ` and of the forward
+//! difference `hₖ₊₁ − hₖ` ([`first_change`]); `Σ|hₖ|` over a run of one
+//! sign is the difference of the tail sums `Tₖ = Σ_{j≥k} hⱼ = c (I −
+//! Φ_d)⁻¹ Φ_dᵏ s₀` at its ends. The work depends on how many decades the
+//! loop's time constants span, not on how many samples its slowest mode
+//! lasts; but where a block turns so fast that the grid would take most
+//! samples anyway, the walk takes them all ([`dense`]), by a recurrence
+//! between exact evaluations, and sums `|hₖ|` directly.
 
 use super::{
     checkpoint, fast_ringing, hermite, hidden_turn, look_after, values, Block, Knot, Loop, Norms,
@@ -485,7 +488,8 @@ impl Recur {
 
 /// A followed track in a [`dense`] run: its coefficients on the four block
 /// functions (of `h` and of its difference), and over the run `Σ|h|`,
-/// `Σ|Δh|`, the peak and the peak in the window under way.
+/// `Σ|Δh|` (once the windows are past one by one: before, the variation
+/// is not used), the peak and the peak in the window under way.
 #[derive(Debug, Clone, Copy, Default)]
 struct Lane {
     track: usize,
@@ -597,9 +601,15 @@ fn dense<const K: usize>(
         for lane in lanes.iter_mut() {
             let v = dot(&lane.kf).abs();
             lane.sum += v;
-            lane.var += dot(&lane.kd).abs();
             lane.peak = larger(lane.peak, v);
             lane.in_window = larger(lane.in_window, v);
+        }
+        // the variation counts only once the windows are past one by one
+        // (`Track::finish`), and only for the windowed signals
+        if !windows {
+            for lane in lanes[..windowed].iter_mut() {
+                lane.var += dot(&lane.kd).abs();
+            }
         }
     }
     close(&big, since);
