@@ -12,8 +12,13 @@
 //! (criterion's minimum is ten): one call takes seconds.
 //!
 //! Cases: the paper's robot (angular channel, Section 5), the stiff Section
-//! 4.1 loop (observer poles at −500 and −10⁴), and the worst kind of valid
-//! loop for the old sampled method: `ω_c = 1.5e-4` rad/s at `T = 0.01` s.
+//! 4.1 loop (observer poles at −500 and −10⁴), the worst kind of valid
+//! loop for the old sampled method: `ω_c = 1.5e-4` rad/s at `T = 0.01` s,
+//! and the slowest loops for the new method that `cert_cost -- scan` found
+//! (`hostile`): continuous, a lightly damped observer (`ζ_o = 0.13`)
+//! ringing while an overdamped controller decays about as slowly; sampled,
+//! a forward-Euler observer left with a discrete damping near 0.003,
+//! ringing for 1100 periods over a slow ringing controller.
 
 mod old;
 
@@ -57,6 +62,23 @@ fn bench(c: &mut Criterion) {
     let (kp, ki) = (2.0 * wc, wc * wc);
     let slow = SampledLoop::new(1.0, kp, ki, t, 2.0 * wo * t, wo * wo * t);
     let old_slow = old::OldSampled::new(slow.matrix(), t, kp, ki);
+    // `(b, ω_c, ω_o, ζ_c, ζ_o)` to gains
+    let gains = |b: f64, wc: f64, wo: f64, zc: f64, zo: f64| {
+        (
+            b,
+            2.0 * zc * wc * b,
+            wc * wc * b,
+            2.0 * zo * wo,
+            wo * wo * b,
+        )
+    };
+    let hostile_numbers = gains(0.0579, 0.337, 0.618, 2.08, 0.127);
+    let (b, kp, ki, l, eta) = hostile_numbers;
+    let hostile = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+    let old_hostile = old(hostile_numbers);
+    let (b, kp, ki, l, eta) = gains(1.0, 0.02415, 19.22, 0.1, 0.1);
+    let hostile_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+    let old_hostile_sampled = old::OldSampled::new(hostile_sampled.matrix(), t, kp, ki);
 
     let mut g = c.benchmark_group("certificate");
     g.bench_function("continuous_robot_new", |b| {
@@ -86,15 +108,32 @@ fn bench(c: &mut Criterion) {
     g.bench_function("sampled_slow_new", |b| {
         b.iter(|| black_box(slow.compatibility(black_box(&query(24.17))).unwrap()))
     });
+    g.bench_function("continuous_hostile_new", |b| {
+        b.iter(|| black_box(hostile.compatibility(black_box(&query(24.17))).unwrap()))
+    });
+    g.bench_function("continuous_hostile_old", |b| {
+        b.iter(|| black_box(old_hostile.compatibility_norms(black_box(dwell))))
+    });
+    g.bench_function("sampled_hostile_new", |b| {
+        b.iter(|| {
+            black_box(
+                hostile_sampled
+                    .compatibility(black_box(&query(24.17)))
+                    .unwrap(),
+            )
+        })
+    });
     g.finish();
 
-    // the old method on the slow loop: one call, timed by hand
-    let start = Instant::now();
-    black_box(old_slow.compatibility_norms(window));
-    eprintln!(
-        "certificate/sampled_slow_old: one call {:.2} s",
-        start.elapsed().as_secs_f64()
-    );
+    // the old method on the slow loops: one call each, timed by hand
+    for (name, lp) in [("slow", &old_slow), ("hostile", &old_hostile_sampled)] {
+        let start = Instant::now();
+        black_box(lp.compatibility_norms(window));
+        eprintln!(
+            "certificate/sampled_{name}_old: one call {:.2} s",
+            start.elapsed().as_secs_f64()
+        );
+    }
 }
 
 criterion_group!(benches, bench);

@@ -85,6 +85,9 @@ fn case(name: &str) -> Option<(Case, bool)> {
         "stiff_c" => c([0.2, 82.0, 800.0, 10_500.0, 1e6]),
         "robot_s" => Case::Sampled(robot.sampled_loop(0.01).unwrap()),
         "slow_s" => Case::Sampled(slow),
+        // the slowest loops `scan` found (as in benches/certificate.rs)
+        "hostile_c" => c(gains(0.0579, 0.337, 0.618, 2.08, 0.127)),
+        "hostile_s" => Case::Sampled(sampled(gains(1.0, 0.02415, 19.22, 0.1, 0.1), 0.01)),
         _ => {
             // "c:b,wc,wo,zc,zo" or "s:b,wc,wo,zc,zo"
             let (kind, rest) = base.split_once(':')?;
@@ -128,7 +131,14 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("list") => {
-            for name in ["robot_c", "stiff_c", "robot_s", "slow_s"] {
+            for name in [
+                "robot_c",
+                "stiff_c",
+                "robot_s",
+                "slow_s",
+                "hostile_c",
+                "hostile_s",
+            ] {
                 println!("{name}\n{name}_bounds");
             }
         }
@@ -175,10 +185,12 @@ fn main() {
             c.sort_by(f64::total_cmp);
             if !c.is_empty() {
                 println!(
-                    "median {:.1} µs, 90% {:.1} µs, 99% {:.1} µs",
+                    "median {:.1} µs, 90% {:.1} µs, 99% {:.1} µs, {} over 100 µs, slowest {:.1} µs",
                     c[c.len() / 2] * 1e6,
                     c[c.len() * 9 / 10] * 1e6,
-                    c[c.len() * 99 / 100] * 1e6
+                    c[c.len() * 99 / 100] * 1e6,
+                    c.iter().filter(|&&t| t > 1e-4).count(),
+                    c[c.len() - 1] * 1e6
                 );
             }
         }

@@ -991,12 +991,13 @@ fn sampled_windows_against_propagation() {
     }
 }
 
-/// Loops with a block that turns `π/32` a sample or more, whose walk takes
+/// Loops with a block that turns `π/64` a sample or more, whose walk takes
 /// the samples one by one (a recurrence between exact evaluations, its
 /// drift bounded and added): an observer ringing at 0.33, 0.64 and 0.14
 /// rad a sample over a controller of about its decay, one with a mode
-/// alternating in sign (`μ ≈ −0.96`) and one whose pair sits next to the
-/// negative axis (`μ ≈ −0.9 ± 0.19i`). Against partial sums (integrals and
+/// alternating in sign (`μ ≈ −0.96`), one whose pair sits next to the
+/// negative axis (`μ ≈ −0.9 ± 0.19i`), and one not decoupled whose
+/// controller alternates (`μ ≈ −0.99`) for thousands of samples. Against partial sums (integrals and
 /// peaks) and propagated window maxima: within 1e-8 below (the references'
 /// own rounding) and 1e-6 above while windows are summed one by one
 /// (`N = 100` and `314`: the walk ends within 48 windows; measured at most
@@ -1009,6 +1010,8 @@ fn fast_rings_sample_by_sample() {
         [1.922, 0.2498, 139.5, 1.808, 1.056],
         [6.672, 0.8594, 13.99, 2.969, 0.1646],
         [0.5, 0.8, 191.0, 0.8, 0.995],
+        // not decoupled: the coupling functions carried too
+        [0.05935, 55.16, 2.377, 1.670, 2.929],
     ] {
         let t = 0.01;
         let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);

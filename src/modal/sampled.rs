@@ -59,6 +59,8 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
     let mut b_k = b0;
+    // the recurrence of sample-by-sample runs, once one is needed
+    let mut lift: Option<Lift> = None;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
@@ -76,7 +78,7 @@ pub(crate) fn sequence_norms<const K: usize>(
         for (b, o) in [(a, 0), (d, 2)] {
             if let Some(step) = osc(b, k, muted == Some(o)) {
                 next = next.min(k + step);
-                if step <= DENSE_STEP && lp.decoupled.is_some() {
+                if step <= DENSE_STEP {
                     let life = super::cx::ceil(b.osc_life).min(k_end as f64) as u64;
                     dense_until = dense_until.max(Some(life));
                 }
@@ -119,13 +121,14 @@ pub(crate) fn sequence_norms<const K: usize>(
             points += 1;
             let k1 = k1.min(k + DENSE_RUN);
             let open = dwell.filter(|_| windows_open);
-            points += dense(
-                lp,
-                (&mut tracks, &signals),
-                (k, k1),
-                &b_k,
-                (windowed, open, &mut next_w),
-            );
+            let lift = &*lift.get_or_insert_with(|| Lift::new(lp));
+            let (walk, windows) = ((&mut tracks, &signals), (windowed, open, &mut next_w));
+            // (the coupling functions only where the loop is not decoupled)
+            points += if lift.coupled {
+                dense::<K, 8>((lp, lift), walk, (k, k1), &b_k, windows)
+            } else {
+                dense::<K, 4>((lp, lift), walk, (k, k1), &b_k, windows)
+            };
             next = k1;
             b1 = lp.basis_at(next);
             let ends = values(&tracks, &signals, &b1);
@@ -414,104 +417,159 @@ const ANCHOR: u64 = 32;
 /// are checked for retirement.
 const DENSE_RUN: u64 = 256;
 
-/// One block's pair `(p₀, p₁)` carried from one sample to the next,
-/// `(p₀, p₁) ← (m p₀ + q p₁, p₀ + m p₁)` with `m` the mean of the block's
-/// two `μ` and `q` the square of their half difference (`−(Im μ)²` for a
-/// complex pair), from an exact evaluation. Each step rounds by at most
-/// `R|p|` (componentwise: the two products and the sum, and `m` and `q`
+/// The eight functions carried from one sample to the next, from an exact
+/// evaluation: each block's pair by `(p₀, p₁) ← (m p₀ + q p₁, p₀ + m p₁)`
+/// (`m` the mean of the block's two `μ`, `q` the square of their half
+/// difference: `−(Im μ)²` for a complex pair), and, unless the loop is
+/// decoupled, the coupling functions by `ψ₀ᵦ ← m_A ψ₀ᵦ + q_A ψ₁ᵦ + pᵦᴰ`,
+/// `ψ₁ᵦ ← ψ₀ᵦ + m_A ψ₁ᵦ` (the coupling block of `Mᵏ⁺¹ = M·Mᵏ` is
+/// `A_M Cₖ + C D_Mᵏ`, and `N_A² = q_A I`). Each step rounds by at most
+/// `R|v|` (componentwise: its products and sums, and `m` and `q`
 /// themselves), and what is off propagates by the recurrence, at most by
 /// its matrix in absolute values `|B|` (with the rounding of `m` and `q`):
-/// fewer than [`ANCHOR`] steps from an exact value the pair is off by at
-/// most `G R P`, `G = Σ_{i<ANCHOR} |B|ⁱ` and `P` the largest `|p|` on the
-/// way. (`|B|` has spectral radius `max |μ|` for real modes and at most
-/// `√2` times it for a complex pair, the most for one turning `π/4` a
-/// sample: `G R` is then at most about `1.6·10⁵ · 2ε`, a drift below 1e-10
+/// fewer than [`ANCHOR`] steps from an exact value the functions are off
+/// by at most `G R P`, `G = Σ_{i<ANCHOR} |B|ⁱ` and `P` the largest `|v|`
+/// on the way. (`|B|` has spectral radius `max |μ|` for real modes and at
+/// most `√2` times it for a complex pair, the most for one turning `π/4` a
+/// sample: `G R` is then at most about `1.6·10⁵ · 6ε`, a drift below 1e-10
 /// of the values.)
 #[derive(Debug, Clone, Copy)]
-struct Recur {
-    m: f64,
-    q: f64,
+struct Lift {
+    /// `m` and `q` of the blocks `A`, `D`
+    m: [f64; 2],
+    q: [f64; 2],
+    coupled: bool,
     /// `G R`
-    gr: [[f64; 2]; 2],
+    gr: [[f64; 8]; 8],
 }
 
-impl Recur {
-    fn new(b: &Block) -> Self {
-        let (x, y) = (b.nodes[0], b.nodes[1]);
-        let (mx, my) = (1.0 + x.re, 1.0 + y.re);
-        // half the difference: real, or imaginary for a complex pair
-        let (hr, hi) = (0.5 * (x.re - y.re), 0.5 * (x.im - y.im));
-        let q = hr * hr - hi * hi;
-        let m = 0.5 * (mx + my);
+impl Lift {
+    fn new(lp: &Loop) -> Self {
         let u = 2.01 * 0.5 * f64::EPSILON;
-        // the rounding of m (from 1 + δ and the mean) and of q (from the
-        // half difference, squared)
-        let dm = 2.0 * u * (mx.abs() + my.abs());
-        let dq = 3.0 * u * q.abs();
-        let (am, aq) = (m.abs() + dm, q.abs() + dq);
-        // a step's rounding per unit of |p₀|, |p₁|: two products and a sum
-        // for p₀, a product and a sum for p₁
-        let r = [[dm + u * m.abs(), dq + u * q.abs()], [u, dm + u * m.abs()]];
-        // G = Σ |B|ⁱ, |B| = [[am, aq], [1, am]]
-        let mul = |x: [[f64; 2]; 2], y: [[f64; 2]; 2]| {
-            let e = |i: usize, j: usize| x[i][0] * y[0][j] + x[i][1] * y[1][j];
-            [[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]
+        // `(m, q)` of a block and bounds on their rounding: of m from
+        // 1 + δ and the mean, of q from the half difference, squared
+        let block = |b: &Block| {
+            let (x, y) = (b.nodes[0], b.nodes[1]);
+            let (mx, my) = (1.0 + x.re, 1.0 + y.re);
+            // half the difference: real, or imaginary for a complex pair
+            let (hr, hi) = (0.5 * (x.re - y.re), 0.5 * (x.im - y.im));
+            let q = hr * hr - hi * hi;
+            (
+                (0.5 * (mx + my), q),
+                (2.0 * u * (mx.abs() + my.abs()), 3.0 * u * q.abs()),
+            )
         };
-        let b = [[am, aq], [1.0, am]];
-        let (mut g, mut power) = ([[1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, 1.0]]);
-        for _ in 1..ANCHOR {
-            power = mul(power, b);
-            for (gi, pi) in g.iter_mut().zip(&power) {
-                gi[0] += pi[0];
-                gi[1] += pi[1];
+        let (((ma, qa), (dma, dqa)), ((md, qd), (dmd, dqd))) = (block(&lp.a), block(&lp.d));
+        let coupled = lp.decoupled.is_none();
+        // |B| and R, row by row (a new value from old ones): each entry's
+        // size with its rounding, and what a step rounds per unit of the
+        // old value (at most three terms a new value)
+        let (mut b, mut r) = ([[0.0; 8]; 8], [[0.0; 8]; 8]);
+        let mut set = |i: usize, j: usize, c: f64, dc: f64| {
+            b[i][j] = c.abs() + dc;
+            r[i][j] = dc + 3.0 * u * c.abs();
+        };
+        for (o, m, q, dm, dq) in [(0, ma, qa, dma, dqa), (2, md, qd, dmd, dqd)] {
+            set(o, o, m, dm);
+            set(o, o + 1, q, dq);
+            set(o + 1, o, 1.0, 0.0);
+            set(o + 1, o + 1, m, dm);
+        }
+        if coupled {
+            for i in [4, 5] {
+                set(i, i, ma, dma);
+                set(i, i + 2, qa, dqa);
+                set(i, i - 2, 1.0, 0.0);
+                set(i + 2, i, 1.0, 0.0);
+                set(i + 2, i + 2, ma, dma);
             }
         }
+        let g = if coupled {
+            powers_sum::<8>(&b)
+        } else {
+            // block diagonal: the blocks' 4×4 corner
+            let corner =
+                powers_sum::<4>(&core::array::from_fn(|i| core::array::from_fn(|j| b[i][j])));
+            core::array::from_fn(|i| {
+                core::array::from_fn(|j| if i < 4 && j < 4 { corner[i][j] } else { 0.0 })
+            })
+        };
         // (rounding of G R itself: far below the slack in each bound)
         Self {
-            m,
-            q,
-            gr: mul(g, r),
+            m: [ma, md],
+            q: [qa, qd],
+            coupled,
+            gr: mat_mul(&g, &r),
         }
     }
 
-    fn step(&self, (p0, p1): (f64, f64)) -> (f64, f64) {
-        (self.m * p0 + self.q * p1, p0 + self.m * p1)
+    /// One step of the first `N` functions (4: the blocks', for a decoupled
+    /// loop; 8).
+    fn step<const N: usize>(&self, v: &mut [f64; N]) {
+        let ([ma, md], [qa, qd]) = (self.m, self.q);
+        let (a0, a1, d0, d1) = (v[0], v[1], v[2], v[3]);
+        (v[0], v[1]) = (ma * a0 + qa * a1, a0 + ma * a1);
+        (v[2], v[3]) = (md * d0 + qd * d1, d0 + md * d1);
+        if N == 8 {
+            let (p00, p01, p10, p11) = (v[4], v[5], v[6], v[7]);
+            (v[4], v[5]) = (ma * p00 + qa * p10 + d0, ma * p01 + qa * p11 + d1);
+            (v[6], v[7]) = (p00 + ma * p10, p01 + ma * p11);
+        }
     }
 
-    /// What the pair may be off by, fewer than [`ANCHOR`] steps from an
-    /// exact value, with at most `(P₀, P₁)` on the way.
-    fn drift(&self, (p0, p1): (f64, f64)) -> (f64, f64) {
-        let g = &self.gr;
-        (g[0][0] * p0 + g[0][1] * p1, g[1][0] * p0 + g[1][1] * p1)
+    /// What the first `N` functions may be off by, fewer than [`ANCHOR`]
+    /// steps from an exact value, with at most `P` on the way.
+    fn drift<const N: usize>(&self, p: &[f64; N]) -> [f64; N] {
+        core::array::from_fn(|i| (0..N).map(|j| self.gr[i][j] * p[j]).sum())
     }
 }
 
-/// A followed track in a [`dense`] run: its coefficients on the four block
+fn mat_mul<const N: usize>(x: &[[f64; N]; N], y: &[[f64; N]; N]) -> [[f64; N]; N] {
+    core::array::from_fn(|i| core::array::from_fn(|j| (0..N).map(|k| x[i][k] * y[k][j]).sum()))
+}
+
+/// `Σ_{i<ANCHOR} bⁱ`.
+fn powers_sum<const N: usize>(b: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let identity: [[f64; N]; N] =
+        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+    let (mut g, mut power) = (identity, identity);
+    for _ in 1..ANCHOR {
+        power = mat_mul(&power, b);
+        for (gi, pi) in g.iter_mut().zip(&power) {
+            for (x, y) in gi.iter_mut().zip(pi) {
+                *x += y;
+            }
+        }
+    }
+    g
+}
+
+/// A followed track in a [`dense`] run: its coefficients on the eight
 /// functions (of `h` and of its difference), and over the run `Σ|h|`,
 /// `Σ|Δh|` (once the windows are past one by one: before, the variation
 /// is not used), the peak and the peak in the window under way.
-#[derive(Debug, Clone, Copy, Default)]
-struct Lane {
+#[derive(Debug, Clone, Copy)]
+struct Lane<const N: usize> {
     track: usize,
-    kf: [f64; 4],
-    kd: [f64; 4],
+    kf: [f64; N],
+    kd: [f64; N],
     sum: f64,
     var: f64,
     peak: f64,
     in_window: f64,
 }
 
-/// Samples `k0 ..< k1` one by one, for a decoupled loop (its signals are
-/// the four block functions'): each track closes its segments at `k0` (its
+/// Samples `k0 ..< k1` one by one (carried by `lift`): each track closes
+/// its segments at `k0` (its
 /// state is exact there, basis `b0`) and adds `Σ|hⱼ|` and `Σ|hⱼ₊₁ − hⱼ|`
 /// over the run, its peak and, while windows of `N` samples are open
 /// (`open`), the windows closing before `k1` (advancing `next_w`), each
-/// with the drift of [`Recur`] and the sums' own rounding added. The
+/// with the drift of [`Lift`] and the sums' own rounding added. The
 /// functions are evaluated exactly every [`ANCHOR`] samples and carried by
 /// the recurrence between. The caller sets the tracks' state at `k1`.
 /// Returns its cost in evaluations.
-fn dense<const K: usize>(
-    lp: &Loop,
+fn dense<const K: usize, const N: usize>(
+    (lp, lift): (&Loop, &Lift),
     (tracks, signals): (&mut [Track; K], &[Signal; K]),
     (k0, k1): (u64, u64),
     b0: &[f64; 8],
@@ -529,17 +587,26 @@ fn dense<const K: usize>(
     }
     // the followed tracks, packed (the loop below is a few products per
     // track and sample); the first sample's values are the tracks' own
-    let mut lanes = [Lane::default(); K];
+    let first = |k: &[f64; 8]| -> [f64; N] { core::array::from_fn(|i| k[i]) };
+    let mut lanes = [Lane {
+        track: 0,
+        kf: [0.0; N],
+        kd: [0.0; N],
+        sum: 0.0,
+        var: 0.0,
+        peak: 0.0,
+        in_window: 0.0,
+    }; K];
     let mut n = 0;
     for (i, (track, s)) in tracks.iter().zip(signals).enumerate() {
         if !track.retired {
             lanes[n] = Lane {
                 track: i,
-                kf: [s.f.k[0], s.f.k[1], s.f.k[2], s.f.k[3]],
-                kd: [s.df.k[0], s.df.k[1], s.df.k[2], s.df.k[3]],
+                kf: first(&s.f.k),
+                kd: first(&s.df.k),
                 sum: track.f.abs(),
                 var: track.df.abs(),
-                ..Lane::default()
+                ..lanes[n]
             };
             n += 1;
         }
@@ -549,22 +616,17 @@ fn dense<const K: usize>(
     let windows = open.is_some();
     let mut closed = 0.0;
     // per function: the drift summed over the run, and its largest
-    let (mut drift, mut worst) = ([0.0; 4], [0.0f64; 4]);
+    let (mut drift, mut worst) = ([0.0; N], [0.0f64; N]);
     let mut kb = open.map_or(u64::MAX, |w| *next_w * w - 1);
-    let rec = [Recur::new(&lp.a), Recur::new(&lp.d)];
-    let mut b = [b0[0], b0[1], b0[2], b0[3]];
-    // the largest |p| since the last exact evaluation (each step's rounding
+    let mut b = first(b0);
+    // the largest |v| since the last exact evaluation (each step's rounding
     // scales with its input), and the samples since
     let (mut big, mut since) = (b.map(f64::abs), 0.0);
     // (the larger of two finite numbers)
     let larger = |a: f64, b: f64| if b > a { b } else { a };
     // closes a stretch from an exact evaluation: its samples' drift
-    let mut close = |big: &[f64; 4], since: f64| {
-        let (a, d) = (
-            rec[0].drift((big[0], big[1])),
-            rec[1].drift((big[2], big[3])),
-        );
-        for (i, e) in [a.0, a.1, d.0, d.1].into_iter().enumerate() {
+    let mut close = |big: &[f64; N], since: f64| {
+        for (i, e) in lift.drift(big).into_iter().enumerate() {
             drift[i] += since * e;
             worst[i] = larger(worst[i], e);
         }
@@ -574,18 +636,23 @@ fn dense<const K: usize>(
         anchor -= 1;
         if anchor == 0 {
             close(&big, since);
-            let x = lp.basis_at(j);
-            b = [x[0], x[1], x[2], x[3]];
+            b = first(&lp.basis_at(j));
             (big, since, anchor) = (b.map(f64::abs), 0.0, ANCHOR);
         } else {
-            let (a, d) = (rec[0].step((b[0], b[1])), rec[1].step((b[2], b[3])));
-            b = [a.0, a.1, d.0, d.1];
+            lift.step(&mut b);
             for (m, p) in big.iter_mut().zip(b) {
                 *m = larger(*m, p.abs());
             }
             since += 1.0;
         }
-        let dot = |k: &[f64; 4]| (k[0] * b[0] + k[2] * b[2]) + (k[1] * b[1] + k[3] * b[3]);
+        let dot = |k: &[f64; N]| {
+            let blocks = (k[0] * b[0] + k[2] * b[2]) + (k[1] * b[1] + k[3] * b[3]);
+            if N == 8 {
+                blocks + (k[4] * b[4] + k[6] * b[6]) + (k[5] * b[5] + k[7] * b[7])
+            } else {
+                blocks
+            }
+        };
         if j == kb {
             // a window closes at this sample, which opens the next
             for lane in lanes[..windowed].iter_mut() {
@@ -618,8 +685,8 @@ fn dense<const K: usize>(
     let rounding = 1.0 + (k1 - k0) as f64 * f64::EPSILON;
     for (t, lane) in lanes.iter().enumerate() {
         let (track, s) = (&mut tracks[lane.track], &signals[lane.track]);
-        let size = |m: &super::Modal, d: &[f64; 4]| -> f64 {
-            (0..4).map(|f| (m.k[f].abs() + m.ka[f]) * d[f]).sum()
+        let size = |m: &super::Modal, d: &[f64; N]| -> f64 {
+            (0..N).map(|f| (m.k[f].abs() + m.ka[f]) * d[f]).sum()
         };
         let at_most = size(&s.f, &worst);
         if !s.peak_only {
