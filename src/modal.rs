@@ -985,12 +985,12 @@ impl Ring {
                 break;
             }
             let b = cx::ceil(z).max(a);
-            let pb = match b - a - short {
-                0.0 | 1.0 => {
-                    let (x, y) = steps[usize::from(b - a > short)];
-                    (pa.0 * x - pa.1 * y, pa.0 * y + pa.1 * x)
-                }
-                _ => power(b),
+            let long = b - a - short;
+            let pb = if long == 0.0 || long == 1.0 {
+                let (x, y) = steps[usize::from(long == 1.0)];
+                (pa.0 * x - pa.1 * y, pa.0 * y + pa.1 * x)
+            } else {
+                power(b)
             };
             sum += run(pa, pb);
             (a, pa) = (b, pb);
@@ -1954,11 +1954,10 @@ fn fast_ringing(lp: &Loop) -> Option<usize> {
 /// At a grid point `t` (basis `b`, envelopes `tails` from `t` on): when
 /// the part of the fast block `o` in every signal still followed adds at
 /// most `negligible` of its norms from `t` on ([`negligible`]), drops that
-/// part from the
-/// signals (`|h| ≤ |h − h_o| + |h_o|`): each track closes its segments at
-/// `t` on the whole signal, adds the part's envelopes (to the integrals,
-/// the peak and the open windows), and follows the rest, which no longer
-/// rings with the fast block. Retired tracks keep their signals.
+/// part from the signals (`|h| ≤ |h − h_o| + |h_o|`): each track closes its
+/// segments at `t` on the whole signal, adds the part's envelopes (to the
+/// integrals, the peak and the open windows), and follows the rest, which
+/// no longer rings with the fast block. Retired tracks keep their signals.
 #[allow(clippy::too_many_arguments)]
 fn mute<const K: usize>(
     tracks: &mut [Track; K],
@@ -2424,10 +2423,11 @@ fn hermite(a: Knot, b: Knot) -> f64 {
 /// `|m(x)|` to zero: the slack bounds `∫|m|` between the two (a zero of
 /// `f`), or `|f(root) − f(x)|` when `m = f'` (an extremum).
 ///
-/// From the root of the cubic through the knots, Newton's method aimed a
-/// little past the root (by twice its own error estimate, from the secant
-/// of `m'`), so that the next point closes the bracket; a bisection
-/// whenever two steps fail to halve it; until the slack is at most `tol`.
+/// From near the root of the cubic through the knots ([`hermite`]),
+/// Newton's method aimed a little past the root (by twice its own error
+/// estimate, from the secant of `m'`), so that the next point closes the
+/// bracket; a bisection whenever two steps fail to halve it; until the
+/// slack is at most `tol`.
 /// Usually two evaluations.
 fn root(
     lp: &Loop,

@@ -345,8 +345,9 @@ enum At {
 /// basis, one more product), whose line crosses zero at `x = j − m/dm`;
 /// the next probe is `⌊x⌋`, or `⌊x⌋ + 1` when that is where the line
 /// crosses. The sequence is smooth on the scale of a grid step, so after
-/// the first probe (the secant's) the line lands within a sample and the
-/// next two close the bracket. A probe that does not at least halve the
+/// the first probe (at the root of the cubic through the ends, [`hermite`])
+/// the line lands within a sample, and the next probe or the difference
+/// closes the bracket. A probe that does not at least halve the
 /// bracket, twice running, is followed by a bisection.
 fn first_change(
     lp: &Loop,
@@ -410,7 +411,7 @@ const DENSE_STEP: u64 = 16;
 
 /// Samples of a [`dense`] run between exact evaluations of the functions
 /// (32 took 9 % fewer instructions than 16 on the slowest ringing loops of
-/// `cert_cost -- scan`; the drift bound grows with it, see [`Recur`]).
+/// `cert_cost -- scan`; the drift bound grows with it, see [`Lift`]).
 const ANCHOR: u64 = 32;
 
 /// Most samples of one [`dense`] run: before each, the peak-only signals
@@ -559,15 +560,15 @@ struct Lane<const N: usize> {
     in_window: f64,
 }
 
-/// Samples `k0 ..< k1` one by one (carried by `lift`): each track closes
-/// its segments at `k0` (its
-/// state is exact there, basis `b0`) and adds `Σ|hⱼ|` and `Σ|hⱼ₊₁ − hⱼ|`
-/// over the run, its peak and, while windows of `N` samples are open
-/// (`open`), the windows closing before `k1` (advancing `next_w`), each
-/// with the drift of [`Lift`] and the sums' own rounding added. The
-/// functions are evaluated exactly every [`ANCHOR`] samples and carried by
-/// the recurrence between. The caller sets the tracks' state at `k1`.
-/// Returns its cost in evaluations.
+/// Samples `k0 ..< k1` one by one, the first `N` of the eight functions
+/// carried by `lift` (4 for a decoupled loop): each track closes its
+/// segments at `k0` (its state is exact there, basis `b0`) and adds
+/// `Σ|hⱼ|` and `Σ|hⱼ₊₁ − hⱼ|` over the run, its peak and, while windows
+/// are open (`open`: their length in samples), the windows closing before
+/// `k1` (advancing `next_w`), each with the drift of [`Lift`] and the
+/// sums' own rounding added. The functions are evaluated exactly every
+/// [`ANCHOR`] samples and carried by the recurrence between. The caller
+/// sets the tracks' state at `k1`. Returns its cost in evaluations.
 fn dense<const K: usize, const N: usize>(
     (lp, lift): (&Loop, &Lift),
     (tracks, signals): (&mut [Track; K], &[Signal; K]),
