@@ -256,7 +256,8 @@ fn advance(
             });
             // read off the sample before: f and f' there plus their
             // differences, f carrying the difference's rounding too (in
-            // the peak, and in the variation on both sides of it)
+            // the peak, in the variation on both sides of it, and in the
+            // integral should its sign be wrong next to a zero)
             let ((fc, dfc), off) = match &at {
                 At::On(b) => ((s.f.at(b), s.df.at(b)), 0.0),
                 At::After(b) => {
@@ -265,6 +266,7 @@ fn advance(
                 }
             };
             if !s.peak_only {
+                track.l1 += 2.0 * off;
                 zero_between(lp, track, s, (left, (j, fc, dfc)), at);
             }
             track.sup = track.sup.max(fc.abs() + off);
