@@ -997,11 +997,11 @@ fn sampled_windows_against_propagation() {
 /// rad a sample over a controller of about its decay, one with a mode
 /// alternating in sign (`μ ≈ −0.96`), one whose pair sits next to the
 /// negative axis (`μ ≈ −0.9 ± 0.19i`), and one not decoupled whose
-/// controller alternates (`μ ≈ −0.99`) for thousands of samples. Against partial sums (integrals and
-/// peaks) and propagated window maxima: within 1e-8 below (the references'
-/// own rounding) and 1e-6 above while windows are summed one by one
-/// (`N = 100` and `314`: the walk ends within 48 windows; measured at most
-/// 1.2e-9 above).
+/// controller alternates (`μ ≈ −0.99`) for thousands of samples. Against
+/// partial sums (integrals and peaks) and propagated window maxima: within
+/// 1e-8 below (the references' own rounding) and 1e-6 above while windows
+/// are summed one by one (`N = 100` and `314`: the walk ends within 48
+/// windows; measured at most 1.7e-7 above, on the loop not decoupled).
 #[test]
 fn fast_rings_sample_by_sample() {
     for [b, wc, wo, zc, zo] in [
