@@ -6,7 +6,7 @@
 #![no_main]
 
 use adrc::{
-    DisturbanceClass, PlantConfig, SaturatedScalarPlant, Velocities, VelocityConfig,
+    DisturbanceClass, PlantConfig, SampledLoop, SaturatedScalarPlant, Velocities, VelocityConfig,
     VelocityController,
 };
 use cortex_m_rt::entry;
@@ -83,6 +83,21 @@ fn run() -> bool {
         }
         Err(_) => false,
     };
+    // a sampled certificate whose observer rings 0.64 rad a sample, so the
+    // walk takes its samples one by one (the most stack the certificates
+    // use); the host computes tracking <= 0.017533174 in f32
+    let (b, wc, wo, zc, zo) = (2.135_f32, 1.086_f32, 62.45_f32, 2.057_f32, 0.3333_f32);
+    let t = 0.01_f32;
+    let (kp, ki) = (2.0 * zc * wc * b, wc * wc * b);
+    let sampled = SampledLoop::new(b, kp, ki, t, 2.0 * zo * wo * t, wo * wo * b * t);
+    let sampled_certified = match sampled.ultimate_bounds(&class) {
+        Ok(b) => {
+            hprintln!("ringing sampled loop: |e| <= {}", b.tracking);
+            (b.tracking - 0.017_533_174).abs() < 1e-5 * 0.017_533_174
+        }
+        Err(_) => false,
+    };
+    let certified = certified && sampled_certified;
     // a NaN from the gyro is held and flagged, not propagated
     let bad = Velocities {
         linear: surge.output(),
