@@ -83,20 +83,29 @@ fn run() -> bool {
         }
         Err(_) => false,
     };
-    // a sampled certificate whose observer rings 0.64 rad a sample, so the
-    // walk takes its samples one by one (the most stack the certificates
-    // use); the host computes tracking <= 0.017533174 in f32
-    let (b, wc, wo, zc, zo) = (2.135_f32, 1.086_f32, 62.45_f32, 2.057_f32, 0.3333_f32);
-    let t = 0.01_f32;
-    let (kp, ki) = (2.0 * zc * wc * b, wc * wc * b);
-    let sampled = SampledLoop::new(b, kp, ki, t, 2.0 * zo * wo * t, wo * wo * b * t);
-    let sampled_certified = match sampled.ultimate_bounds(&class) {
-        Ok(b) => {
-            hprintln!("ringing sampled loop: |e| <= {}", b.tracking);
-            (b.tracking - 0.017_533_174).abs() < 1e-5 * 0.017_533_174
-        }
-        Err(_) => false,
-    };
+    // sampled certificates whose walks take their samples one by one: an
+    // observer ringing 0.64 rad a sample, and a loop not decoupled whose
+    // controller alternates (all eight functions carried); the host
+    // computes tracking <= 0.017533174 and 0.36075583 in f32
+    let mut sampled_certified = true;
+    for ((b, wc, wo, zc, zo), want) in [
+        (
+            (2.135_f32, 1.086_f32, 62.45_f32, 2.057_f32, 0.3333_f32),
+            0.017_533_174_f32,
+        ),
+        ((0.05935, 55.16, 2.377, 1.670, 2.929), 0.360_755_83),
+    ] {
+        let t = 0.01_f32;
+        let (kp, ki) = (2.0 * zc * wc * b, wc * wc * b);
+        let sampled = SampledLoop::new(b, kp, ki, t, 2.0 * zo * wo * t, wo * wo * b * t);
+        sampled_certified &= match sampled.ultimate_bounds(&class) {
+            Ok(b) => {
+                hprintln!("ringing sampled loop: |e| <= {}", b.tracking);
+                (b.tracking - want).abs() < 1e-5 * want
+            }
+            Err(_) => false,
+        };
+    }
     let certified = certified && sampled_certified;
     // a NaN from the gyro is held and flagged, not propagated
     let bad = Velocities {
