@@ -56,6 +56,8 @@ pub(crate) fn sequence_norms<const K: usize>(
         })
     };
     let mut next_w: u64 = 1;
+    // windows closed at grid points (each an evaluation)
+    let mut costly: u32 = 0;
     let mut windows_open = dwell.is_some();
     let mut k: u64 = 0;
     let mut b_k = b0;
@@ -86,9 +88,11 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         next = next.min(k_end);
         // the last window evaluated one by one ends on a grid point (see
-        // the continuous walk)
+        // the continuous walk): the window closing at the `MAX_WINDOWS`-th
+        // boundary met on the grid (those inside sample-by-sample runs cost
+        // nothing and do not count)
         let last_window = match (windows_open, dwell) {
-            (true, Some(n)) => u64::from(MAX_WINDOWS) * n - 1,
+            (true, Some(n)) => (next_w + u64::from(MAX_WINDOWS - costly) - 1) * n - 1,
             _ => u64::MAX,
         };
         next = next.min(last_window).max(k + 1);
@@ -104,11 +108,7 @@ pub(crate) fn sequence_norms<const K: usize>(
             } else {
                 k_end
             };
-            let k1 = life
-                .min(look_at)
-                .min(last_window)
-                .min(k + u64::from(left) * 5)
-                .max(k + 1);
+            let k1 = life.min(look_at).min(k + u64::from(left) * 5).max(k + 1);
             // peak-only signals whose envelope from here on is below their
             // peak are done (as at a look, `retire`): a run would follow
             // each at every sample
@@ -179,8 +179,8 @@ pub(crate) fn sequence_norms<const K: usize>(
                 for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
                     track.close_window(s, kb as f64, &basis);
                 }
-                next_w += 1;
-                if next_w > u64::from(MAX_WINDOWS) {
+                (next_w, costly) = (next_w + 1, costly + 1);
+                if costly >= MAX_WINDOWS {
                     windows_open = false;
                     for (track, s) in tracks.iter_mut().zip(signals.iter()) {
                         track.split(s, &basis);
