@@ -1033,6 +1033,36 @@ fn fast_rings_sample_by_sample() {
     }
 }
 
+/// A slow observer ring turning 2.27 rad a sample (`ρ = 0.99998`) under a
+/// controller ringing at 0.12 rad, found by a hostile review: its walk runs
+/// sample by sample to the end of its budget, past the 48 windows it would
+/// sum one by one if they were met on the grid. Counting those too, the
+/// rest came out 75 and 389 times the truth (`N = 50`, `314`); windows
+/// closed inside the run no longer count, and the slow ring's closed form
+/// sums the rest: within 1e-2 above (measured 5.6e-4 and 1.3e-4).
+#[test]
+fn windows_of_a_fast_turning_slow_ring() {
+    let (b, kp, ki) = (
+        5.753_960_660_488_328,
+        5.153_876_098_394_283,
+        791.146_985_453_639_6,
+    );
+    let (l1, l2) = (3.287_270_498_600_722_4, 1_891.459_039_233_976);
+    let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, 0.01, l1, l2);
+    let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
+    for n in [50, 314] {
+        for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
+            .into_iter()
+            .enumerate()
+        {
+            assert!(
+                (1.0 - 1e-8..=1.0 + 1e-2).contains(&ratio),
+                "N = {n}, row {k}: windows {ratio} of the reference"
+            );
+        }
+    }
+}
+
 /// The window sums of a sampled loop's three impulse rows over windows of
 /// `n` samples, the crate's (`block_norms` on the blocks of `Φ_d − I`)
 /// over [`sampled_window_sums`] from `horizon` propagated samples.
