@@ -342,6 +342,14 @@ proptest! {
     }
 }
 
+/// The loop of `(b, ω_c, ω_o, ζ_c, ζ_o)` sampled at `T = 0.01` with a
+/// forward-Euler observer, and its `(kp, ki)`.
+fn forward_euler([b, wc, wo, zc, zo]: [f64; 5]) -> (SampledLoop<f64>, (f64, f64)) {
+    let t = 0.01;
+    let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
+    (SampledLoop::new(b, kp, ki, t, l * t, eta * t), (kp, ki))
+}
+
 /// `Σ_{k<K} |c Φ_dᵏ s₀|` and the largest term for each row: lower bounds
 /// of the truth.
 fn partial_sums(sampled: &SampledLoop<f64>, rows: &[[f64; 4]; 3], k: usize) -> [(f64, f64); 3] {
@@ -501,9 +509,7 @@ fn sampled_loops_against_partial_sums() {
         [1.81, 0.294, 0.0162, 1.09, 0.13],
         [0.296, 2.59, 4.06, 1.58, 0.12],
     ] {
-        let t = 0.01;
-        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let slowest = -sampled.spectral_radius().ln();
         let horizon = (30.0 / slowest) as usize;
         check_sampled(
@@ -977,9 +983,7 @@ fn sampled_windows_against_propagation() {
         // variations)
         ([0.0369, 7.59, 0.112, 2.31, 0.261], 314, 1e-6),
     ] {
-        let t = 0.01;
-        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
         let ratios = sampled_window_ratios(&sampled, (kp, ki), n, horizon);
         for (k, ratio) in ratios.into_iter().enumerate() {
@@ -1013,9 +1017,7 @@ fn fast_rings_sample_by_sample() {
         // not decoupled: the coupling functions carried too
         [0.05935, 55.16, 2.377, 1.670, 2.929],
     ] {
-        let t = 0.01;
-        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let name = format!("{b} {wc} {wo} {zc} {zo}");
         let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
         check_sampled_within(&name, &sampled, (kp, ki), horizon, 1e-6);
@@ -1167,9 +1169,7 @@ proptest! {
         ln in 0.0..4.0_f64,
     ) {
         let (b, wc, wo) = (10f64.powf(lb), 10f64.powf(lwc), 10f64.powf(lwo));
-        let (kp, ki, l, eta) = (2.0 * zc * wc * b, wc * wc * b, 2.0 * zo * wo, wo * wo * b);
-        let t = 0.01;
-        let sampled: SampledLoop<f64> = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+        let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let r = sampled.spectral_radius();
         prop_assume!(r < 1.0 && 35.0 / -r.ln() < 3e6);
         let horizon = (35.0 / -r.ln()) as usize;
