@@ -60,6 +60,22 @@ impl Case {
         }
     }
 
+    fn with_dwell(&self, dwell: f64) -> bool {
+        let class = DisturbanceClass::RateAndJumps {
+            rate: 1.0,
+            jump: 1.0,
+            dwell,
+        };
+        let q = SaturationQuery {
+            class,
+            ..query(24.17)
+        };
+        match self {
+            Case::Continuous(lp) => lp.compatibility(black_box(&q)).is_ok(),
+            Case::Sampled(lp) => lp.compatibility(black_box(&q)).is_ok(),
+        }
+    }
+
     fn compat(&self) -> bool {
         match self {
             Case::Continuous(lp) => lp.compatibility(black_box(&query(24.17))).is_ok(),
@@ -145,8 +161,44 @@ fn main() {
         Some("case") => {
             let (lp, compat) = case(&args[1]).expect("unknown case");
             let n: u32 = args[2].parse().unwrap();
+            let dwell: Option<f64> = args.get(3).map(|s| s.parse().unwrap());
             for _ in 0..n {
-                black_box(if compat { lp.compat() } else { lp.bounds() });
+                black_box(match dwell {
+                    Some(d) => lp.with_dwell(d),
+                    None if compat => lp.compat(),
+                    None => lp.bounds(),
+                });
+            }
+        }
+        Some("show") => {
+            // one case's certificates, to compare two builds
+            let (lp, _) = case(&args[1]).expect("unknown case");
+            let class = DisturbanceClass::RateAndJumps {
+                rate: 1.0,
+                jump: 1.0,
+                dwell: args
+                    .get(2)
+                    .map_or(std::f64::consts::PI, |s| s.parse().unwrap()),
+            };
+            let q = SaturationQuery {
+                class,
+                ..query(24.17)
+            };
+            match lp {
+                Case::Continuous(lp) => {
+                    println!(
+                        "{:?}\n{:?}",
+                        lp.ultimate_bounds(&class),
+                        lp.compatibility(&q)
+                    )
+                }
+                Case::Sampled(lp) => {
+                    println!(
+                        "{:?}\n{:?}",
+                        lp.ultimate_bounds(&class),
+                        lp.compatibility(&q)
+                    )
+                }
             }
         }
         Some("scan") => {

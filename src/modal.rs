@@ -51,7 +51,7 @@ mod dd;
 mod sampled;
 
 use cx::{exp, Scalar, C};
-use dd::{Kernel, Nodes, Table};
+use dd::{Kernel, Nodes, Table, ORDER};
 
 pub(crate) use sampled::sequence_norms;
 
@@ -468,8 +468,8 @@ impl Loop {
             }
         }
         match &self.real {
-            Some(nodes) => combine(Table::new(nodes, kernel), blocks_only),
-            None => combine(Table::new(&self.nodes, kernel), blocks_only),
+            Some(nodes) => combine(nodes, kernel, blocks_only),
+            None => combine(&self.nodes, kernel, blocks_only),
         }
     }
 
@@ -1380,8 +1380,10 @@ impl Pair {
 /// The eight functions from the divided differences at the subsets of
 /// `[α₁, α₂, β₁, β₂]` (bit `i` of a mask for node `i`); with `blocks_only`
 /// the four block functions, the coupling ones left at zero.
-fn combine<S: Scalar>(mut tab: Table<'_, S>, blocks_only: bool) -> [f64; 8] {
-    let mut g = |m: u8| tab.get(m);
+fn combine<S: Scalar>(nodes: &Nodes<S>, kernel: Kernel, blocks_only: bool) -> [f64; 8] {
+    let masks = if blocks_only { &ORDER[..6] } else { &ORDER[..] };
+    let f = Table::fill(nodes, kernel, masks);
+    let g = |m: usize| f[m];
     let half = 0.5;
     if blocks_only {
         return [

@@ -11,8 +11,8 @@
 //! `1/j!`. A subset spread wider is split at its two farthest nodes,
 //! `f[S] = (f[S∖{zⱼ}] − f[S∖{zᵢ}])/(zᵢ − zⱼ)`, dividing by at least the
 //! function's own scale, so the difference loses at most a small constant
-//! factor (about `1/(1 − e^{−1/2})`) to cancellation. Results are memoized
-//! per subset.
+//! factor (about `1/(1 − e^{−1/2})`) to cancellation. Each subset is
+//! evaluated once, in an order that has its parts ready ([`ORDER`]).
 
 use super::cx::{pair, pair_exp, powi, Pow1p, PowPair, Scalar};
 
@@ -250,42 +250,47 @@ impl<S: Scalar> Nodes<S> {
     }
 }
 
+/// The subsets, in an order that lists each after those its value is
+/// built from (its members, the two it is split into) and after its
+/// conjugate when that comes first: every subset ([`Table::fill`] of the
+/// eight functions) or the blocks' alone (the first six).
+pub(crate) const ORDER: [u8; 15] = [1, 2, 4, 8, 3, 12, 5, 9, 6, 10, 13, 14, 7, 11, 15];
+
 pub(crate) struct Table<'a, S> {
     nodes: &'a Nodes<S>,
     kernel: Kernel,
     memo: [S; 16],
-    /// bit `mask` set: `memo[mask]` holds `f[mask]`
-    known: u16,
 }
 
 impl<'a, S: Scalar> Table<'a, S> {
-    pub(crate) fn new(nodes: &'a Nodes<S>, kernel: Kernel) -> Self {
-        Self {
+    /// `f[zᵢ : bit i of mask set]` for each `mask` of `masks` (a prefix of
+    /// [`ORDER`]), indexed by mask. A straight pass: each value reads those
+    /// it is built from, already there.
+    pub(crate) fn fill(nodes: &'a Nodes<S>, kernel: Kernel, masks: &[u8]) -> [S; 16] {
+        let mut tab = Self {
             nodes,
             kernel,
             memo: [S::ZERO; 16],
-            known: 0,
-        }
-    }
-
-    /// `f[zᵢ : bit i of mask set]`.
-    pub(crate) fn get(&mut self, mask: u8) -> S {
-        let m = usize::from(mask);
-        if self.known & (1 << m) != 0 {
-            return self.memo[m];
-        }
-        let twin = usize::from(self.nodes.conj[m]);
-        let v = if twin != m && self.known & (1 << twin) != 0 {
-            self.memo[twin].conj()
-        } else {
-            self.compute(mask)
         };
-        self.memo[m] = v;
-        self.known |= 1 << m;
-        v
+        let mut known = 0u16;
+        for &mask in masks {
+            let m = usize::from(mask);
+            let twin = usize::from(nodes.conj[m]);
+            tab.memo[m] = if twin != m && known & (1 << twin) != 0 {
+                tab.memo[twin].conj()
+            } else {
+                tab.compute(mask)
+            };
+            known |= 1 << m;
+        }
+        tab.memo
     }
 
-    fn compute(&mut self, mask: u8) -> S {
+    fn get(&self, mask: u8) -> S {
+        self.memo[usize::from(mask)]
+    }
+
+    fn compute(&self, mask: u8) -> S {
         let sub = &self.nodes.sub[usize::from(mask)];
         let m = usize::from(sub.m);
         if m == 1 {
