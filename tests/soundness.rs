@@ -222,6 +222,28 @@ fn near_double_poles_f64() {
     }
 }
 
+/// Controller and observer that ring at nearly one frequency (`ζ = 0.2`
+/// both, `ω_o = ω_c(1 + δ)`): the loop is not decoupled, and the pairs
+/// `{λ_c, λ_o}` of its divided differences are nearly confluent complex
+/// nodes (the two-node series `e^{ct}·t·sinh(v)/v`), against propagation:
+/// within 1.1e-6 above it (the reference's sampled peaks lie up to 1e-5
+/// below the truth).
+#[test]
+fn near_coincident_rings() {
+    for delta in [0.0, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 0.1] {
+        let (b, wc, z) = (0.5, 10.0, 0.2);
+        let wo = wc * (1.0 + delta);
+        let [kp, ki, l, eta] = [2.0 * z * wc * b, wc * wc * b, 2.0 * z * wo, wo * wo * b];
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        check(
+            &format!("δ = {delta:e}"),
+            bounds64(&lp),
+            references(b, kp, ki, l, eta),
+            1e-5,
+        );
+    }
+}
+
 #[test]
 fn near_double_poles_f32() {
     let mut deltas = vec![0.0];
