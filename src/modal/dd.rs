@@ -386,7 +386,7 @@ impl<'a, S: Scalar> Table<'a, S> {
                 // for odd, so f[z] = e^{ct} t·sinh(v)/v, in powers of v²
                 let v = (u[0] - u[1]).scale(0.5 * t);
                 let w = v * v;
-                let k = (terms + 1) / 2;
+                let k = terms.div_ceil(2);
                 let mut sum = S::ONE;
                 for j in (1..k).rev() {
                     sum = S::ONE + w * sum.scale(SINHC_RATIO[j]);
