@@ -271,6 +271,14 @@ pub(crate) struct Signal {
     df: Modal,
     ddf: Modal,
     int: Modal,
+    /// the row and the initial state it was made from (balanced
+    /// coordinates), for [`Loop::jets`]
+    rows: (R4, V4),
+    /// the third and fourth derivatives, once a continuous walk has made
+    /// enough root searches to pay for them ([`JETS_AFTER`])
+    jets: Option<Jets>,
+    /// the block dropped by [`Signal::without`], if any
+    muted: Option<usize>,
     /// only the peak is wanted: zero crossings are not located, and the
     /// integral (or sum) is reported as infinite
     peak_only: bool,
@@ -291,8 +299,26 @@ impl Signal {
         for m in [&mut self.f, &mut self.df, &mut self.ddf, &mut self.int] {
             m.without(o);
         }
+        if let Some(j) = &mut self.jets {
+            j.d3.without(o);
+            j.d4.without(o);
+        }
+        self.muted = Some(o);
     }
 }
+
+/// A signal's third and fourth derivatives, for the root searches' starts
+/// ([`septic`]) and their one-evaluation certificates ([`certified`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Jets {
+    d3: Modal,
+    d4: Modal,
+}
+
+/// Evaluations spent on root searches, in a walk, before the signals get
+/// their [`Jets`]: below it (the paper's loops take a few dozen) the
+/// jets' cost would exceed what they save, one evaluation in most searches.
+const JETS_AFTER: u32 = 64;
 
 /// The loop: its blocks, the coupling, and the maps that give derived
 /// signals.
@@ -562,8 +588,30 @@ impl Loop {
             df: self.modal(&dc, s0, &dca, &sa),
             ddf: self.modal(&ddc, s0, &ddca, &sa),
             int: self.modal(&ic, s0, &ica, &sa),
+            rows: (*c, *s0),
+            jets: None,
+            muted: None,
             peak_only: false,
         }
+    }
+
+    /// The third and fourth derivatives of `s` (without its muted block).
+    fn jets(&self, s: &Signal) -> Jets {
+        let (c, s0) = &s.rows;
+        let (ca, sa) = (c.abs(), s0.abs());
+        let up = self.up * self.up * self.up;
+        let upa = self.up.abs() * self.up.abs() * self.up.abs();
+        let (d3c, d3ca) = (c * up, ca * upa);
+        let (d4c, d4ca) = (d3c * self.up, d3ca * self.up.abs());
+        let mut j = Jets {
+            d3: self.modal(&d3c, s0, &d3ca, &sa),
+            d4: self.modal(&d4c, s0, &d4ca, &sa),
+        };
+        if let Some(o) = s.muted {
+            j.d3.without(o);
+            j.d4.without(o);
+        }
+        j
     }
 
     /// Bounds on `|f|` from `t` on and on what `|f|` adds up to from `t`
@@ -1590,6 +1638,10 @@ struct Track {
     /// the second derivative (sampled: difference), for [`hidden_turn`]
     /// and the extremum tests
     ddf: f64,
+    /// bounds on the third and fourth derivatives' magnitudes from the
+    /// last look on (continuous time, [`Track::bound_jets`])
+    k3: f64,
+    k4: f64,
     /// antiderivative at the start of the current zero-free segment
     seg_int: f64,
     /// value at the start of the current monotone segment
@@ -1609,6 +1661,7 @@ struct Track {
     noise_f: f64,
     noise_df: f64,
     noise_ddf: f64,
+    noise_d3: f64,
     noise_int: f64,
     noise_f1: f64,
     noise_df1: f64,
@@ -1635,6 +1688,7 @@ impl Track {
             noise_f,
             noise_df,
             noise_ddf: lp.rounding(&s.ddf).0,
+            noise_d3: f64::INFINITY,
             noise_int: lp.rounding(&s.int).0,
             noise_f1,
             noise_df1,
@@ -1642,6 +1696,8 @@ impl Track {
             f,
             df: s.df.at(b0),
             ddf: s.ddf.at(b0),
+            k3: f64::INFINITY,
+            k4: f64::INFINITY,
             seg_int: s.int.at(b0),
             seg_f: f,
             l1: 0.0,
@@ -1657,6 +1713,15 @@ impl Track {
             l1_mark: 0.0,
             tv_mark: 0.0,
         }
+    }
+
+    /// Bounds on `|f'''|` and `|f''''|` from the time of `sup` (the
+    /// functions' envelopes there) on; infinite where they overflow, which
+    /// turns the one-evaluation certificates of [`root`] off.
+    fn bound_jets(&mut self, j: &Jets, sup: &[f64; 8]) {
+        let finite = |v: f64| if v.is_finite() { v } else { f64::INFINITY };
+        self.k3 = finite(j.d3.size(sup));
+        self.k4 = finite(j.d4.size(sup));
     }
 
     /// Whether the extremum between the grid points `t0` (this track's
@@ -1927,6 +1992,19 @@ fn checkpoint<const K: usize>(
             (*muted, *ringing) = (Some(o), None);
         }
     }
+    let searched: u32 = tracks.iter().map(|t| t.work).sum();
+    if lp.time == Time::Continuous && searched >= JETS_AFTER {
+        let sup = tails.map(|x| x.0);
+        for (track, s) in tracks.iter_mut().zip(signals.iter_mut()) {
+            if s.jets.is_none() {
+                s.jets = Some(lp.jets(s));
+            }
+            if let Some(j) = &s.jets {
+                track.noise_d3 = lp.rounding(&j.d3).0;
+                track.bound_jets(j, &sup);
+            }
+        }
+    }
     retire(
         lp,
         tracks,
@@ -2084,6 +2162,7 @@ pub(crate) fn norms<const K: usize>(
     let mut windows_open = dwell.is_some();
 
     let mut t = 0.0;
+    let mut b_prev = b0;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
@@ -2124,7 +2203,7 @@ pub(crate) fn norms<const K: usize>(
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
                 let sup_only = s.peak_only && i >= windowed;
-                advance(lp, track, s, (t, next), ends[i], sup_only);
+                advance(lp, track, s, (t, next), (&b_prev, &b1), ends[i], sup_only);
             }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
@@ -2150,6 +2229,7 @@ pub(crate) fn norms<const K: usize>(
         }
         tracks.iter_mut().for_each(Track::end_step);
         t = next;
+        b_prev = b1;
         if t >= look && t < t_end {
             let windows = (
                 windows_open,
@@ -2293,6 +2373,24 @@ fn cubic((v0, m0): (f64, f64), (v1, m1): (f64, f64), s: f64) -> f64 {
         + (s3 - s2) * m1
 }
 
+/// A point of a function being located: time, the value and its first
+/// three derivatives (for [`septic`]).
+#[derive(Debug, Clone, Copy)]
+struct Jet {
+    t: f64,
+    v: [f64; 4],
+}
+
+impl Jet {
+    fn knot(&self) -> Knot {
+        Knot {
+            t: self.t,
+            v: self.v[0],
+            d: self.v[1],
+        }
+    }
+}
+
 /// A point of a function being located: time, value, derivative.
 #[derive(Debug, Clone, Copy)]
 struct Knot {
@@ -2302,53 +2400,68 @@ struct Knot {
 }
 
 /// Processes the grid interval `(t0, t1]` for one signal (`f`, `f'`, `f''`
-/// at `t1` given, from [`values`]): zeros, critical points, running
-/// maximum. `sup_only`: nothing but the signal's peak is wanted (no
-/// integral, no dwell windows), so an extremum that cannot raise the peak
-/// is not located.
+/// at `t1` given, from [`values`]; `b0`, `b1` the bases at the ends):
+/// zeros, critical points, running maximum. `sup_only`: nothing but the signal's peak is
+/// wanted (no integral, no dwell windows), so an extremum that cannot raise
+/// the peak is not located.
 fn advance(
     lp: &Loop,
     track: &mut Track,
     s: &Signal,
     (t0, t1): (f64, f64),
+    (b0, b1): (&[f64; 8], &[f64; 8]),
     (f1, df1, ddf1): (f64, f64, f64),
     sup_only: bool,
 ) {
     let (f0, df0, ddf0) = (track.f, track.df, track.ddf);
-    let mut left = Knot {
-        t: t0,
-        v: f0,
-        d: df0,
+    // the third derivatives (and fourth, for an extremum) only where a
+    // search needs them and the signal has them
+    let jets = |b: &[f64; 8]| {
+        s.jets
+            .as_ref()
+            .map_or([f64::NAN; 2], |j| [j.d3.at(b), j.d4.at(b)])
     };
+    let mut left = Jet {
+        t: t0,
+        v: [f0, df0, ddf0, f64::NAN],
+    };
+    // the basis at `left` when that is an extremum found inside
+    let mut inside = None;
     // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
     if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
         let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
+        let ([d3_0, d4_0], [d3_1, d4_1]) = (jets(b0), jets(b1));
         let ends = (
-            Knot {
+            Jet {
                 t: t0,
-                v: df0,
-                d: ddf0,
+                v: [df0, ddf0, d3_0, d4_0],
             },
-            Knot {
+            Jet {
                 t: t1,
-                v: df1,
-                d: ddf1,
+                v: [df1, ddf1, d3_1, d4_1],
             },
         );
-        let (c, bc, hidden) = root(lp, &s.df, &s.ddf, ends, tol, &mut track.work);
+        let search = Search {
+            // (`k4` is infinite while there are no jets: `s.ddf` unused)
+            m: (&s.df, &s.ddf, s.jets.as_ref().map_or(&s.ddf, |j| &j.d3)),
+            noise: (track.noise_df, track.noise_ddf, track.noise_d3),
+            k3: track.k4,
+            tol,
+        };
+        let (c, bc, hidden) = root(lp, &search, ends, &mut track.work);
         let fc = s.f.at(&bc);
         // the extremum lies within the final bracket, where `f` differs
         // from `f(c)` by at most `hidden`
         track.sup = track.sup.max(fc.abs() + hidden);
-        let knot = Knot {
+        let knot = Jet {
             t: c,
-            v: fc,
-            d: s.df.at(&bc),
+            v: [fc, s.df.at(&bc), s.ddf.at(&bc), f64::NAN],
         };
         if !s.peak_only {
-            zero_between(lp, track, s, left, knot);
+            zero_between(lp, track, s, (left, knot), (b0, &bc));
         }
+        inside = Some(bc);
         track.pending = Some((c, fc.abs() + hidden));
         track.tv += (fc - track.seg_f).abs() + 2.0 * hidden;
         track.seg_f = fc;
@@ -2356,12 +2469,17 @@ fn advance(
         left = knot;
     }
     if !s.peak_only {
-        let right = Knot {
+        let right = Jet {
             t: t1,
-            v: f1,
-            d: df1,
+            v: [f1, df1, ddf1, f64::NAN],
         };
-        zero_between(lp, track, s, left, right);
+        zero_between(
+            lp,
+            track,
+            s,
+            (left, right),
+            (inside.as_ref().unwrap_or(b0), b1),
+        );
     }
     track.f = f1;
     track.df = df1;
@@ -2369,12 +2487,28 @@ fn advance(
     track.sup = track.sup.max(f1.abs());
 }
 
-/// If `f` changes sign between `a` and `b`, closes the zero-free segment at
-/// the zero.
-fn zero_between(lp: &Loop, track: &mut Track, s: &Signal, a: Knot, b: Knot) {
-    if a.v != 0.0 && (a.v < 0.0) != (b.v < 0.0) {
-        let tol = 0.1 * track.noise_int.max(LOCATE * track.l1);
-        let (_, bz, lost) = root(lp, &s.f, &s.df, (a, b), tol, &mut track.work);
+/// If `f` changes sign between `a` and `b` (bases `ba`, `bb`: their third
+/// derivatives are taken from them), closes the zero-free segment at the
+/// zero.
+fn zero_between(
+    lp: &Loop,
+    track: &mut Track,
+    s: &Signal,
+    (mut a, mut b): (Jet, Jet),
+    (ba, bb): (&[f64; 8], &[f64; 8]),
+) {
+    if a.v[0] != 0.0 && (a.v[0] < 0.0) != (b.v[0] < 0.0) {
+        if let Some(j) = &s.jets {
+            a.v[3] = j.d3.at(ba);
+            b.v[3] = j.d3.at(bb);
+        }
+        let search = Search {
+            m: (&s.f, &s.df, &s.ddf),
+            noise: (track.noise_f, track.noise_df, track.noise_ddf),
+            k3: track.k3,
+            tol: 0.1 * track.noise_int.max(LOCATE * track.l1),
+        };
+        let (_, bz, lost) = root(lp, &search, (a, b), &mut track.work);
         let int = s.int.at(&bz);
         // the segments closed at `x` instead of the zero: each side's
         // integral is off by at most what lies between the two
@@ -2417,35 +2551,39 @@ fn hermite(a: Knot, b: Knot) -> f64 {
     a.t + s * w
 }
 
-/// A root of `m` between the knots `a`, `b` (values of opposite signs,
+/// What a root search looks for: the function `m` with its first two
+/// derivatives, their rounding bounds, a bound `k3` on `|m'''|` over the
+/// bracket (infinite when there is none), and the slack wanted.
+struct Search<'a> {
+    m: (&'a Modal, &'a Modal, &'a Modal),
+    noise: (f64, f64, f64),
+    k3: f64,
+    tol: f64,
+}
+
+/// A root of `m` between the jets `a`, `b` (values of opposite signs,
 /// `m` monotone between them: the grid resolves the signals' extrema),
 /// with the basis at the point `x` returned and the slack `|m(x)|·w`, `w`
-/// the width of the final bracket. The root lies in that bracket, of which
-/// `x` is an end, so on the way from `x` to the root `|m|` falls from
-/// `|m(x)|` to zero: the slack bounds `∫|m|` between the two (a zero of
-/// `f`), or `|f(root) − f(x)|` when `m = f'` (an extremum).
+/// the width of a bracket of the root with `x` at one end. On the way from
+/// `x` to the root `|m|` falls from `|m(x)|` to zero: the slack bounds
+/// `∫|m|` between the two (a zero of `f`), or `|f(root) − f(x)|` when
+/// `m = f'` (an extremum).
 ///
-/// From near the root of the cubic through the knots ([`hermite`]),
-/// Newton's method aimed a little past the root (by twice its own error
-/// estimate, from the secant of `m'`), so that the next point closes the
-/// bracket; a bisection whenever two steps fail to halve it; until the
-/// slack is at most `tol`.
-/// Usually two evaluations.
-fn root(
-    lp: &Loop,
-    m: &Modal,
-    dm: &Modal,
-    (a, b): (Knot, Knot),
-    tol: f64,
-    work: &mut u32,
-) -> (f64, [f64; 8], f64) {
+/// From the root of the degree-7 interpolant of the jets ([`septic`]),
+/// accurate to about 1e-8 of a grid step, where one evaluation usually
+/// closes the search ([`certified`]). Otherwise Newton's method aimed a
+/// little past the root (by twice its own error estimate, from the secant
+/// of `m'`), so that the next point closes the bracket; a bisection
+/// whenever two steps fail to halve it; until the slack is at most `tol`.
+fn root(lp: &Loop, q: &Search, (a, b): (Jet, Jet), work: &mut u32) -> (f64, [f64; 8], f64) {
+    let (m, dm, ddm) = q.m;
     let (mut lo, mut hi) = (a.t, b.t);
-    let neg_at_lo = a.v < 0.0;
+    let neg_at_lo = a.v[0] < 0.0;
     // the bracket's widths one and two steps back
     let mut widths = [f64::INFINITY; 2];
     // the last point's `(t, m')`, for the secant of `m'`
-    let mut last = (b.t, b.d);
-    let mut x = hermite(a, b);
+    let mut last = (b.t, b.v[1]);
+    let mut x = septic(a, b).unwrap_or_else(|| hermite(a.knot(), b.knot()));
     if !(x > lo && x < hi) {
         x = 0.5 * (lo + hi);
     }
@@ -2464,10 +2602,15 @@ fn root(
         let slack = f.abs() * (hi - lo);
         // done, or the bracket is down to a few ulps (or the budget of
         // evaluations is spent: the slack is still a valid bound)
-        if slack <= tol || hi - lo <= 4.0 * f64::EPSILON * hi || *work > MAX_POINTS {
+        if slack <= q.tol || hi - lo <= 4.0 * f64::EPSILON * hi || *work > MAX_POINTS {
             return (x, bx, slack);
         }
         let d = dm.at(&bx);
+        if q.k3.is_finite() {
+            if let Some(slack) = certified(q, (x, f, d, ddm.at(&bx)), (lo, hi)) {
+                return (x, bx, slack);
+            }
+        }
         let step = -f / d;
         // Newton's error is about |m''/(2m')|·step²
         let curvature = ((d - last.1) / (x - last.0)).abs();
@@ -2486,5 +2629,176 @@ fn root(
         } else {
             0.5 * (lo + hi)
         };
+    }
+}
+
+/// The slack of a root search ended at `x` by one evaluation (`m`, `m'`,
+/// `m''` there: `v`, `d`, `dd`), when it is at most the search's `tol`.
+/// With `δ = −v/d` and `J` the interval from `x` to `x + 2δ` (inside the
+/// bracket `(lo, hi)`), `|m''| ≤ |dd| + k3·|J| =: K` on `J` (rounding
+/// included); if `m'` keeps its sign on `J` (`|d| > K·|J|`) and
+/// `|v| > K·|J|²/2` (the most `m(x + 2δ) = −v + 2δ²m''(ξ)` may differ from
+/// `−v`), then `m` changes sign on `J` exactly once: the root lies in `J`,
+/// and `(|v| + ε_m)·|J|` is the slack.
+fn certified(q: &Search, (x, v, d, dd): (f64, f64, f64, f64), (lo, hi): (f64, f64)) -> Option<f64> {
+    let (e_m, e_dm, e_ddm) = q.noise;
+    let step = -v / d;
+    let end = x + 2.0 * step;
+    if !(end >= lo && end <= hi) {
+        return None;
+    }
+    let w = 2.0 * step.abs();
+    let k2 = dd.abs() + e_ddm + q.k3 * w;
+    let slope = d.abs() - e_dm - k2 * w;
+    let reach = e_m + w * e_dm + 0.5 * w * w * k2;
+    let slack = (v.abs() + e_m) * w;
+    (slope > 0.0 && v.abs() > reach && slack <= q.tol).then_some(slack)
+}
+
+/// A start for a root search in `(a.t, b.t)`: the root of the polynomial of
+/// degree 7 that matches the value and first three derivatives at both
+/// ends (written `A(s) + s⁴B(s)` on `s ∈ [0, 1]`, `A` the cubic Taylor
+/// polynomial at 0 and `B` a cubic fitted at 1), by Newton's method kept
+/// inside the bracket; `None` if that fails to give a finite point. On a
+/// step of `π/4` of phase it is within about `1e-8` of the step of the
+/// function's root.
+fn septic(a: Jet, b: Jet) -> Option<f64> {
+    if !a.v.iter().chain(&b.v).all(|v| v.is_finite()) {
+        return None;
+    }
+    let w = b.t - a.t;
+    let [v0, m0, q0, r0] = [a.v[0], a.v[1] * w, a.v[2] * w * w, a.v[3] * w * w * w];
+    let [v1, m1, q1, r1] = [b.v[0], b.v[1] * w, b.v[2] * w * w, b.v[3] * w * w * w];
+    // what the cubic Taylor polynomial at 0 leaves at 1, and B's Taylor
+    // coefficients at 1 (from the derivatives of s⁴: 1, 4, 12, 24)
+    let e0 = v1 - (v0 + m0 + 0.5 * q0 + r0 / 6.0);
+    let e1 = m1 - (m0 + q0 + 0.5 * r0);
+    let e2 = q1 - (q0 + r0);
+    let e3 = r1 - r0;
+    let b0 = e0;
+    let b1 = e1 - 4.0 * b0;
+    let b2 = e2 - 12.0 * b0 - 8.0 * b1;
+    let b3 = e3 - 24.0 * b0 - 36.0 * b1 - 12.0 * b2;
+    let p = |s: f64| {
+        let u = s - 1.0;
+        let s3 = s * s * s;
+        let big_a = v0 + s * (m0 + s * (0.5 * q0 + s * r0 / 6.0));
+        let da = m0 + s * (q0 + 0.5 * s * r0);
+        let big_b = b0 + u * (b1 + u * (0.5 * b2 + u * b3 / 6.0));
+        let db = b1 + u * (b2 + 0.5 * u * b3);
+        (big_a + s3 * s * big_b, da + s3 * (4.0 * big_b + s * db))
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let neg_at_lo = v0 < 0.0;
+    let mut s = v0 / (v0 - v1);
+    if !(s > 0.0 && s < 1.0) {
+        s = 0.5;
+    }
+    // (Newton's steps shrink quadratically: the last one taken is below
+    // 1e-10 of the step, far below the interpolant's own error)
+    for _ in 0..8 {
+        let (v, d) = p(s);
+        if v == 0.0 {
+            break;
+        }
+        if (v < 0.0) == neg_at_lo {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let next = s - v / d;
+        let next = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+        let done = (next - s).abs() <= 1e-10;
+        s = next;
+        if done {
+            break;
+        }
+    }
+    let x = a.t + s * w;
+    x.is_finite().then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jet(t: f64, f: impl Fn(f64) -> [f64; 4]) -> Jet {
+        Jet { t, v: f(t) }
+    }
+
+    /// A damped ring `e^{−t/5} sin 3t` and its first three derivatives.
+    fn ring(t: f64) -> [f64; 4] {
+        let (a, w) = (-0.2, 3.0);
+        // derivatives of e^{at} sin(wt): Im((a + iw)^n e^{(a+iw)t})
+        let z = C::new(a, w);
+        let e = C::new(a * t, w * t).exp_t(1.0);
+        let mut p = C::new(1.0, 0.0);
+        let mut out = [0.0; 4];
+        for v in &mut out {
+            *v = (p * e).im;
+            p = p * z;
+        }
+        out
+    }
+
+    #[test]
+    fn septic_starts_within_1e8_of_a_step() {
+        // steps of π/4 of phase (the grid's widest) around each zero
+        let w = core::f64::consts::PI / 12.0;
+        for k in 1..=6 {
+            let root = f64::from(k) * core::f64::consts::PI / 3.0;
+            for shift in [0.05, 0.3, 0.5, 0.7, 0.95] {
+                let a = root - shift * w;
+                let x = septic(jet(a, ring), jet(a + w, ring)).unwrap();
+                assert!(
+                    (x - root).abs() <= 1e-8 * w,
+                    "{k} {shift}: {x} against {root}"
+                );
+            }
+        }
+        // no jets (NaN derivatives): no start
+        let nan = |t: f64| [t - 1.0, 1.0, 0.0, f64::NAN];
+        assert_eq!(septic(jet(0.5, nan), jet(1.5, nan)), None);
+    }
+
+    /// `m(t) = t³ + t`, root 0, `|m'''| = 6`: Newton's doubled step holds
+    /// the root only from `|x| ≤ 1`; every certificate given must hold it,
+    /// and bound `∫|m|` from `x` to it; one is given near the root.
+    #[test]
+    fn one_evaluation_certificates_hold_the_root() {
+        let zero = Modal {
+            k: [0.0; 8],
+            ka: [0.0; 8],
+            blocks: true,
+        };
+        let q = Search {
+            m: (&zero, &zero, &zero),
+            noise: (1e-16, 1e-16, 1e-16),
+            k3: 6.0,
+            tol: f64::INFINITY,
+        };
+        let mut given = 0;
+        for i in 0..=120 {
+            let x = 10f64.powf(-12.0 + 0.1 * f64::from(i));
+            for x in [x, -x] {
+                let (v, d, dd) = (x * x * x + x, 3.0 * x * x + 1.0, 6.0 * x);
+                let Some(slack) = certified(&q, (x, v, d, dd), (-10.0, 10.0)) else {
+                    continue;
+                };
+                given += 1;
+                let end = x - 2.0 * v / d;
+                assert!(end * x <= 0.0, "{x}: the root is not between {x} and {end}");
+                let integral = 0.25 * x.powi(4) + 0.5 * x * x;
+                assert!(slack >= integral, "{x}: slack {slack} below {integral}");
+            }
+        }
+        assert!(given >= 100, "{given}");
+        // far from the root, or outside the bracket: none
+        assert_eq!(certified(&q, (2.0, 10.0, 13.0, 12.0), (-10.0, 10.0)), None);
+        assert_eq!(certified(&q, (0.1, 0.101, 1.03, 0.6), (0.05, 0.1)), None);
     }
 }
