@@ -318,6 +318,9 @@ struct Jets {
 /// Evaluations spent on root searches, in a walk, before the signals get
 /// their [`Jets`]: below it (the paper's loops take a few dozen) the
 /// jets' cost would exceed what they save, one evaluation in most searches.
+/// Only loops that are not decoupled get them: a decoupled loop's basis
+/// costs little more than the interpolant's root (measured on the slowest
+/// loops of `cert_cost -- scan`: 5 to 8 % more instructions with jets).
 const JETS_AFTER: u32 = 64;
 
 /// The loop: its blocks, the coupling, and the maps that give derived
@@ -1993,7 +1996,7 @@ fn checkpoint<const K: usize>(
         }
     }
     let searched: u32 = tracks.iter().map(|t| t.work).sum();
-    if lp.time == Time::Continuous && searched >= JETS_AFTER {
+    if lp.time == Time::Continuous && lp.decoupled.is_none() && searched >= JETS_AFTER {
         let sup = tails.map(|x| x.0);
         for (track, s) in tracks.iter_mut().zip(signals.iter_mut()) {
             if s.jets.is_none() {
@@ -2162,6 +2165,8 @@ pub(crate) fn norms<const K: usize>(
     let mut windows_open = dwell.is_some();
 
     let mut t = 0.0;
+    // the basis at `t`, kept only while the signals have jets (read only
+    // by their searches)
     let mut b_prev = b0;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
@@ -2229,7 +2234,6 @@ pub(crate) fn norms<const K: usize>(
         }
         tracks.iter_mut().for_each(Track::end_step);
         t = next;
-        b_prev = b1;
         if t >= look && t < t_end {
             let windows = (
                 windows_open,
@@ -2244,6 +2248,10 @@ pub(crate) fn norms<const K: usize>(
                 t_end = t;
                 break;
             }
+        }
+        // the step's start for the searches' jets, once there are jets
+        if signals[0].jets.is_some() {
+            b_prev = b1;
         }
     }
 
@@ -2414,72 +2422,24 @@ fn advance(
     sup_only: bool,
 ) {
     let (f0, df0, ddf0) = (track.f, track.df, track.ddf);
-    // the third derivatives (and fourth, for an extremum) only where a
-    // search needs them and the signal has them
-    let jets = |b: &[f64; 8]| {
-        s.jets
-            .as_ref()
-            .map_or([f64::NAN; 2], |j| [j.d3.at(b), j.d4.at(b)])
-    };
-    let mut left = Jet {
+    let left = Jet {
         t: t0,
         v: [f0, df0, ddf0, f64::NAN],
     };
-    // the basis at `left` when that is an extremum found inside
-    let mut inside = None;
+    let right = Jet {
+        t: t1,
+        v: [f1, df1, ddf1, f64::NAN],
+    };
     // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
     if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
-        let tol = 0.1 * track.noise_f.max(LOCATE * track.sup);
-        let ([d3_0, d4_0], [d3_1, d4_1]) = (jets(b0), jets(b1));
-        let ends = (
-            Jet {
-                t: t0,
-                v: [df0, ddf0, d3_0, d4_0],
-            },
-            Jet {
-                t: t1,
-                v: [df1, ddf1, d3_1, d4_1],
-            },
-        );
-        let search = Search {
-            // (`k4` is infinite while there are no jets: `s.ddf` unused)
-            m: (&s.df, &s.ddf, s.jets.as_ref().map_or(&s.ddf, |j| &j.d3)),
-            noise: (track.noise_df, track.noise_ddf, track.noise_d3),
-            k3: track.k4,
-            tol,
-        };
-        let (c, bc, hidden) = root(lp, &search, ends, &mut track.work);
-        let fc = s.f.at(&bc);
-        // the extremum lies within the final bracket, where `f` differs
-        // from `f(c)` by at most `hidden`
-        track.sup = track.sup.max(fc.abs() + hidden);
-        let knot = Jet {
-            t: c,
-            v: [fc, s.df.at(&bc), s.ddf.at(&bc), f64::NAN],
-        };
+        let (knot, bc) = extremum(lp, track, s, (left, right), (b0, b1));
         if !s.peak_only {
             zero_between(lp, track, s, (left, knot), (b0, &bc));
+            zero_between(lp, track, s, (knot, right), (&bc, b1));
         }
-        inside = Some(bc);
-        track.pending = Some((c, fc.abs() + hidden));
-        track.tv += (fc - track.seg_f).abs() + 2.0 * hidden;
-        track.seg_f = fc;
-        track.segments += 1.0;
-        left = knot;
-    }
-    if !s.peak_only {
-        let right = Jet {
-            t: t1,
-            v: [f1, df1, ddf1, f64::NAN],
-        };
-        zero_between(
-            lp,
-            track,
-            s,
-            (left, right),
-            (inside.as_ref().unwrap_or(b0), b1),
-        );
+    } else if !s.peak_only {
+        zero_between(lp, track, s, (left, right), (b0, b1));
     }
     track.f = f1;
     track.df = df1;
@@ -2487,9 +2447,61 @@ fn advance(
     track.sup = track.sup.max(f1.abs());
 }
 
+/// The extremum of `f` between the jets `a`, `b` of `f` (bases `ba`, `bb`),
+/// where `f'` changes sign: located, counted in the peak, the pending
+/// window maximum and the variation; returned as `f`'s jet there (third
+/// derivative left out) with the basis.
+fn extremum(
+    lp: &Loop,
+    track: &mut Track,
+    s: &Signal,
+    (a, b): (Jet, Jet),
+    (ba, bb): (&[f64; 8], &[f64; 8]),
+) -> (Jet, [f64; 8]) {
+    // the third and fourth derivatives, where the signal has them
+    let jets = |x: &[f64; 8]| {
+        s.jets
+            .as_ref()
+            .map_or([f64::NAN; 2], |j| [j.d3.at(x), j.d4.at(x)])
+    };
+    let ([d3a, d4a], [d3b, d4b]) = (jets(ba), jets(bb));
+    let ends = (
+        Jet {
+            t: a.t,
+            v: [a.v[1], a.v[2], d3a, d4a],
+        },
+        Jet {
+            t: b.t,
+            v: [b.v[1], b.v[2], d3b, d4b],
+        },
+    );
+    let search = Search {
+        // (`k4` is infinite while there are no jets: `s.ddf` unused)
+        m: (&s.df, &s.ddf, s.jets.as_ref().map_or(&s.ddf, |j| &j.d3)),
+        noise: (track.noise_df, track.noise_ddf, track.noise_d3),
+        k3: track.k4,
+        tol: 0.1 * track.noise_f.max(LOCATE * track.sup),
+    };
+    let (c, bc, hidden) = root(lp, &search, ends, &mut track.work);
+    let fc = s.f.at(&bc);
+    // the extremum lies within the final bracket, where `f` differs
+    // from `f(c)` by at most `hidden`
+    track.sup = track.sup.max(fc.abs() + hidden);
+    track.pending = Some((c, fc.abs() + hidden));
+    track.tv += (fc - track.seg_f).abs() + 2.0 * hidden;
+    track.seg_f = fc;
+    track.segments += 1.0;
+    let knot = Jet {
+        t: c,
+        v: [fc, s.df.at(&bc), s.ddf.at(&bc), f64::NAN],
+    };
+    (knot, bc)
+}
+
 /// If `f` changes sign between `a` and `b` (bases `ba`, `bb`: their third
 /// derivatives are taken from them), closes the zero-free segment at the
 /// zero.
+#[inline(always)]
 fn zero_between(
     lp: &Loop,
     track: &mut Track,
@@ -2690,7 +2702,8 @@ fn septic(a: Jet, b: Jet) -> Option<f64> {
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let neg_at_lo = v0 < 0.0;
-    let mut s = v0 / (v0 - v1);
+    // from the cubic's start (within about 1e-3 of the step)
+    let mut s = (hermite(a.knot(), b.knot()) - a.t) / w;
     if !(s > 0.0 && s < 1.0) {
         s = 0.5;
     }
@@ -2706,17 +2719,17 @@ fn septic(a: Jet, b: Jet) -> Option<f64> {
         } else {
             hi = s;
         }
-        let next = s - v / d;
-        let next = if next > lo && next < hi {
+        let step = v / d;
+        if step.abs() <= 1e-10 {
+            s -= step;
+            break;
+        }
+        let next = s - step;
+        s = if next > lo && next < hi {
             next
         } else {
             0.5 * (lo + hi)
         };
-        let done = (next - s).abs() <= 1e-10;
-        s = next;
-        if done {
-            break;
-        }
     }
     let x = a.t + s * w;
     x.is_finite().then_some(x)
