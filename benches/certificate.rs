@@ -18,7 +18,10 @@
 //! (`hostile`): continuous, a lightly damped observer (`ζ_o = 0.13`)
 //! ringing while an overdamped controller decays about as slowly; sampled,
 //! a forward-Euler observer left with a discrete damping near 0.003,
-//! ringing for 1100 periods over a slow ringing controller.
+//! ringing for 1100 periods over a slow ringing controller; and the
+//! slowest continuous loop a wider scan found (`coupled`): controller and
+//! observer poles nearly coinciding (`ω ≈ 2.87e-3` rad/s, `ζ ≈ 0.09` both),
+//! so the loop is not decoupled, ringing for dozens of periods.
 
 mod old;
 
@@ -76,6 +79,10 @@ fn bench(c: &mut Criterion) {
     let (b, kp, ki, l, eta) = hostile_numbers;
     let hostile = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
     let old_hostile = old(hostile_numbers);
+    let coupled_numbers = (33.2077, 0.0173557, 2.72783e-4, 5.10586e-4, 2.72581e-4);
+    let (b, kp, ki, l, eta) = coupled_numbers;
+    let coupled = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+    let old_coupled = old(coupled_numbers);
     let (b, kp, ki, l, eta) = gains(1.0, 0.02415, 19.22, 0.1, 0.1);
     let hostile_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
     let old_hostile_sampled = old::OldSampled::new(hostile_sampled.matrix(), t, kp, ki);
@@ -113,6 +120,12 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("continuous_hostile_old", |b| {
         b.iter(|| black_box(old_hostile.compatibility_norms(black_box(dwell))))
+    });
+    g.bench_function("continuous_coupled_new", |b| {
+        b.iter(|| black_box(coupled.compatibility(black_box(&query(24.17))).unwrap()))
+    });
+    g.bench_function("continuous_coupled_old", |b| {
+        b.iter(|| black_box(old_coupled.compatibility_norms(black_box(dwell))))
     });
     g.bench_function("sampled_hostile_new", |b| {
         b.iter(|| {

@@ -104,6 +104,7 @@ fn case(name: &str) -> Option<(Case, bool)> {
         // the slowest loops `scan` found (as in benches/certificate.rs)
         "hostile_c" => c(gains(0.0579, 0.337, 0.618, 2.08, 0.127)),
         "hostile_s" => Case::Sampled(sampled(gains(1.0, 0.02415, 19.22, 0.1, 0.1), 0.01)),
+        "coupled_c" => c([33.2077, 0.0173557, 2.72783e-4, 5.10586e-4, 2.72581e-4]),
         _ => {
             // "c:b,wc,wo,zc,zo" or "s:b,wc,wo,zc,zo"
             let (kind, rest) = base.split_once(':')?;
@@ -154,6 +155,7 @@ fn main() {
                 "slow_s",
                 "hostile_c",
                 "hostile_s",
+                "coupled_c",
             ] {
                 println!("{name}\n{name}_bounds");
             }

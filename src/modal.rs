@@ -1626,13 +1626,18 @@ impl Norms {
 /// that the response has decayed.
 const MAX_WINDOWS: u32 = 48;
 
-/// Most evaluations of the eight functions per call (grid points, window
-/// boundaries, root-finding steps): past them the envelope bounds the rest.
-/// That keeps every call's time bounded whatever the loop, at the price of
-/// a looser, still sound, bound for the rare loop that needs more: one
-/// ringing for hundreds of periods, or with time constants spread over
-/// dozens of decades.
-const MAX_POINTS: u32 = 4096;
+/// Most evaluations of the eight functions per walk (grid points, window
+/// boundaries, root-finding steps; five samples of a sample-by-sample run
+/// count as one): past them the envelope bounds the rest. That keeps every
+/// call's time bounded whatever the loop, at the price of a looser, still
+/// sound, bound for the rare loop that needs more: one ringing for
+/// hundreds of periods, or with time constants spread over dozens of
+/// decades. Measured against 4096 (`cert_cost`): the 9600 certificates of
+/// `dump 300 8` and `dump 300 9` unchanged; the slowest loops 42 % fewer
+/// instructions, their bounds up to 1.2 % higher (the ringing sampled
+/// observer of `hostile_s`; 0.07 % for coupled rings at `ζ = 0.02`);
+/// 1024 would leave them up to 49 % higher.
+const MAX_POINTS: u32 = 2048;
 
 /// Streaming state of one signal along the grid.
 struct Track {
@@ -1878,8 +1883,8 @@ const MAX_SPLITS: u32 = 256;
 /// to the bound, not dropped.
 const NEGLIGIBLE: f64 = 1e-9;
 
-/// [`NEGLIGIBLE`] for a walk that has spent an eighth of its evaluations
-/// ([`MAX_POINTS`], four times what the paper's loops take): a hostile
+/// [`NEGLIGIBLE`] for a walk that has spent [`RELAX_AFTER`] evaluations
+/// (four times what the paper's loops take): a hostile
 /// loop, ringing for dozens of periods while both blocks last, ends a third
 /// sooner, its bounds still far inside their stated factor (1e-4 above the
 /// truth). Measured on 600 loops of `cert_cost -- dump` against the walk
@@ -1887,10 +1892,13 @@ const NEGLIGIBLE: f64 = 1e-9;
 /// 11 to 25 % fewer instructions.
 const RELAXED: f64 = 1e-6;
 
+/// Evaluations after which a walk aims for [`RELAXED`].
+const RELAX_AFTER: u32 = 512;
+
 /// What a walk that has spent `spent` evaluations may leave to the
 /// envelopes, relative to a norm.
 fn negligible(spent: u32) -> f64 {
-    if spent > MAX_POINTS / 8 {
+    if spent > RELAX_AFTER {
         RELAXED
     } else {
         NEGLIGIBLE
