@@ -274,9 +274,6 @@ pub(crate) struct Signal {
     /// the row and the initial state it was made from (balanced
     /// coordinates), for [`Loop::jets`]
     rows: (R4, V4),
-    /// the third and fourth derivatives, once a continuous walk has made
-    /// enough root searches to pay for them ([`JETS_AFTER`])
-    jets: Option<Jets>,
     /// the block dropped by [`Signal::without`], if any
     muted: Option<usize>,
     /// only the peak is wanted: zero crossings are not located, and the
@@ -298,10 +295,6 @@ impl Signal {
     fn without(&mut self, o: usize) {
         for m in [&mut self.f, &mut self.df, &mut self.ddf, &mut self.int] {
             m.without(o);
-        }
-        if let Some(j) = &mut self.jets {
-            j.d3.without(o);
-            j.d4.without(o);
         }
         self.muted = Some(o);
     }
@@ -592,7 +585,6 @@ impl Loop {
             ddf: self.modal(&ddc, s0, &ddca, &sa),
             int: self.modal(&ic, s0, &ica, &sa),
             rows: (*c, *s0),
-            jets: None,
             muted: None,
             peak_only: false,
         }
@@ -2003,19 +1995,6 @@ fn checkpoint<const K: usize>(
             (*muted, *ringing) = (Some(o), None);
         }
     }
-    let searched: u32 = tracks.iter().map(|t| t.work).sum();
-    if lp.time == Time::Continuous && lp.decoupled.is_none() && searched >= JETS_AFTER {
-        let sup = tails.map(|x| x.0);
-        for (track, s) in tracks.iter_mut().zip(signals.iter_mut()) {
-            if s.jets.is_none() {
-                s.jets = Some(lp.jets(s));
-            }
-            if let Some(j) = &s.jets {
-                track.noise_d3 = lp.rounding(&j.d3).0;
-                track.bound_jets(j, &sup);
-            }
-        }
-    }
     retire(
         lp,
         tracks,
@@ -2176,6 +2155,9 @@ pub(crate) fn norms<const K: usize>(
     // the basis at `t`, kept only while the signals have jets (read only
     // by their searches)
     let mut b_prev = b0;
+    // the signals' third and fourth derivatives, once the searches have
+    // spent enough to pay for them (loops that are not decoupled)
+    let mut jets: [Option<Jets>; K] = [None; K];
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
@@ -2216,7 +2198,16 @@ pub(crate) fn norms<const K: usize>(
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
                 let sup_only = s.peak_only && i >= windowed;
-                advance(lp, track, s, (t, next), (&b_prev, &b1), ends[i], sup_only);
+                let followed = (s, jets[i].as_ref());
+                advance(
+                    lp,
+                    track,
+                    followed,
+                    (t, next),
+                    (&b_prev, &b1),
+                    ends[i],
+                    sup_only,
+                );
             }
         }
         if let (true, Some(tau)) = (windows_open, dwell) {
@@ -2256,9 +2247,19 @@ pub(crate) fn norms<const K: usize>(
                 t_end = t;
                 break;
             }
+            let searched: u32 = tracks.iter().map(|t| t.work).sum();
+            if lp.decoupled.is_none() && searched >= JETS_AFTER {
+                // (such a loop has no block to mute: the jets stay valid)
+                let sup = lp.tails(t).map(|x| x.0);
+                for ((track, s), j) in tracks.iter_mut().zip(&signals).zip(&mut jets) {
+                    let j = j.get_or_insert_with(|| lp.jets(s));
+                    track.noise_d3 = lp.rounding(&j.d3).0;
+                    track.bound_jets(j, &sup);
+                }
+            }
         }
         // the step's start for the searches' jets, once there are jets
-        if signals[0].jets.is_some() {
+        if jets[0].is_some() {
             b_prev = b1;
         }
     }
@@ -2423,7 +2424,7 @@ struct Knot {
 fn advance(
     lp: &Loop,
     track: &mut Track,
-    s: &Signal,
+    (s, jets): (&Signal, Option<&Jets>),
     (t0, t1): (f64, f64),
     (b0, b1): (&[f64; 8], &[f64; 8]),
     (f1, df1, ddf1): (f64, f64, f64),
@@ -2441,13 +2442,13 @@ fn advance(
     // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
     if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
-        let (knot, bc) = extremum(lp, track, s, (left, right), (b0, b1));
+        let (knot, bc) = extremum(lp, track, (s, jets), (left, right), (b0, b1));
         if !s.peak_only {
-            zero_between(lp, track, s, (left, knot), (b0, &bc));
-            zero_between(lp, track, s, (knot, right), (&bc, b1));
+            zero_between(lp, track, (s, jets), (left, knot), (b0, &bc));
+            zero_between(lp, track, (s, jets), (knot, right), (&bc, b1));
         }
     } else if !s.peak_only {
-        zero_between(lp, track, s, (left, right), (b0, b1));
+        zero_between(lp, track, (s, jets), (left, right), (b0, b1));
     }
     track.f = f1;
     track.df = df1;
@@ -2462,17 +2463,13 @@ fn advance(
 fn extremum(
     lp: &Loop,
     track: &mut Track,
-    s: &Signal,
+    (s, jets): (&Signal, Option<&Jets>),
     (a, b): (Jet, Jet),
     (ba, bb): (&[f64; 8], &[f64; 8]),
 ) -> (Jet, [f64; 8]) {
     // the third and fourth derivatives, where the signal has them
-    let jets = |x: &[f64; 8]| {
-        s.jets
-            .as_ref()
-            .map_or([f64::NAN; 2], |j| [j.d3.at(x), j.d4.at(x)])
-    };
-    let ([d3a, d4a], [d3b, d4b]) = (jets(ba), jets(bb));
+    let at = |x: &[f64; 8]| jets.map_or([f64::NAN; 2], |j| [j.d3.at(x), j.d4.at(x)]);
+    let ([d3a, d4a], [d3b, d4b]) = (at(ba), at(bb));
     let ends = (
         Jet {
             t: a.t,
@@ -2485,7 +2482,7 @@ fn extremum(
     );
     let search = Search {
         // (`k4` is infinite while there are no jets: `s.ddf` unused)
-        m: (&s.df, &s.ddf, s.jets.as_ref().map_or(&s.ddf, |j| &j.d3)),
+        m: (&s.df, &s.ddf, jets.map_or(&s.ddf, |j| &j.d3)),
         noise: (track.noise_df, track.noise_ddf, track.noise_d3),
         k3: track.k4,
         tol: 0.1 * track.noise_f.max(LOCATE * track.sup),
@@ -2513,12 +2510,12 @@ fn extremum(
 fn zero_between(
     lp: &Loop,
     track: &mut Track,
-    s: &Signal,
+    (s, jets): (&Signal, Option<&Jets>),
     (mut a, mut b): (Jet, Jet),
     (ba, bb): (&[f64; 8], &[f64; 8]),
 ) {
     if a.v[0] != 0.0 && (a.v[0] < 0.0) != (b.v[0] < 0.0) {
-        if let Some(j) = &s.jets {
+        if let Some(j) = jets {
             a.v[3] = j.d3.at(ba);
             b.v[3] = j.d3.at(bb);
         }
