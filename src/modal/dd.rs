@@ -88,8 +88,23 @@ pub(crate) struct Nodes<S> {
     /// the subset of the conjugate nodes (the same mask when closed under
     /// conjugation): its divided difference is the conjugate
     conj: [u8; 16],
+    /// how [`Table::fill`] takes each subset ([`Way`])
+    way: [Way; 16],
     /// each node's `1 + z` in logarithmic form (for `zᵏ`)
     leaf: [Pow1p; 4],
+}
+
+/// How a subset's value is had, decided once per loop from its nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Way {
+    /// the conjugate of its conjugate subset's, which [`ORDER`] lists first
+    Twin,
+    /// a single node's function value
+    Leaf,
+    /// a conjugate pair: `Im f(a) / Im a`
+    Pair,
+    /// by the size of the subset on the function's scale ([`Table::compute`])
+    Spread,
 }
 
 impl<S: Scalar> Nodes<S> {
@@ -165,10 +180,27 @@ impl<S: Scalar> Nodes<S> {
                 .filter(|i| mask & (1 << i) != 0)
                 .fold(0u8, |m, i| m | (1 << partner[i]))
         });
+        let position = |mask: u8| ORDER.iter().position(|&m| m == mask);
+        let way = core::array::from_fn(|mask: usize| {
+            let (sub, twin) = (&sub[mask], conj[mask]);
+            let (i, j) = (usize::from(sub.idx[0]), usize::from(sub.idx[1]));
+            if mask == 0 {
+                Way::Spread
+            } else if usize::from(twin) != mask && position(twin) < position(mask as u8) {
+                Way::Twin
+            } else if sub.m == 1 {
+                Way::Leaf
+            } else if sub.m == 2 && !nodes[i].is_real() && nodes[i] == nodes[j].conj() {
+                Way::Pair
+            } else {
+                Way::Spread
+            }
+        });
         Self {
             nodes,
             sub,
             conj,
+            way,
             leaf: nodes.map(S::pow1p_form),
         }
     }
@@ -284,16 +316,18 @@ impl<'a, S: Scalar> Table<'a, S> {
             kernel,
             memo: [S::ZERO; 16],
         };
-        let mut known = 0u16;
         for &mask in masks {
             let m = usize::from(mask);
-            let twin = usize::from(nodes.conj[m]);
-            tab.memo[m] = if twin != m && known & (1 << twin) != 0 {
-                tab.memo[twin].conj()
-            } else {
-                tab.compute(mask)
+            let sub = &nodes.sub[m];
+            tab.memo[m] = match nodes.way[m] {
+                Way::Twin => tab.memo[usize::from(nodes.conj[m])].conj(),
+                Way::Leaf => nodes.leaf(usize::from(sub.idx[0]), kernel),
+                Way::Pair => {
+                    let i = usize::from(sub.idx[0]);
+                    S::from_real(tab.memo[1 << i].imag() / nodes.nodes[i].imag())
+                }
+                Way::Spread => tab.compute(mask),
             };
-            known |= 1 << m;
         }
         tab.memo
     }
