@@ -2157,7 +2157,7 @@ pub(crate) fn norms<const K: usize>(
     let mut b_prev = b0;
     // the signals' third and fourth derivatives, once the searches have
     // spent enough to pay for them (loops that are not decoupled)
-    let mut jets: [Option<Jets>; K] = [None; K];
+    let mut jets: Option<[Jets; K]> = None;
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
@@ -2198,7 +2198,7 @@ pub(crate) fn norms<const K: usize>(
         for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
             if !track.retired {
                 let sup_only = s.peak_only && i >= windowed;
-                let followed = (s, jets[i].as_ref());
+                let followed = (s, jets.as_ref().map(|j| &j[i]));
                 advance(
                     lp,
                     track,
@@ -2251,15 +2251,16 @@ pub(crate) fn norms<const K: usize>(
             if lp.decoupled.is_none() && searched >= JETS_AFTER {
                 // (such a loop has no block to mute: the jets stay valid)
                 let sup = lp.tails(t).map(|x| x.0);
-                for ((track, s), j) in tracks.iter_mut().zip(&signals).zip(&mut jets) {
-                    let j = j.get_or_insert_with(|| lp.jets(s));
+                let made =
+                    jets.get_or_insert_with(|| core::array::from_fn(|i| lp.jets(&signals[i])));
+                for (track, j) in tracks.iter_mut().zip(made.iter()) {
                     track.noise_d3 = lp.rounding(&j.d3).0;
                     track.bound_jets(j, &sup);
                 }
             }
         }
         // the step's start for the searches' jets, once there are jets
-        if jets[0].is_some() {
+        if jets.is_some() {
             b_prev = b1;
         }
     }
