@@ -225,7 +225,7 @@ fn near_double_poles_f64() {
 /// Controller and observer that ring at nearly one frequency (`ζ = 0.2`
 /// both, `ω_o = ω_c(1 + δ)`): the loop is not decoupled, and the pairs
 /// `{λ_c, λ_o}` of its divided differences are nearly confluent complex
-/// nodes (the two-node series `e^{ct}·t·sinh(v)/v`), against propagation:
+/// nodes (the two-node series `e^{bt}·t·φ₁((a − b)t)`), against propagation:
 /// within 1.1e-6 above it (the reference's sampled peaks lie up to 1e-5
 /// below the truth).
 #[test]

@@ -29,18 +29,6 @@ pub(crate) enum Kernel {
 /// Most terms of the Taylor series (`1/24! ≈ 1.6e-24`).
 const TERMS: usize = 24;
 
-/// The ratios of successive terms of `sinh(v)/v = Σⱼ v²ʲ/(2j+1)!` in powers
-/// of `v²`: `1/((2j)(2j+1))` (index 0 unused).
-const SINHC_RATIO: [f64; 13] = {
-    let mut r = [1.0; 13];
-    let mut j = 1;
-    while j < 13 {
-        r[j] = 1.0 / ((2 * j) as f64 * (2 * j + 1) as f64);
-        j += 1;
-    }
-    r
-};
-
 /// Terms enough for a series majorized by `Σ rʲ/j!`, `r ≤ 1`: the first
 /// `J` with `r^J/J! < 2⁻⁶⁰` (the rest then sums below 2⁻⁵⁹ of the first).
 /// Subsets are expanded only for `r ≤ 1/2` (at most 13 terms).
@@ -389,6 +377,18 @@ impl<'a, S: Scalar> Table<'a, S> {
             }
         };
         if r <= 0.5 {
+            if let (2, Kernel::Exp(t)) = (m, self.kernel) {
+                // two nodes: f[a, b] = e^{bt}·t·φ₁((a − b)t), φ₁(z) =
+                // (e^z − 1)/z = Σ zᵏ/(k+1)!, from the node's value already
+                // there (the series is majorized as the general one is)
+                let (a, b) = (usize::from(sub.idx[0]), usize::from(sub.idx[1]));
+                let z = (self.nodes.nodes[a] - self.nodes.nodes[b]).scale(t);
+                let mut sum = S::ONE;
+                for k in (1..terms(r)).rev() {
+                    sum = S::ONE + z * sum.scale(1.0 / (k + 1) as f64);
+                }
+                return self.get(1 << b) * sum.scale(t);
+            }
             return self.taylor(&sub.u[..m], centre, terms(r));
         }
         let (i, j) = sub.pair;
@@ -415,18 +415,6 @@ impl<'a, S: Scalar> Table<'a, S> {
             h
         };
         match self.kernel {
-            Kernel::Exp(t) if m == 2 => {
-                // two nodes `c ± v/t`: hⱼ(v, −v) is vʲ for even j and zero
-                // for odd, so f[z] = e^{ct} t·sinh(v)/v, in powers of v²
-                let v = (u[0] - u[1]).scale(0.5 * t);
-                let w = v * v;
-                let k = terms.div_ceil(2);
-                let mut sum = S::ONE;
-                for j in (1..k).rev() {
-                    sum = S::ONE + w * sum.scale(SINHC_RATIO[j]);
-                }
-                sum * centre.exp_t(t).scale(t)
-            }
             Kernel::Exp(t) => {
                 // aᵢ = e^{ct} tⁱ/i!; with v = u·t (|v| ≤ 1):
                 // f[z] = e^{ct} t^{m−1} Σⱼ hⱼ(v)/(j+m−1)!
