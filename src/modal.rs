@@ -2425,6 +2425,33 @@ struct Knot {
 fn advance(
     lp: &Loop,
     track: &mut Track,
+    s: (&Signal, Option<&Jets>),
+    (t0, t1): (f64, f64),
+    bases: (&[f64; 8], &[f64; 8]),
+    ends: (f64, f64, f64),
+    sup_only: bool,
+) {
+    let (f0, df0) = (track.f, track.df);
+    let (f1, df1, _) = ends;
+    // a critical point or a zero inside (most steps have neither)
+    let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
+    let crosses = f0 != 0.0 && (f0 < 0.0) != (f1 < 0.0);
+    if turns || crosses {
+        inside(lp, track, s, (t0, t1), bases, ends, sup_only);
+    }
+    track.f = f1;
+    track.df = df1;
+    track.ddf = ends.2;
+    track.sup = track.sup.max(f1.abs());
+}
+
+/// [`advance`]'s step with a critical point or a zero inside: the
+/// extremum, unless it cannot raise a peak-only signal's peak, and the
+/// zeros on each side of it.
+#[inline(never)]
+fn inside(
+    lp: &Loop,
+    track: &mut Track,
     (s, jets): (&Signal, Option<&Jets>),
     (t0, t1): (f64, f64),
     (b0, b1): (&[f64; 8], &[f64; 8]),
@@ -2440,7 +2467,6 @@ fn advance(
         t: t1,
         v: [f1, df1, ddf1, f64::NAN],
     };
-    // a critical point inside: record it, and look for zeros on each side
     let turns = (df0 < 0.0) != (df1 < 0.0) && df0 != 0.0;
     if turns && !(sup_only && track.below_peak((t0, t1), ddf0, (f1, df1, ddf1))) {
         let (knot, bc) = extremum(lp, track, (s, jets), (left, right), (b0, b1));
@@ -2451,16 +2477,13 @@ fn advance(
     } else if !s.peak_only {
         zero_between(lp, track, (s, jets), (left, right), (b0, b1));
     }
-    track.f = f1;
-    track.df = df1;
-    track.ddf = ddf1;
-    track.sup = track.sup.max(f1.abs());
 }
 
 /// The extremum of `f` between the jets `a`, `b` of `f` (bases `ba`, `bb`),
 /// where `f'` changes sign: located, counted in the peak, the pending
 /// window maximum and the variation; returned as `f`'s jet there (third
 /// derivative left out) with the basis.
+#[inline(always)]
 fn extremum(
     lp: &Loop,
     track: &mut Track,
