@@ -2418,10 +2418,11 @@ struct Knot {
 }
 
 /// Processes the grid interval `(t0, t1]` for one signal (`f`, `f'`, `f''`
-/// at `t1` given, from [`values`]; `b0`, `b1` the bases at the ends):
-/// zeros, critical points, running maximum. `sup_only`: nothing but the signal's peak is
-/// wanted (no integral, no dwell windows), so an extremum that cannot raise
-/// the peak is not located.
+/// at `t1` given, from [`values`]; the bases at the ends, read only where
+/// the signal has [`Jets`]): zeros, critical points, running maximum.
+/// `sup_only`: nothing but the signal's peak is wanted (no integral, no
+/// dwell windows), so an extremum that cannot raise the peak is not
+/// located.
 fn advance(
     lp: &Loop,
     track: &mut Track,

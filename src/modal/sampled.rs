@@ -112,14 +112,15 @@ pub(crate) fn sequence_norms<const K: usize>(
             // peak-only signals whose envelope from here on is below their
             // peak are done (as at a look, `retire`): a run would follow
             // each at every sample
-            let candidate = |(i, (track, s)): (usize, (&Track, &Signal))| {
-                !track.retired && s.peak_only && i >= windowed
-            };
-            if tracks.iter().zip(signals.iter()).enumerate().any(candidate) {
+            // (the envelopes only where there is such a signal)
+            let may_retire =
+                |i: usize, track: &Track| !track.retired && signals[i].peak_only && i >= windowed;
+            if (0..K).any(|i| may_retire(i, &tracks[i])) {
                 let tails = lp.tails(k as f64);
-                for (i, (track, s)) in tracks.iter_mut().zip(signals.iter()).enumerate() {
-                    if !track.retired && s.peak_only && i >= windowed {
-                        track.retired = lp.rest(&s.f, k as f64, &tails, false).sup <= track.sup;
+                for (i, track) in tracks.iter_mut().enumerate() {
+                    if may_retire(i, track) {
+                        let rest = lp.rest(&signals[i].f, k as f64, &tails, false);
+                        track.retired = rest.sup <= track.sup;
                     }
                 }
             }
