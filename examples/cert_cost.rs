@@ -1,9 +1,11 @@
 //! Cost of the certificates (issue 8): one case repeated, for callgrind, or
 //! a scan over random loops for the slowest call.
 //!
-//! `cargo run --release --example cert_cost -- case <name> <N>` runs the
-//! named case's certificate `N` times (`list` names the cases);
-//! `-- scan <count> [seed]` draws loops as tests/soundness.rs does (`b` over
+//! `cargo run --release --example cert_cost -- case <name> <N> [dwell]`
+//! runs the named case's certificate `N` times (`list` names the cases;
+//! with a dwell, the compatibility test for `RateAndJumps` with that
+//! dwell); `-- show <name> [dwell]` prints its certificates, to compare two
+//! builds; `-- scan <count> [seed]` draws loops as tests/soundness.rs does (`b` over
 //! four decades, the controller's and observer's natural frequencies over
 //! six each, damping 0.1 to 3), continuous and sampled at `T = 0.01` with a
 //! forward-Euler observer, times `ultimate_bounds` and `compatibility` on
@@ -287,7 +289,7 @@ fn main() {
             }
         }
         _ => eprintln!(
-            "cert_cost list | case <name> <N> | scan <count> [seed] | dump <count> [seed]"
+            "cert_cost list | case <name> <N> [dwell] | show <name> [dwell] | scan <count> [seed] | dump <count> [seed]"
         ),
     }
 }
