@@ -250,6 +250,16 @@ impl Modal {
         }
     }
 
+    /// What the rounding of its coefficients on the block whose first
+    /// function is `o` may add, `(sup, ∫)` from the time of `tails` on.
+    fn rounding_part(&self, o: usize, tails: &[(f64, f64); 8]) -> (f64, f64) {
+        let (x, y) = (self.ka[o], self.ka[o + 1]);
+        (
+            x * tails[o].0 + y * tails[o + 1].0,
+            x * tails[o].1 + y * tails[o + 1].1,
+        )
+    }
+
     /// `(sup, ∫)` from the time of `tails` on of its part on the block
     /// whose first function is `o`.
     fn part(&self, o: usize, tails: &[(f64, f64); 8]) -> (f64, f64) {
@@ -348,6 +358,9 @@ pub(crate) struct Loop {
     scale: V4,
     /// the slow block in closed form ([`Loop::slow`])
     slow: Option<Slow>,
+    /// the other block in closed form, for the rest past a walk that ends
+    /// before that block's part has died out ([`Loop::rest`])
+    other: Option<Slow>,
 }
 
 /// What a [`Loop`] may occupy. Loops are built, checked and moved by value
@@ -437,6 +450,7 @@ impl Loop {
             decoupled: decoupling(&ba, &bd, a, c, d),
             scale,
             slow: None,
+            other: None,
         };
         // the decoupled form is faster; keep it only when, on every unit
         // response, its rounding is no worse than the coupled form's or
@@ -466,7 +480,7 @@ impl Loop {
                 lp.decoupled = None;
             }
         }
-        lp.slow = lp.closed_form();
+        (lp.slow, lp.other) = (lp.closed_form(true), lp.closed_form(false));
         let finite = up.iter().chain(int.iter()).all(|v| v.is_finite())
             && young.iter().all(|(s, l)| s.is_finite() && l.is_finite())
             && lp.budget.is_finite();
@@ -638,9 +652,10 @@ impl Loop {
         self.slow
     }
 
-    fn closed_form(&self) -> Option<Slow> {
+    /// The slow block's closed form (`slow`), or the other block's.
+    fn closed_form(&self, slow: bool) -> Option<Slow> {
         self.decoupled?;
-        let (slow, at, other) = if self.a.rate <= self.d.rate {
+        let (slow, at, other) = if (self.a.rate <= self.d.rate) == slow {
             (&self.a, 0, 2)
         } else {
             (&self.d, 2, 0)
@@ -713,20 +728,41 @@ impl Loop {
 
     /// What `m` may add from `t` on (`tails` the envelopes there): the
     /// envelopes' bounds, or, when they are looser, those of [`Slow`]: the
-    /// slow block's part in closed form plus the envelopes of the other
-    /// block's part. Without `with_l1` the slow part's integral is not summed
-    /// (`l1` is then the envelopes'; `loose` is what the least of the two
-    /// would have, either way).
-    fn rest(&self, m: &Modal, t: f64, tails: &[(f64, f64); 8], with_l1: bool) -> Rest {
+    /// slow block's part in closed form plus the other block's part, in
+    /// closed form too where that block has one and it is tighter, or by
+    /// its envelopes (only where those exceed `worth`, `(sup, ∫)`, so that
+    /// a walk that has followed that part until it died out does not pay
+    /// for it); the
+    /// coefficients' rounding by the envelopes. Without `with_l1` the
+    /// parts' integrals are not summed (`l1` is then the envelopes';
+    /// `loose` is what the least of the two would have, either way).
+    fn rest(
+        &self,
+        m: &Modal,
+        t: f64,
+        tails: &[(f64, f64); 8],
+        (with_l1, worth): (bool, (f64, f64)),
+    ) -> Rest {
         let plain = Loop::plain_rest(m, tails);
         let Some(slow) = self.slow() else {
             return plain;
         };
         let o = slow.other();
-        let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].0;
-        let fast_sup = part(o) + part(o + 1);
-        let part = |i: usize| (m.k[i].abs() + m.ka[i]) * tails[i].1;
-        let fast_l1 = part(o) + part(o + 1);
+        let ka = |o: usize| m.rounding_part(o, tails);
+        let (mut fast_sup, mut fast_l1) = m.part(o, tails);
+        let worth = fast_sup > worth.0 || (with_l1 && fast_l1 > worth.1);
+        if let (Some(other), true) = (self.other, worth) {
+            let w = other.wave(m);
+            let (e, (ka_sup, ka_l1)) = (other.err(w, t), ka(o));
+            let (sup, l1) = other.bounds_from(w, t, with_l1);
+            let (sup, l1) = (sup + e + ka_sup, l1 + e * other.decay_sum() + ka_l1);
+            if sup.is_finite() {
+                fast_sup = fast_sup.min(sup);
+            }
+            if l1.is_finite() {
+                fast_l1 = fast_l1.min(l1);
+            }
+        }
         let wave = slow.wave(m);
         let s_l1 = if with_l1 {
             slow.l1_from(wave, t)
@@ -734,11 +770,12 @@ impl Loop {
             f64::INFINITY
         };
         let (s_sup, err) = (slow.sup_from(wave, t), slow.err(wave, t));
-        let sum = slow.decay_sum();
+        let (ka_sup, ka_l1) = ka(2 - o);
+        let (err, err_l1) = (err + ka_sup, err * slow.decay_sum() + ka_l1);
         let split = Rest {
             sup: s_sup + fast_sup + err,
-            l1: s_l1 + fast_l1 + err * sum,
-            loose: 2.0 * fast_l1 + 2.0 * err * sum,
+            l1: s_l1 + fast_l1 + err_l1,
+            loose: 2.0 * fast_l1 + 2.0 * err_l1,
             loose_sup: fast_sup + 2.0 * err,
             fast: (fast_sup, fast_l1),
             wave: Some(wave),
@@ -1056,19 +1093,22 @@ impl Ring {
     /// windows' ends is `|Re z|` for `z = R e^{(σ + iω)x − iφ}`, carried from
     /// one end to the next by the factor `e^{(σ + iω)τ}` (a few ε a window,
     /// far inside [`Ring::err`]).
-    fn windows(&self, wave: (f64, f64), x0: f64, tau: f64) -> f64 {
+    fn windows(&self, wave: (f64, f64), x0: f64, tau: f64, ka: f64) -> f64 {
         let (mut sum, mut err) = (0.0, 0.0);
         let mut x = x0;
         let polar = |r: f64, angle: f64| {
             let (s, c) = cx::sin_cos(angle);
             C::new(r * c, r * s)
         };
-        let mut z = polar(wave.0 * exp(self.sigma * x0), self.omega * x0 - wave.1);
+        let e0 = exp(self.sigma * x0);
+        let mut z = polar(wave.0 * e0, self.omega * x0 - wave.1);
         let step = polar(exp(self.sigma * tau), self.omega * tau);
         let mut at_x = z.re.abs();
         // `R e^{σx}` and the rest's geometric factor, for the stop
         let (decay, g) = (exp(self.sigma * tau), -cx::exp_m1(self.sigma * tau));
-        let mut envelope = wave.0 * exp(self.sigma * x0);
+        let mut envelope = wave.0 * e0;
+        // the coefficients' rounding, at most `ka e^{σx}` at each window
+        err += ka * e0 / g;
         for _ in 0..RING_WINDOWS {
             // (or fewer, once the remainder is below 1e-13 of the sum)
             if envelope / g <= 1e-13 * sum {
@@ -1167,11 +1207,62 @@ impl Slow {
         }
     }
 
-    /// The dwell windows from `x0` on, as [`Ring::windows`].
-    fn windows(&self, w: Wave, x0: f64, tau: f64) -> f64 {
+    /// The dwell windows from `x0` on, as [`Ring::windows`], with what the
+    /// coefficients' rounding `ka` ([`Slow::rounding`]) may add.
+    fn windows(&self, w: Wave, x0: f64, tau: f64, ka: Wave) -> f64 {
         match self {
-            Slow::Ring(r) => r.windows(w, x0, tau),
-            Slow::Pair(p) => p.windows(w, x0, tau),
+            Slow::Ring(r) => r.windows(w, x0, tau, ka.0),
+            Slow::Pair(p) => p.windows(w, x0, tau) + p.windows_rest(ka, x0, tau),
+        }
+    }
+
+    /// The part's coefficients' rounding bounds as a wave whose magnitude
+    /// bounds what they may add: the block functions are at most `e^{σx}`
+    /// in magnitude (a ring's second function `e^{σx}/Im λ`), and two real
+    /// modes' are positive.
+    fn rounding(&self, m: &Modal) -> Wave {
+        match self {
+            Slow::Ring(r) => (m.ka[r.at] + m.ka[r.at + 1] / r.im, 0.0),
+            Slow::Pair(p) => (m.ka[p.at], m.ka[p.at + 1] * p.k1_scale),
+        }
+    }
+
+    /// Bounds on the part's peak and integral (sampled: sum) from `t` on
+    /// for the other block, whose part the walk has followed until its
+    /// envelopes are small, at the cost of a few exponentials: a ring's
+    /// by its amplitude `R e^{σt}` (the integral only with `with_l1`, and
+    /// at the samples by the amplitude's sum, at most `π/2` above, rather
+    /// than run by run), two real modes' in closed form.
+    fn bounds_from(&self, w: Wave, t: f64, with_l1: bool) -> (f64, f64) {
+        match self {
+            Slow::Ring(r) => {
+                let amplitude = w.0 * exp(r.sigma * t);
+                let l1 = match (with_l1, r.delta) {
+                    (false, _) => f64::INFINITY,
+                    (true, None) => r.l1_from(w, t),
+                    (true, Some(_)) => amplitude * r.decay_sum(),
+                };
+                (amplitude, l1)
+            }
+            Slow::Pair(p) => (
+                p.sup_between(w, t, f64::INFINITY),
+                if with_l1 {
+                    p.l1_from(w, t)
+                } else {
+                    f64::INFINITY
+                },
+            ),
+        }
+    }
+
+    /// A bound on [`Slow::windows`] from `x` on by each window's envelope
+    /// at its start (a geometric sum), the rounding `ka` included: for the
+    /// other block, whose part the walk has followed until its envelopes
+    /// are small.
+    fn envelope_windows(&self, w: Wave, x: f64, tau: f64, ka: Wave) -> f64 {
+        match self {
+            Slow::Ring(r) => r.windows_rest((w.0 + ka.0, 0.0), x, tau),
+            Slow::Pair(p) => p.windows_rest((w.0.abs() + ka.0, w.1.abs() + ka.1), x, tau),
         }
     }
 
@@ -1810,13 +1901,22 @@ impl Track {
         }
         // a peak needs no integral, nor a signal without windows its
         // derivative's
-        let rf = lp.rest(&s.f, t_end, tails, !s.peak_only);
+        // the other block's part in closed form only where its envelopes
+        // are not negligible: the walk ended before it died out
+        // (for the peak: where it may matter against the peak found)
+        let worth = (0.5 * self.sup, NEGLIGIBLE * self.l1);
+        let rf = lp.rest(&s.f, t_end, tails, (!s.peak_only, worth));
         // the derivative's integral from here on bounds the variation, used
         // by windows no longer summed one by one, and by the open ones
         // unless the slow block's closed form sums them
         let closed_windows = windows_open && lp.slow().is_some() && rf.wave.is_some();
         let rd = if windowed {
-            lp.rest(&s.df, t_end, tails, !closed_windows)
+            lp.rest(
+                &s.df,
+                t_end,
+                tails,
+                (!closed_windows, (f64::INFINITY, NEGLIGIBLE * self.tv)),
+            )
         } else {
             Loop::plain_rest(&s.df, tails)
         };
@@ -1835,10 +1935,21 @@ impl Track {
                 let plain = tail_f / tau + tail_df;
                 let (current, later) = match (lp.slow(), rf.wave) {
                     (Some(slow), Some(wave)) => {
-                        let (fast, err) = (rf.fast.0, slow.err(wave, t_end));
+                        let o = slow.other();
+                        let (ka_sup, _) = s.f.rounding_part(2 - o, tails);
+                        let (fast, err) = (rf.fast.0, slow.err(wave, t_end) + ka_sup);
                         let rest = slow.sup_between(wave, t_end, next_window) + fast + err;
-                        let later =
-                            slow.windows(wave, next_window, tau) + rf.fast.1 / tau + rd.fast.1;
+                        // the other block's windows by its mean and variation,
+                        // or in closed form
+                        let mut fast_windows = rf.fast.1 / tau + rd.fast.1;
+                        let worth = NEGLIGIBLE * (self.windows + self.window_max);
+                        if let (Some(other), true) = (lp.other, fast_windows > worth) {
+                            let (w, ka) = (other.wave(&s.f), other.rounding(&s.f));
+                            let closed = other.envelope_windows(w, next_window, tau, ka);
+                            fast_windows = fast_windows.min(closed);
+                        }
+                        let ka = slow.rounding(&s.f);
+                        let later = slow.windows(wave, next_window, tau, ka) + fast_windows;
                         (env_f.min(rest), plain.min(later))
                     }
                     _ => (env_f, plain),
@@ -1927,7 +2038,11 @@ fn retire<const K: usize>(
             continue;
         }
         if s.peak_only && i >= windowed {
-            if lp.rest(&s.f, t, tails, false).sup <= track.sup {
+            if lp
+                .rest(&s.f, t, tails, (false, (f64::INFINITY, f64::INFINITY)))
+                .sup
+                <= track.sup
+            {
                 track.retired = true;
             } else {
                 done = false;
@@ -1943,7 +2058,7 @@ fn retire<const K: usize>(
         });
         let rest = |m: &Modal| {
             if quiet {
-                lp.rest(m, t, tails, false)
+                lp.rest(m, t, tails, (false, (f64::INFINITY, f64::INFINITY)))
             } else {
                 Loop::plain_rest(m, tails)
             }

@@ -119,7 +119,12 @@ pub(crate) fn sequence_norms<const K: usize>(
                 let tails = lp.tails(k as f64);
                 for (i, track) in tracks.iter_mut().enumerate() {
                     if may_retire(i, track) {
-                        let rest = lp.rest(&signals[i].f, k as f64, &tails, false);
+                        let rest = lp.rest(
+                            &signals[i].f,
+                            k as f64,
+                            &tails,
+                            (false, (f64::INFINITY, f64::INFINITY)),
+                        );
                         track.retired = rest.sup <= track.sup;
                     }
                 }
