@@ -46,10 +46,12 @@ use nalgebra::{Matrix2, Matrix4, RowVector2, RowVector4, Vector2, Vector4};
 
 use crate::math::{eigenvalues, Eigen2};
 
+mod beat;
 pub(crate) mod cx;
 mod dd;
 mod sampled;
 
+use beat::Beat;
 use cx::{exp, Scalar, C};
 use dd::{Kernel, Nodes, Table, ORDER};
 
@@ -872,6 +874,26 @@ impl Loop {
             conv(p1(a), p0(d)),
             conv(p1(a), p1(d)),
         ]
+    }
+
+    /// A loop that is not decoupled, both blocks ringing (continuous): the
+    /// frame for the rest past a walk that ends before the ringing has died
+    /// out ([`Beat`]).
+    fn beat(&self) -> Option<Beat> {
+        let coupled = self.decoupled.is_none() && self.time == Time::Continuous;
+        coupled.then(|| Beat::new(self.a.nodes[0], self.d.nodes[0]))?
+    }
+
+    /// Whether every envelope of [`Loop::tails`] falls from `t` on (their
+    /// `tⁿe^{−at}` past `n/a`, at most `n = 3` at the slowest rate; sampled
+    /// `C(k, n)ρ^{k−n}` past `(n + 1)/(1 − ρ)`), so that their integrals are
+    /// those of their running peaks.
+    fn envelopes_fall(&self, t: f64) -> bool {
+        let slow = self.a.rate.min(self.d.rate);
+        match self.time {
+            Time::Continuous => t * slow >= 3.0,
+            Time::Sampled => t * -cx::exp_m1(-slow) >= 4.0,
+        }
     }
 
     /// Rounding bounds of a signal's values and of its integral (or sum):
@@ -1882,12 +1904,13 @@ impl Track {
         &self,
         lp: &Loop,
         s: &Signal,
-        (t_end, last_int): (f64, f64),
+        (t_end, b_end): (f64, &[f64; 8]),
         tails: &[(f64, f64); 8],
         dwell: Option<f64>,
         windowed: bool,
         (windows_open, next_window): (bool, f64),
     ) -> Norms {
+        let last_int = s.int.at(b_end);
         let (r_f, r_f1, r_df1, r_int) =
             (self.noise_f, self.noise_f1, self.noise_df1, self.noise_int);
         // retired (peak only, no windows): what lies past the retirement was
@@ -1900,12 +1923,25 @@ impl Track {
             };
         }
         // a peak needs no integral, nor a signal without windows its
-        // derivative's
-        // the other block's part in closed form only where its envelopes
-        // are not negligible: the walk ended before it died out
-        // (for the peak: where it may matter against the peak found)
+        // derivative's; the other block's part is in closed form only where
+        // its envelopes are not negligible (the walk ended before it died
+        // out; for the peak, where they may matter against the peak found)
         let worth = (0.5 * self.sup, NEGLIGIBLE * self.l1);
-        let rf = lp.rest(&s.f, t_end, tails, (!s.peak_only, worth));
+        let mut rf = lp.rest(&s.f, t_end, tails, (!s.peak_only, worth));
+        // a beating loop's rest by the signal's jets at the end, likewise
+        // only where the envelopes may matter
+        let x0 = (next_window - t_end).max(0.0);
+        let mut beat_windows = f64::INFINITY;
+        let matters = rf.sup > self.sup || rf.l1 > worth.1;
+        if let Some(beat) = lp.beat().filter(|_| matters) {
+            let d3 = lp.jets(s).d3;
+            let rows = [&s.f, &s.df, &s.ddf, &d3];
+            let jets = rows.map(|m| m.at(b_end));
+            let err = rows.map(|m| lp.rounding(m).0);
+            let windows = dwell.filter(|_| windowed && windows_open);
+            let (sup, l1, w) = beat.rest(jets, err, windows.map(|tau| (x0, tau)));
+            (rf.sup, rf.l1, beat_windows) = (rf.sup.min(sup), rf.l1.min(l1), w);
+        }
         // the derivative's integral from here on bounds the variation, used
         // by windows no longer summed one by one, and by the open ones
         // unless the slow block's closed form sums them
@@ -1932,7 +1968,15 @@ impl Track {
                 // the window under way peaks before `t_end` or after; each
                 // later one at most at its mean plus its variation, or, for
                 // a slow block in closed form, at its peak plus the fast part's
-                let plain = tail_f / tau + tail_df;
+                // later windows by their means plus their variations, or,
+                // once every envelope falls, each at most at its envelopes'
+                // peak at its start: the first at `sup`, the others at most
+                // their mean over the window before (a ringing or
+                // alternating part varies far more than it peaks)
+                let mut plain = (tail_f / tau + tail_df).min(beat_windows);
+                if lp.envelopes_fall(t_end) {
+                    plain = plain.min(rf.sup + Loop::plain_rest(&s.f, tails).l1 / tau);
+                }
                 let (current, later) = match (lp.slow(), rf.wave) {
                     (Some(slow), Some(wave)) => {
                         let o = slow.other();
@@ -2387,7 +2431,7 @@ pub(crate) fn norms<const K: usize>(
         tracks[i].finish(
             lp,
             s,
-            (t_end, s.int.at(&b_end)),
+            (t_end, &b_end),
             &tails,
             dwell,
             i < windowed,

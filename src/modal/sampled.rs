@@ -226,7 +226,7 @@ pub(crate) fn sequence_norms<const K: usize>(
         tracks[i].finish(
             lp,
             s,
-            (k_end as f64, s.int.at(&b_end)),
+            (k_end as f64, &b_end),
             &tails,
             dwell,
             i < windowed,
