@@ -1081,9 +1081,25 @@ impl Ring {
         let mut pa = power(a);
         let mut z = self.next(phi, 0.5 * core::f64::consts::PI, t);
         let mut sum = 0.0;
+        // the rest from a run's start `a`, per unit of `ρᵃ`: each run adds
+        // at most `R(ρᵃ + ρᵇ)/|1 − μ|` and starts `⌊π/ω⌋` samples or more
+        // after the one before, so at most `R(1 + ρˢ)/(|1 − μ|(1 − ρˢ))`
+        // (`s = ⌊π/ω⌋`; within `ζ²/2 + 1/(2s)` of the truth for a slow
+        // ring), or `R/(1 − ρ)`, a sum of the amplitude
+        let per_run =
+            r * (1.0 + exp(self.sigma * short)) / (cx::sqrt(d2) * -cx::exp_m1(self.sigma * short));
+        let amplitude = r * self.decay_sum();
+        let per_unit = per_run.min(amplitude);
+        // (|μᵃ| = ρᵃ is at most the sum of the parts' magnitudes)
+        let rest = |pa: (f64, f64)| (pa.0.abs() + pa.1.abs()) * per_unit;
+        // until the rest is a millionth of the sum (when it lies above its
+        // truth by a few thousandths of itself), or a billionth (by the
+        // amplitude: up to `π/2` above)
+        let stop = if per_run < amplitude { 1e-6 } else { 1e-9 };
         for _ in 0..4096 {
-            // |μᵃ| = ρᵃ (at most the sum of the parts' magnitudes)
-            if r * (pa.0.abs() + pa.1.abs()) <= 1e-13 * sum {
+            // (at once for a part that is zero; after the first run `a` is
+            // a run's start)
+            if rest(pa) <= stop * sum {
                 break;
             }
             let b = cx::ceil(z).max(a);
@@ -1098,7 +1114,7 @@ impl Ring {
             (a, pa) = (b, pb);
             z += half;
         }
-        sum + r * exp(self.sigma * a) * self.decay_sum()
+        sum + rest(pa)
     }
 
     /// The closed forms' own rounding, relative to `R e^{σt}` (the phase
@@ -1131,6 +1147,78 @@ impl Ring {
         let mut envelope = wave.0 * e0;
         // the coefficients' rounding, at most `ka e^{σx}` at each window
         err += ka * e0 / g;
+        let sampled = self.delta.is_some();
+        if !sampled || self.omega <= SLOW_TURN {
+            // a window peaks at its start, at its end, or at its first
+            // extremum (`|h|` falls to a zero and rises to a smaller extremum
+            // between extrema); extrema lie `π/ω` apart, so `R e^{σe}` there
+            // is carried by powers of `q = e^{σπ/ω}` (a few ε a window,
+            // inside `err`). Sampled (a ring that turns slowly), the
+            // samples are those of `R e^{σx} cos(ωx − φ)` at the integers:
+            // the window's samples are at most its ends, the two next to
+            // its first extremum `e` ([`ring_near`]), and what the next
+            // extremum reaches, if it is inside
+            let half = core::f64::consts::PI / self.omega;
+            let (s_psi, c_psi) = cx::sin_cos(self.psi);
+            let mut e = self.next(wave.1, self.psi, x0);
+            let mut amp_e = wave.0 * exp(self.sigma * e);
+            let k0 = cx::floor(tau / half);
+            let steps = [
+                exp(self.sigma * half * k0),
+                exp(self.sigma * half * (k0 + 1.0)),
+            ];
+            let q = exp(self.sigma * half);
+            for _ in 0..RING_WINDOWS {
+                if envelope / g <= 1e-13 * sum {
+                    break;
+                }
+                z = z * step;
+                let (end, at_end) = (x + tau, z.re.abs());
+                let inner = if e > end {
+                    at_end
+                } else if !sampled {
+                    amp_e * c_psi
+                } else {
+                    let near = |k: f64| {
+                        let inside = k >= x && k <= end;
+                        let d = k - e;
+                        if inside {
+                            amp_e
+                                * ring_near(
+                                    self.sigma * d,
+                                    self.omega * d,
+                                    (self.psi, s_psi, c_psi),
+                                )
+                        } else {
+                            0.0
+                        }
+                    };
+                    let next = if e + half <= end {
+                        amp_e * q * c_psi
+                    } else {
+                        at_end
+                    };
+                    near(cx::floor(e)).max(near(cx::ceil(e))).max(next)
+                };
+                sum += at_x.max(inner);
+                err += 256.0 * f64::EPSILON * (2.0 + self.omega * x) * envelope;
+                (x, at_x) = (end, at_end);
+                envelope *= decay;
+                // the first extremum from the next window's start on
+                if e < x {
+                    let k = cx::ceil((x - e) / half);
+                    amp_e *= if k == k0 {
+                        steps[0]
+                    } else if k == k0 + 1.0 {
+                        steps[1]
+                    } else {
+                        exp(self.sigma * half * k)
+                    };
+                    e += k * half;
+                }
+            }
+            return sum + self.windows_rest(wave, x, tau) + err;
+        }
         for _ in 0..RING_WINDOWS {
             // (or fewer, once the remainder is below 1e-13 of the sum)
             if envelope / g <= 1e-13 * sum {
@@ -1152,6 +1240,37 @@ impl Ring {
     fn windows_rest(&self, wave: (f64, f64), x: f64, tau: f64) -> f64 {
         wave.0 * exp(self.sigma * x) / -cx::exp_m1(self.sigma * tau)
     }
+}
+
+/// A sampled ring turning at most this much a sample (rad) has its dwell
+/// windows summed with the samples next to each extremum bounded by
+/// [`ring_near`] (a few products) rather than evaluated (an exponential
+/// and a cosine each, for every window); the next extremum's value, which
+/// bounds the window's later samples, is then below those samples unless
+/// the ring loses less than `ω²/8 = 0.5 %` a half period.
+const SLOW_TURN: f64 = 0.2;
+
+/// An upper bound on `e^{y}|cos(ψ + x)|` for the small `y = σd`, `x = ωd` at
+/// a distance `d` (|d| < 1) from an extremum, where `ωe − φ = ψ` (mod π,
+/// `ψ = atan2(σ, ω)` in `(−π/2, 0]`): `cos(ψ + x) = cos ψ cos x − sin ψ
+/// sin x` with `cos x ≤ 1 − x²/2 + x⁴/24`, `sin x ≤ x` (`x ≥ 0`) or `≤ x −
+/// x³/6` (`x < 0`), and `e^y ≤ 1 + y + y²/2` (`y ≤ 0`) or `≤ 1 + y + y²`
+/// (`0 ≤ y ≤ 1/2`); at most 1 where those do not hold.
+fn ring_near(y: f64, x: f64, (psi, s_psi, c_psi): (f64, f64, f64)) -> f64 {
+    let ey = if y <= 0.0 {
+        1.0 + y + 0.5 * y * y
+    } else if y <= 0.5 {
+        1.0 + y + y * y
+    } else {
+        return exp(y);
+    };
+    let x2 = x * x;
+    let cos_x = 1.0 - 0.5 * x2 + x2 * x2 / 24.0;
+    let sin_x = if x >= 0.0 { x } else { x - x * x2 / 6.0 };
+    // (−sin ψ ≥ 0; the sum is cos(ψ + x), positive while ψ + x > −π/2)
+    let c = c_psi * cos_x - s_psi * sin_x;
+    let positive = psi + x > -0.5 * core::f64::consts::PI && psi + x < 0.5 * core::f64::consts::PI;
+    ey * if positive { c.min(1.0) } else { 1.0 }
 }
 
 /// Most dwell windows of a [`Ring`] (or of a [`Pair`] before its last

@@ -150,15 +150,6 @@ impl Beat {
             m
         };
         let mut sup = parts.min(amplitude.min(m + amp2 / rho));
-        let mut windows = windows_at.map_or(0.0, |(x0, tau)| {
-            let q = exp(-sigma * tau);
-            let g = -cx::exp_m1(-sigma * tau);
-            // Σⱼ e^{σxⱼ} E_ρ(xⱼ + τ): by E_ρ ≤ s, an arithmetic-geometric
-            // sum, or by E_ρ ≤ 1/ρ, a geometric one
-            let ramp = (x0 + tau) / g + tau * q / (g * g);
-            let second = amp2 * exp(-sigma * x0) * ramp.min(1.0 / (rho * g));
-            ring.windows((r, phi), x0, tau, r_err) + second
-        });
         // or the two modes apart, `Re[(A₁ − K)e^{αs} + K e^{βs}]` with `K =
         // A₂/δ`: tighter where the poles are far enough apart that `K`
         // does not cancel much (each part a ring in closed form)
@@ -167,22 +158,34 @@ impl Beat {
         let a1 = C::new(c[0], -c[1]) - k;
         let waves = [a1, k].map(|z| (z.abs(), cx::atan2(-z.im, z.re)));
         let errs = [r_err + dk, dk];
+        let rings = [ring, &self.second];
+        let mut apart = false;
         if waves.iter().all(|w| w.0.is_finite()) {
             let (mut l, mut p) = (0.0, 0.0);
-            for (ring, (w, e)) in [ring, &self.second].into_iter().zip(waves.iter().zip(errs)) {
+            for (ring, (w, e)) in rings.iter().zip(waves.iter().zip(errs)) {
                 l += ring.l1_from(*w, 0.0) + (e + ring.err(*w, 0.0)) * ring.decay_sum();
                 p += ring.sup_between(*w, 0.0, f64::INFINITY) + e + ring.err(*w, 0.0);
             }
+            apart = l < l1;
             (l1, sup) = (l1.min(l), sup.min(p));
-            if let Some((x0, tau)) = windows_at {
-                let w: f64 = [ring, &self.second]
-                    .into_iter()
-                    .zip(waves.iter().zip(errs))
+        }
+        // the windows in the form whose integral was the tighter (summing
+        // both would double the cost for little)
+        let windows = windows_at.map_or(0.0, |(x0, tau)| {
+            if apart {
+                let each = rings.iter().zip(waves.iter().zip(errs));
+                return each
                     .map(|(ring, (w, e))| ring.windows(*w, x0, tau, e))
                     .sum();
-                windows = windows.min(w);
             }
-        }
+            let q = exp(-sigma * tau);
+            let g = -cx::exp_m1(-sigma * tau);
+            // Σⱼ e^{σxⱼ} E_ρ(xⱼ + τ): by E_ρ ≤ s, an arithmetic-geometric
+            // sum, or by E_ρ ≤ 1/ρ, a geometric one
+            let ramp = (x0 + tau) / g + tau * q / (g * g);
+            let second = amp2 * exp(-sigma * x0) * ramp.min(1.0 / (rho * g));
+            ring.windows((r, phi), x0, tau, r_err) + second
+        });
         (sup, l1, windows)
     }
 }
