@@ -9,7 +9,10 @@
 //! four decades, the controller's and observer's natural frequencies over
 //! six each, damping 0.1 to 3), continuous and sampled at `T = 0.01` with a
 //! forward-Euler observer, times `ultimate_bounds` and `compatibility` on
-//! each (the least of three runs) and prints the slowest calls.
+//! each (the least of three runs) and prints the slowest calls; `-- scan
+//! <count> <seed> near` draws loops whose poles nearly coincide and ring
+//! lightly instead (`ω_o = ω_c(1 + δ)`, `δ` from 1e-9 to 0.1, `ζ_c` from
+//! 0.01 to 0.3, `ζ_o` within half of it).
 
 use adrc::{ClosedLoop, DisturbanceClass, SampledLoop, SaturationQuery, VelocityConfig};
 use std::hint::black_box;
@@ -208,6 +211,8 @@ fn main() {
         Some("scan") => {
             let count: usize = args[1].parse().unwrap();
             let seed: u64 = args.get(2).map_or(1, |s| s.parse().unwrap());
+            // `near`: poles that nearly coincide and ring lightly
+            let near = args.get(3).is_some_and(|s| s == "near");
             let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
             let mut rows = Vec::new();
             for _ in 0..count {
@@ -217,7 +222,15 @@ fn main() {
                     rng.uniform(-3.0, 3.0),
                 );
                 let (zc, zo) = (rng.uniform(0.1, 3.0), rng.uniform(0.1, 3.0));
-                let p = [10f64.powf(lb), 10f64.powf(lwc), 10f64.powf(lwo), zc, zo];
+                let mut p = [10f64.powf(lb), 10f64.powf(lwc), 10f64.powf(lwo), zc, zo];
+                if near {
+                    // ω_o = ω_c(1 + δ), ζ_o = ζ_c(1 + ε), δ and ε over
+                    // eight decades, ζ_c from 0.01 to 0.3 (log-uniform)
+                    let zc = 10f64.powf(rng.uniform(-2.0, -0.5));
+                    let (d, e) = (10f64.powf(rng.uniform(-9.0, -1.0)), rng.uniform(-0.5, 0.5));
+                    let wc = 10f64.powf(rng.uniform(-1.0, 1.0));
+                    p = [p[0], wc, wc * (1.0 + d), zc, zc * (1.0 + e)];
+                }
                 let g = gains(p[0], p[1], p[2], p[3], p[4]);
                 let name = format!("{},{},{},{},{}", p[0], p[1], p[2], p[3], p[4]);
                 let lp = Case::Continuous(Box::new(
@@ -289,7 +302,7 @@ fn main() {
             }
         }
         _ => eprintln!(
-            "cert_cost list | case <name> <N> [dwell] | show <name> [dwell] | scan <count> [seed] | dump <count> [seed]"
+            "cert_cost list | case <name> <N> [dwell] | show <name> [dwell] | scan <count> [seed] [near] | dump <count> [seed]"
         ),
     }
 }

@@ -753,6 +753,8 @@ impl Loop {
         let ka = |o: usize| m.rounding_part(o, tails);
         let (mut fast_sup, mut fast_l1) = m.part(o, tails);
         let worth = fast_sup > worth.0 || (with_l1 && fast_l1 > worth.1);
+        // two rings' peak together, beats and all ([`beat::amplitude_peak`])
+        let mut joint = f64::INFINITY;
         if let (Some(other), true) = (self.other, worth) {
             let w = other.wave(m);
             let (e, (ka_sup, ka_l1)) = (other.err(w, t), ka(o));
@@ -763,6 +765,9 @@ impl Loop {
             }
             if l1.is_finite() {
                 fast_l1 = fast_l1.min(l1);
+            }
+            if let (Slow::Ring(rs), Slow::Ring(ro)) = (slow, other) {
+                joint = rs.joint_peak(&ro, (slow.wave(m), w), t) + e + ka_sup;
             }
         }
         let wave = slow.wave(m);
@@ -775,7 +780,7 @@ impl Loop {
         let (ka_sup, ka_l1) = ka(2 - o);
         let (err, err_l1) = (err + ka_sup, err * slow.decay_sum() + ka_l1);
         let split = Rest {
-            sup: s_sup + fast_sup + err,
+            sup: (s_sup + fast_sup).min(joint) + err,
             l1: s_l1 + fast_l1 + err_l1,
             loose: 2.0 * fast_l1 + 2.0 * err_l1,
             loose_sup: fast_sup + 2.0 * err,
@@ -876,12 +881,45 @@ impl Loop {
         ]
     }
 
-    /// A loop that is not decoupled, both blocks ringing (continuous): the
-    /// frame for the rest past a walk that ends before the ringing has died
-    /// out ([`Beat`]).
+    /// Most evaluations of the eight functions per walk (grid points, window
+    /// boundaries, root-finding steps; [`Loop::samples_per_point`] samples of a
+    /// sample-by-sample run count as one): the [`BUDGET`] over what one
+    /// costs (measured on the slowest loops of each kind, the walk's work
+    /// included): about 1.5k instructions for a decoupled continuous loop
+    /// or one whose poles are all real, 2.1k decoupled at the samples, 3k
+    /// coupled (the eight functions, their divided differences at all four
+    /// poles) and 4.6k so at the samples (complex powers).
+    pub(crate) fn max_points(&self) -> u32 {
+        BUDGET / self.weight()
+    }
+
+    /// What an evaluation costs, in units of [`BUDGET`].
+    fn weight(&self) -> u32 {
+        match (self.time, self.decoupled.is_some(), self.real.is_some()) {
+            (_, _, true) | (Time::Continuous, true, _) => 2,
+            (Time::Sampled, true, false) => 3,
+            (Time::Continuous, false, false) => 4,
+            (Time::Sampled, false, false) => 7,
+        }
+    }
+
+    /// Samples of a sample-by-sample run that count as one evaluation: a
+    /// sample costs about a third of a unit of [`BUDGET`] where the
+    /// recurrence carries the four block functions, half a unit where it
+    /// carries the coupling functions too (measured on `cert_cost -- case`
+    /// of the slowest ringing loops, nine responses, anchors included).
+    pub(crate) fn samples_per_point(&self) -> u64 {
+        let per_unit = if self.decoupled.is_some() { 3 } else { 2 };
+        u64::from(self.weight()) * per_unit
+    }
+
+    /// A loop that is not decoupled, both blocks ringing: the frame for the
+    /// rest past a walk that ends before the ringing has died out
+    /// ([`Beat`]).
     fn beat(&self) -> Option<Beat> {
-        let coupled = self.decoupled.is_none() && self.time == Time::Continuous;
-        coupled.then(|| Beat::new(self.a.nodes[0], self.d.nodes[0]))?
+        let sampled = self.time == Time::Sampled;
+        let coupled = self.decoupled.is_none();
+        coupled.then(|| Beat::new(self.a.nodes[0], self.d.nodes[0], sampled))?
     }
 
     /// Whether every envelope of [`Loop::tails`] falls from `t` on (their
@@ -1054,11 +1092,13 @@ impl Ring {
     /// Sampled: `Σ_{k≥t}` of the slow part's magnitude, run by run: within
     /// a run of one sign (between the first samples past consecutive zeros
     /// of `cos(ωx − φ)`) the sum is geometric, `R Re(e^{−iφ}(μᵃ − μᵇ)/(1 −
-    /// μ))`; once `R ρᵃ` is below 1e-13 of the sum (or after 4096 runs) the
-    /// rest is at most `R ρᵃ/(1 − ρ)`. Runs after the first are `⌊π/ω⌋` or
-    /// one more samples long, so `μᵇ` is `μᵃ` times one of two powers
-    /// computed once (the product's rounding, a few ε a run, is far inside
-    /// [`Ring::err`], which grows by `256·ε·π` a run).
+    /// μ))`; once the rest is small against the sum (or after [`RUNS`]
+    /// runs) it is bounded: run by run, by the amplitude, or, for a ring
+    /// that turns slowly, by the integral of the continuous ring through
+    /// the samples ([`Ring::euler_maclaurin`]). Runs after the first are
+    /// `⌊π/ω⌋` or one more samples long, so `μᵇ` is `μᵃ` times one of two
+    /// powers computed once (the product's rounding, a few ε a run, is far
+    /// inside [`Ring::err`], which grows by `256·ε·π` a run).
     fn sum_from(&self, (r, phi): (f64, f64), t: f64, delta: C) -> f64 {
         let (sin_phi, cos_phi) = cx::sin_cos(phi);
         let power = |k: f64| {
@@ -1069,9 +1109,10 @@ impl Ring {
         // 1/(1 − μ) = 1/(−δ)
         let (dr, di) = (-delta.re, -delta.im);
         let d2 = dr * dr + di * di;
+        let inv_d2 = 1.0 / d2;
         let run = |pa: (f64, f64), pb: (f64, f64)| {
             let (nr, ni) = (pa.0 - pb.0, pa.1 - pb.1);
-            let (qr, qi) = ((nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2);
+            let (qr, qi) = ((nr * dr + ni * di) * inv_d2, (ni * dr - nr * di) * inv_d2);
             (r * (cos_phi * qr + sin_phi * qi)).abs()
         };
         let half = core::f64::consts::PI / self.omega;
@@ -1096,13 +1137,13 @@ impl Ring {
         // truth by a few thousandths of itself), or a billionth (by the
         // amplitude: up to `π/2` above)
         let stop = if per_run < amplitude { 1e-6 } else { 1e-9 };
-        for _ in 0..4096 {
+        for _ in 0..RUNS {
             // (at once for a part that is zero; after the first run `a` is
             // a run's start)
             if rest(pa) <= stop * sum {
                 break;
             }
-            let b = cx::ceil(z).max(a);
+            let b = ceil_fast(z).max(a);
             let long = b - a - short;
             let pb = if long == 0.0 || long == 1.0 {
                 let (x, y) = steps[usize::from(long == 1.0)];
@@ -1114,7 +1155,33 @@ impl Ring {
             (a, pa) = (b, pb);
             z += half;
         }
-        sum + rest(pa)
+        let mut rest = rest(pa);
+        if rest > stop * sum && self.omega <= SLOW_TURN {
+            let at_a = (r * (cos_phi * pa.0 + sin_phi * pa.1)).abs();
+            rest = rest.min(self.euler_maclaurin((r, phi), a, at_a));
+        }
+        sum + rest
+    }
+
+    /// Sampled, a ring that turns slowly: `Σ_{k≥a} |g(k)|` for `g(x) = R
+    /// e^{σx} cos(ωx − φ)` (`a` a sample), by Euler–Maclaurin: at most
+    /// `∫_a^∞ |g| + |g(a)|/2 + |g'(a)|/12 + ∫_a^∞ |(|g|)''|/12`, the last
+    /// counting `|g''| ≤ R|λ|²e^{σx}` and the kinks at the zeros, `2|g'(z)| =
+    /// 2Rω e^{σz}`, a geometric sum (`at_a` is `|g(a)|`, with its
+    /// rounding). Within about `ω²/6` of the truth (1.5e-4 at `ω = 0.03`);
+    /// the integral is the continuous closed form.
+    fn euler_maclaurin(&self, (r, phi): (f64, f64), a: f64, at_a: f64) -> f64 {
+        let continuous = Ring {
+            delta: None,
+            ..*self
+        };
+        let (s, w) = (self.sigma, self.omega);
+        let lam = cx::hypot(s, w);
+        let z = self.next(phi, 0.5 * core::f64::consts::PI, a);
+        let g = -cx::exp_m1(s * core::f64::consts::PI / w);
+        let ends = 0.5 * at_a + r * exp(s * a) * (lam / 12.0 + lam * lam / (12.0 * -s));
+        let kinks = r * w * exp(s * z) / (6.0 * g);
+        continuous.l1_from((r, phi), a) + ends + kinks + continuous.err((r, phi), a) / -s
     }
 
     /// The closed forms' own rounding, relative to `R e^{σt}` (the phase
@@ -1168,8 +1235,9 @@ impl Ring {
                 exp(self.sigma * half * (k0 + 1.0)),
             ];
             let q = exp(self.sigma * half);
+            let (stop, eps) = (1e-13 * g, 256.0 * f64::EPSILON);
             for _ in 0..RING_WINDOWS {
-                if envelope / g <= 1e-13 * sum {
+                if envelope <= stop * sum {
                     break;
                 }
                 z = z * step;
@@ -1198,15 +1266,16 @@ impl Ring {
                     } else {
                         at_end
                     };
-                    near(cx::floor(e)).max(near(cx::ceil(e))).max(next)
+                    let below = floor_fast(e);
+                    near(below).max(near(below + 1.0)).max(next)
                 };
                 sum += at_x.max(inner);
-                err += 256.0 * f64::EPSILON * (2.0 + self.omega * x) * envelope;
+                err += eps * (2.0 + self.omega * x) * envelope;
                 (x, at_x) = (end, at_end);
                 envelope *= decay;
                 // the first extremum from the next window's start on
                 if e < x {
-                    let k = cx::ceil((x - e) / half);
+                    let k = floor_fast((x - e) / half) + 1.0;
                     amp_e *= if k == k0 {
                         steps[0]
                     } else if k == k0 + 1.0 {
@@ -1235,6 +1304,24 @@ impl Ring {
         sum + self.windows_rest(wave, x, tau) + err
     }
 
+    /// The peak from `t` on of this ring's part `wave` and the faster
+    /// ring `other`'s part `wave_o` together: each `Re[K e^{λx}]` with `K =
+    /// R e^{−iφ}` (sampled, `λ` in logarithms), so their sum from `t` on is
+    /// `Re[e^{λs}(A₁ + A₂E(s))]`, `A₁ = K_t + K_{o,t}`, `A₂ = K_{o,t} δ`, `δ =
+    /// λ_o − λ`, whose amplitude [`beat::amplitude_peak`] bounds, with the
+    /// closed forms' rounding (the envelopes of the coefficients' are the
+    /// caller's).
+    fn joint_peak(&self, other: &Ring, (wave, wave_o): ((f64, f64), (f64, f64)), t: f64) -> f64 {
+        let at = |ring: &Ring, (r, phi): (f64, f64)| {
+            let (sin, cos) = cx::sin_cos(ring.omega * t - phi);
+            C::new(cos, sin).scale(r * exp(ring.sigma * t))
+        };
+        let (k, ko) = (at(self, wave), at(other, wave_o));
+        let delta = C::new(other.sigma - self.sigma, other.omega - self.omega);
+        let peak = beat::amplitude_peak(k + ko, ko * delta, delta, -self.sigma);
+        peak + self.err(wave, t) + other.err(wave_o, t)
+    }
+
     /// What [`Ring::windows`] leaves past the windows from `x` on: at most
     /// `R e^{σx}` per window, a geometric sum.
     fn windows_rest(&self, wave: (f64, f64), x: f64, tau: f64) -> f64 {
@@ -1242,13 +1329,37 @@ impl Ring {
     }
 }
 
+/// Most runs of one sign a sampled ring's tail sum takes one by one
+/// ([`Ring::sum_from`]) before it bounds the rest.
+const RUNS: u32 = 64;
+
 /// A sampled ring turning at most this much a sample (rad) has its dwell
 /// windows summed with the samples next to each extremum bounded by
 /// [`ring_near`] (a few products) rather than evaluated (an exponential
 /// and a cosine each, for every window); the next extremum's value, which
 /// bounds the window's later samples, is then below those samples unless
 /// the ring loses less than `ω²/8 = 0.5 %` a half period.
-const SLOW_TURN: f64 = 0.2;
+pub(super) const SLOW_TURN: f64 = 0.2;
+
+/// `⌊x⌋` for `x ≥ 0` by a conversion where it is exact (below 2⁵²), without
+/// the library call of the windows' inner loops.
+fn floor_fast(x: f64) -> f64 {
+    if (0.0..4.5e15).contains(&x) {
+        (x as u64) as f64
+    } else {
+        cx::floor(x)
+    }
+}
+
+/// `⌈x⌉` for `x ≥ 0`, as [`floor_fast`].
+fn ceil_fast(x: f64) -> f64 {
+    let f = floor_fast(x);
+    if f < x {
+        f + 1.0
+    } else {
+        f
+    }
+}
 
 /// An upper bound on `e^{y}|cos(ψ + x)|` for the small `y = σd`, `x = ωd` at
 /// a distance `d` (|d| < 1) from an extremum, where `ωe − φ = ψ` (mod π,
@@ -1370,18 +1481,17 @@ impl Slow {
 
     /// Bounds on the part's peak and integral (sampled: sum) from `t` on
     /// for the other block, whose part the walk has followed until its
-    /// envelopes are small, at the cost of a few exponentials: a ring's
-    /// by its amplitude `R e^{σt}` (the integral only with `with_l1`, and
-    /// at the samples by the amplitude's sum, at most `π/2` above, rather
-    /// than run by run), two real modes' in closed form.
+    /// envelopes are small: a ring's peak by its amplitude `R e^{σt}`, its
+    /// integral (only with `with_l1`) in closed form; two real modes' in
+    /// closed form.
     fn bounds_from(&self, w: Wave, t: f64, with_l1: bool) -> (f64, f64) {
         match self {
             Slow::Ring(r) => {
                 let amplitude = w.0 * exp(r.sigma * t);
-                let l1 = match (with_l1, r.delta) {
-                    (false, _) => f64::INFINITY,
-                    (true, None) => r.l1_from(w, t),
-                    (true, Some(_)) => amplitude * r.decay_sum(),
+                let l1 = if with_l1 {
+                    r.l1_from(w, t)
+                } else {
+                    f64::INFINITY
                 };
                 (amplitude, l1)
             }
@@ -1731,7 +1841,7 @@ fn tail_sampled(kc: f64, n: u32, rho: f64, a: f64, k: f64) -> (f64, f64) {
 }
 
 /// The decoupling `X` (`A X − X D = −C`) when every pole of one block is at
-/// least 1 % of the largest pole magnitude away from every pole of the
+/// least 1 % of the larger magnitude of the two away from every pole of the
 /// other (sampled: of the nodes `μ − 1`) and the solve is well conditioned
 /// (`cond ≤ 10⁶`), with `|X|` inflated by its possible error for the
 /// rounding bounds; `None` otherwise, and then the coupling functions carry
@@ -1744,12 +1854,32 @@ fn decoupling(ba: &Block, bd: &Block, a: &M2, c: &M2, d: &M2) -> Option<(M2, M2)
         .chain(&bd.nodes)
         .map(|z| z.abs())
         .fold(0.0, f64::max);
-    let dist = ba
+    // each pair's distance against the larger of its two poles: a pole
+    // far from the others (a sampled mode near −1, say) does not make the
+    // rest count as close
+    let near = ba
         .nodes
         .iter()
-        .flat_map(|x| bd.nodes.iter().map(move |y| (*x - *y).abs()))
-        .fold(f64::INFINITY, f64::min);
-    if dist.is_nan() || dist < 1e-2 * size || dist <= 0.0 {
+        .flat_map(|x| {
+            bd.nodes.iter().map(move |y| {
+                let d = (*x - *y).abs();
+                // (coinciding poles, zero ones among them, are near; a
+                // NaN is refused below)
+                if d > 0.0 || d.is_nan() {
+                    d / x.abs().max(y.abs())
+                } else {
+                    0.0
+                }
+            })
+        })
+        .fold(f64::INFINITY, |m, v| {
+            if v.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.min(v)
+            }
+        });
+    if near.is_nan() || near < 1e-2 || size == 0.0 {
         return None;
     }
     let (x, cond) = sylvester(a, d, &(-c))?;
@@ -1850,18 +1980,16 @@ impl Norms {
 /// that the response has decayed.
 const MAX_WINDOWS: u32 = 48;
 
-/// Most evaluations of the eight functions per walk (grid points, window
-/// boundaries, root-finding steps; five samples of a sample-by-sample run
-/// count as one): past them the envelope bounds the rest. That keeps every
-/// call's time bounded whatever the loop, at the price of a looser, still
-/// sound, bound for the rare loop that needs more: one ringing for
-/// hundreds of periods, or with time constants spread over dozens of
-/// decades. Measured against 4096 (`cert_cost`): the 9600 certificates of
-/// `dump 300 8` and `dump 300 9` unchanged; the slowest loops 42 % fewer
-/// instructions, their bounds up to 1.2 % higher (the ringing sampled
-/// observer of `hostile_s`; 0.07 % for coupled rings at `ζ = 0.02`);
-/// 1024 would leave them up to 49 % higher.
-const MAX_POINTS: u32 = 2048;
+/// What a walk may spend, in units of about 750 instructions (a grid point
+/// of a decoupled continuous loop costs two: [`Loop::max_points`]): past it
+/// the rest is bounded from where the walk stands (closed forms where the
+/// blocks have them, [`Beat`] where they beat, the envelopes otherwise).
+/// That keeps every call's time bounded whatever the loop, at the price of
+/// a looser, still sound, bound for the loop that needs more: one ringing
+/// for hundreds of periods, or with time constants spread over dozens of
+/// decades. Set so that the slowest calls found stay near 0.9M
+/// instructions, 80 µs here.
+const BUDGET: u32 = 800;
 
 /// Streaming state of one signal along the grid.
 struct Track {
@@ -2058,7 +2186,8 @@ impl Track {
             let jets = rows.map(|m| m.at(b_end));
             let err = rows.map(|m| lp.rounding(m).0);
             let windows = dwell.filter(|_| windowed && windows_open);
-            let (sup, l1, w) = beat.rest(jets, err, windows.map(|tau| (x0, tau)));
+            let at = (!s.peak_only, windows.map(|tau| (x0, tau)));
+            let (sup, l1, w) = beat.rest(jets, err, at);
             (rf.sup, rf.l1, beat_windows) = (rf.sup.min(sup), rf.l1.min(l1), w);
         }
         // the derivative's integral from here on bounds the variation, used
@@ -2441,7 +2570,7 @@ pub(crate) fn norms<const K: usize>(
     let mut splits = 0;
     while t < t_end {
         points += 1;
-        if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
+        if points + tracks.iter().map(|t| t.work).sum::<u32>() > lp.max_points() {
             t_end = t;
             break;
         }
@@ -2922,7 +3051,7 @@ fn root(lp: &Loop, q: &Search, (a, b): (Jet, Jet), work: &mut u32) -> (f64, [f64
         let slack = f.abs() * (hi - lo);
         // done, or the bracket is down to a few ulps (or the budget of
         // evaluations is spent: the slack is still a valid bound)
-        if slack <= q.tol || hi - lo <= 4.0 * f64::EPSILON * hi || *work > MAX_POINTS {
+        if slack <= q.tol || hi - lo <= 4.0 * f64::EPSILON * hi || *work > lp.max_points() {
             return (x, bx, slack);
         }
         let d = dm.at(&bx);

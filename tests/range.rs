@@ -157,9 +157,11 @@ fn the_nominal_range_is_the_sampled_test() {
             .range_compatibility(t, &q, n, &InertiaRange::nominal(cfg.inertia))
             .unwrap();
         let gains = cfg.noise_gains(t).unwrap();
+        // (a difference of two bounds, each from its own walk: within 1e-9
+        // of the bounds, as below, not of the difference)
         let added = noisy.worst_input.unwrap() - new.worst_input.unwrap();
         assert!(
-            close(added, gains.input * n),
+            (added - gains.input * n).abs() <= 1e-9 * noisy.worst_input.unwrap(),
             "{added} vs {}",
             gains.input * n
         );

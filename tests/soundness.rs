@@ -226,8 +226,10 @@ fn near_double_poles_f64() {
 /// both, `ω_o = ω_c(1 + δ)`): the loop is not decoupled, and the pairs
 /// `{λ_c, λ_o}` of its divided differences are nearly confluent complex
 /// nodes (the two-node series `e^{bt}·t·φ₁((a − b)t)`), against propagation:
-/// within 1.1e-6 above it (the reference's sampled peaks lie up to 1e-5
-/// below the truth).
+/// within 1e-4 above it (measured 4.1e-5 at `δ = 1e-2`, where the walk
+/// spends its budget following some 25 periods and the rest is bounded from
+/// the jets at its end: 1.1e-6 with a budget without end; the reference's
+/// sampled peaks lie up to 1e-5 below the truth).
 #[test]
 fn near_coincident_rings() {
     for delta in [0.0, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 0.1] {
@@ -239,16 +241,18 @@ fn near_coincident_rings() {
             &format!("δ = {delta:e}"),
             bounds64(&lp),
             references(b, kp, ki, l, eta),
-            1e-5,
+            1e-4,
         );
     }
 }
 
 /// Controller and observer ringing together for hundreds of periods
 /// (`ζ ≈ 0.02` and `0.014`, `ω ≈ 1.74` both; found by a helper's probe of
-/// coupled loops): the walk spends its whole budget and the envelopes bound
-/// the rest. Against propagation: never below, within 5e-3 above (measured
-/// 1.7e-3 for the integrals).
+/// coupled loops): the walk spends its whole budget, and the rest is
+/// bounded from the signals' jets at its end (the two modes' beat in closed
+/// form: `src/modal/beat.rs`). Against propagation: never below, within
+/// 2e-2 above (measured 7.6e-3 for the integrals, 4.3e-4 for the peaks;
+/// 1.7e-3 with ten times the budget).
 #[test]
 fn coupled_rings_past_the_budget() {
     let (b, kp, ki, l, eta) = (
@@ -263,8 +267,34 @@ fn coupled_rings_past_the_budget() {
         "coupled rings",
         bounds64(&lp),
         references(b, kp, ki, l, eta),
-        5e-3,
+        2e-2,
     );
+}
+
+/// Lightly damped rings that beat (`ζ = 0.02` both, `ω_o = ω_c(1 + δ)`),
+/// continuous and at the samples (`T = 0.01`, forward-Euler observer): each
+/// walk spends its budget, and the rest comes from the signals' jets at its
+/// end (`src/modal/beat.rs`: the joint form, or the two modes apart where
+/// they are far enough apart). Against propagation and partial sums: never
+/// below, within 50 % above: measured, the peaks within 8e-4 (2.6 times
+/// the truth before the two rings' peak was taken together, beats and
+/// all), the integrals within 4e-2 for `δ ≤ 1e-3` continuous, and up to
+/// 35 % (continuous, `δ = 9e-3`, where the rings beat over about their
+/// decay time) and 43 % (sampled): what the budget's cut leaves to the
+/// triangle inequality (with 2048 evaluations, 1.7e-3).
+#[test]
+fn beating_rings_past_the_budget() {
+    for delta in [0.0, 1e-6, 1e-4, 1e-3, 9e-3] {
+        let (b, wc, z) = (1.0, 1.0, 0.02);
+        let wo = wc * (1.0 + delta);
+        let [kp, ki, l, eta] = [2.0 * z * wc * b, wc * wc * b, 2.0 * z * wo, wo * wo * b];
+        let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
+        let name = format!("δ = {delta:e}");
+        check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 0.5);
+        let (sampled, (kp, ki)) = forward_euler([b, wc, wo, z, z]);
+        let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
+        check_sampled_within(&name, &sampled, (kp, ki), horizon, 0.5);
+    }
 }
 
 #[test]
@@ -1048,9 +1078,11 @@ fn sampled_windows_against_propagation() {
 /// negative axis (`μ ≈ −0.9 ± 0.19i`), and one not decoupled whose
 /// controller alternates (`μ ≈ −0.99`) for thousands of samples. Against
 /// partial sums (integrals and peaks) and propagated window maxima: within
-/// 1e-8 below (the references' own rounding) and 1e-6 above while windows
-/// are summed one by one (`N = 100` and `314`: the walk ends within 48
-/// windows; measured at most 1.7e-7 above, on the loop not decoupled).
+/// 1e-8 below (the references' own rounding) and 1e-5 above (integrals and
+/// peaks) or 1e-4 (windows, `N = 100` and `314`). Measured: at most 2e-6
+/// and 2.5e-5 above, both on the loop whose controller alternates, which
+/// spends the walk's budget sample by sample and leaves the alternating
+/// part to its envelopes (with a budget without end, 1.7e-7).
 #[test]
 fn fast_rings_sample_by_sample() {
     for [b, wc, wo, zc, zo] in [
@@ -1065,14 +1097,14 @@ fn fast_rings_sample_by_sample() {
         let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let name = format!("{b} {wc} {wo} {zc} {zo}");
         let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
-        check_sampled_within(&name, &sampled, (kp, ki), horizon, 1e-6);
+        check_sampled_within(&name, &sampled, (kp, ki), horizon, 1e-5);
         for n in [100, 314] {
             for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
                 .into_iter()
                 .enumerate()
             {
                 assert!(
-                    (1.0 - 1e-8..=1.0 + 1e-6).contains(&ratio),
+                    (1.0 - 1e-8..=1.0 + 1e-4).contains(&ratio),
                     "{name} N = {n}, row {k}: windows {ratio} of the reference"
                 );
             }

@@ -12,7 +12,7 @@
 
 use super::{
     checkpoint, fast_ringing, hermite, hidden_turn, look_after, values, Block, Knot, Loop, Norms,
-    Signal, Track, MAX_POINTS, MAX_SPLITS, MAX_WINDOWS,
+    Signal, Track, MAX_SPLITS, MAX_WINDOWS,
 };
 
 /// Largest horizon (in samples) that f64 indexes exactly.
@@ -68,7 +68,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut splits = 0;
     while k < k_end {
         points += 1;
-        if points + tracks.iter().map(|t| t.work).sum::<u32>() > MAX_POINTS {
+        if points + tracks.iter().map(|t| t.work).sum::<u32>() > lp.max_points() {
             k_end = k;
             break;
         }
@@ -99,16 +99,19 @@ pub(crate) fn sequence_norms<const K: usize>(
         let b1;
         if let Some(life) = dense_until {
             // to the next look (or the end, or the last window), within
-            // what is left of the budget (a sample costs about a fifth of
-            // an evaluation, anchors included)
-            let left =
-                MAX_POINTS.saturating_sub(points + tracks.iter().map(|t| t.work).sum::<u32>());
+            // what is left of the budget (`samples_per_point` samples to an
+            // evaluation, anchors included)
+            let spent = points + tracks.iter().map(|t| t.work).sum::<u32>();
+            let left = lp.max_points().saturating_sub(spent);
             let look_at = if look < k_end as f64 {
                 super::cx::ceil(look) as u64
             } else {
                 k_end
             };
-            let k1 = life.min(look_at).min(k + u64::from(left) * 5).max(k + 1);
+            let k1 = life
+                .min(look_at)
+                .min(k + u64::from(left) * lp.samples_per_point())
+                .max(k + 1);
             // peak-only signals whose envelope from here on is below their
             // peak are done (as at a look, `retire`): a run would follow
             // each at every sample
@@ -715,7 +718,5 @@ fn dense<const K: usize, const N: usize>(
             }
         }
     }
-    // (measured: a sample costs about a fifth of an evaluation, anchors
-    // included, on `cert_cost -- case` of the slowest ringing loops)
-    ((k1 - k0) / 5) as u32
+    ((k1 - k0) / lp.samples_per_point()) as u32
 }
