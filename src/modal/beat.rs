@@ -464,7 +464,7 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     for _ in 0..4096 {
         let upper = decay * (m + a * s);
         if s >= falls_from && upper * upper <= best {
-            return best.sqrt() * (1.0 + 1e-9);
+            return cx::sqrt(best) * (1.0 + 1e-9);
         }
         let g = (a1 + a2 * e).abs() + a * step;
         let curve =
@@ -484,5 +484,5 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     } else {
         exp(-sigma * falls_from) * (m + a * falls_from)
     };
-    best.sqrt().max(upper) * (1.0 + 1e-9)
+    cx::sqrt(best).max(upper) * (1.0 + 1e-9)
 }
