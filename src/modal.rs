@@ -1364,20 +1364,26 @@ fn ceil_fast(x: f64) -> f64 {
 /// An upper bound on `e^{y}|cos(ψ + x)|` for the small `y = σd`, `x = ωd` at
 /// a distance `d` (|d| < 1) from an extremum, where `ωe − φ = ψ` (mod π,
 /// `ψ = atan2(σ, ω)` in `(−π/2, 0]`): `cos(ψ + x) = cos ψ cos x − sin ψ
-/// sin x` with `cos x ≤ 1 − x²/2 + x⁴/24`, `sin x ≤ x` (`x ≥ 0`) or `≤ x −
-/// x³/6` (`x < 0`), and `e^y ≤ 1 + y + y²/2` (`y ≤ 0`) or `≤ 1 + y + y²`
-/// (`0 ≤ y ≤ 1/2`); at most 1 where those do not hold.
+/// sin x` with `cos x ≤ 1 − x²/2 + x⁴/24`, `sin x ≤ x − x³/6 + x⁵/120`
+/// (`x ≥ 0`) or `≤ x − x³/6` (`x < 0`), and `e^y ≤ 1 + y + y²/2` (`y ≤ 0`) or `≤ 1 + y + y²/2 +
+/// 0.28y³` (`0 ≤ y ≤ 1/2`); the cosine's factor at most 1 where `ψ + x`
+/// leaves `(−π/2, π/2)`.
 fn ring_near(y: f64, x: f64, (psi, s_psi, c_psi): (f64, f64, f64)) -> f64 {
     let ey = if y <= 0.0 {
         1.0 + y + 0.5 * y * y
     } else if y <= 0.5 {
-        1.0 + y + y * y
+        // the remainder y³e^ξ/6 with ξ ≤ 1/2
+        1.0 + y * (1.0 + y * (0.5 + 0.28 * y))
     } else {
         return exp(y);
     };
     let x2 = x * x;
     let cos_x = 1.0 - 0.5 * x2 + x2 * x2 / 24.0;
-    let sin_x = if x >= 0.0 { x } else { x - x * x2 / 6.0 };
+    let sin_x = if x >= 0.0 {
+        x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0))
+    } else {
+        x - x * x2 / 6.0
+    };
     // (−sin ψ ≥ 0; the sum is cos(ψ + x), positive while ψ + x > −π/2)
     let c = c_psi * cos_x - s_psi * sin_x;
     let positive = psi + x > -0.5 * core::f64::consts::PI && psi + x < 0.5 * core::f64::consts::PI;
@@ -3250,5 +3256,128 @@ mod tests {
         // far from the root, or outside the bracket: none
         assert_eq!(certified(&q, (2.0, 10.0, 13.0, 12.0), (-10.0, 10.0)), None);
         assert_eq!(certified(&q, (0.1, 0.101, 1.03, 0.6), (0.05, 0.1)), None);
+    }
+
+    /// A sampled ring `R e^{σk} cos(ωk − φ)` (`ρ = e^σ` a sample).
+    fn sampled_ring(sigma: f64, omega: f64) -> Ring {
+        let mu = C::new(exp(sigma) * omega.cos(), exp(sigma) * omega.sin());
+        Ring {
+            at: 0,
+            other: 2,
+            sigma,
+            omega,
+            psi: cx::atan2(sigma, omega),
+            im: mu.im,
+            delta: Some(mu - C::new(1.0, 0.0)),
+        }
+    }
+
+    /// Brute force `Σ_{k≥a} |R e^{σk} cos(ωk − φ)|`, to where the terms are
+    /// below 1e-18 of the first.
+    fn ring_sum(sigma: f64, omega: f64, (r, phi): (f64, f64), a: f64) -> f64 {
+        let mut k = a;
+        let mut sum = 0.0;
+        while exp(sigma * (k - a)) > 1e-18 {
+            sum += (r * exp(sigma * k) * (omega * k - phi).cos()).abs();
+            k += 1.0;
+        }
+        sum
+    }
+
+    #[test]
+    fn euler_maclaurin_bounds_slow_rings_from_above() {
+        // slow rings, ζ from 0.002 to 0.3, turning 0.003 to 0.2 a sample;
+        // the bound within ω²/3 of the sum (measured up to ω²/10)
+        for (zeta, omega) in [
+            (0.002, 0.003),
+            (0.02, 0.01),
+            (0.05, 0.03),
+            (0.3, 0.2),
+            (0.01, 0.2),
+        ] {
+            let sigma = -zeta * omega;
+            let ring = sampled_ring(sigma, omega);
+            for (phi, a) in [(0.0, 0.0), (1.3, 17.0), (-2.0, 401.0)] {
+                let wave = (2.5, phi);
+                let at_a = (wave.0 * exp(sigma * a) * (omega * a - phi).cos()).abs();
+                let bound = ring.euler_maclaurin(wave, a, at_a);
+                let sum = ring_sum(sigma, omega, wave, a);
+                assert!(bound >= sum, "{zeta} {omega} {phi} {a}: {bound} < {sum}");
+                assert!(
+                    bound <= sum * (1.0 + omega * omega / 3.0),
+                    "{zeta} {omega} {phi} {a}: {bound} against {sum}"
+                );
+                // and the tail sums through it agree: never below
+                let tail = ring.l1_from(wave, a);
+                assert!(tail >= sum * (1.0 - 1e-12), "{tail} < {sum}");
+            }
+        }
+    }
+
+    #[test]
+    fn ring_near_bounds_the_samples_next_to_an_extremum() {
+        for (sigma, omega) in [(-1e-4, 0.01), (-0.002, 0.2), (-0.05, 0.2), (0.0, 0.1)] {
+            let psi = cx::atan2(sigma, omega);
+            let (s_psi, c_psi) = cx::sin_cos(psi);
+            for i in 0..=40 {
+                let d = -1.0 + f64::from(i) / 20.0;
+                let exact = exp(sigma * d) * (psi + omega * d).cos().abs();
+                let bound = ring_near(sigma * d, omega * d, (psi, s_psi, c_psi));
+                assert!(bound >= exact, "{sigma} {omega} {d}: {bound} < {exact}");
+                // (what the Taylor bounds drop: sixth powers, and `y³`)
+                assert!(
+                    bound <= exact + 1e-4,
+                    "{sigma} {omega} {d}: {bound} against {exact}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn amplitude_peak_holds_the_amplitude() {
+        // e^{−σs}|A₁ + A₂E(s)| sampled finely, against the bound
+        let cases = [
+            (C::new(1.0, 0.0), C::new(0.02, 0.0), C::new(0.0, 0.0), 0.02),
+            (
+                C::new(0.3, -1.0),
+                C::new(-0.01, 0.03),
+                C::new(-0.005, 0.009),
+                0.02,
+            ),
+            (C::new(0.0, 0.0), C::new(1.0, 1.0), C::new(-0.01, 0.0), 0.03),
+            (C::new(2.0, 0.0), C::new(-0.1, 0.0), C::new(-0.5, 1.5), 0.5),
+            (C::new(2.0, 0.0), C::new(-0.1, 0.0), C::new(-1.0, 3.0), 0.5),
+        ];
+        for (a1, a2, delta, sigma) in cases {
+            let bound = beat::amplitude_peak(a1, a2, delta, sigma);
+            let mut best = 0.0_f64;
+            for i in 0..200_000 {
+                let s = f64::from(i) * 0.01;
+                let e = if delta.abs() == 0.0 {
+                    C::new(s, 0.0)
+                } else {
+                    (delta.exp_t(s) - C::new(1.0, 0.0)) / delta
+                };
+                best = best.max(exp(-sigma * s) * (a1 + a2 * e).abs());
+            }
+            assert!(bound >= best, "{a1:?} {a2:?} {delta:?}: {bound} < {best}");
+            if delta.abs() > 4.0 * sigma {
+                // fast beats are left to the rings' peaks
+                assert!(bound.is_infinite());
+                continue;
+            }
+            assert!(
+                bound <= best * (1.0 + 1e-3),
+                "{a1:?} {a2:?} {delta:?}: {bound} against {best}"
+            );
+        }
+    }
+
+    #[test]
+    fn fast_floors_are_floors() {
+        for x in [0.0, 0.3, 1.0, 2.5, 1e15, 4.4e15, 4.6e15, 1e300] {
+            assert_eq!(floor_fast(x), cx::floor(x), "{x}");
+            assert_eq!(ceil_fast(x), cx::ceil(x), "{x}");
+        }
     }
 }

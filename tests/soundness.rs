@@ -1230,12 +1230,13 @@ proptest! {
     /// (but for 1e-8 of rounding), within 20 % above (3.3 % measured by a
     /// probe); and their integrals
     /// and peaks against partial sums as in [`check_sampled`]. A loop that
-    /// rings for more than 100 periods before its ringing falls to 1e-9
+    /// rings for more than 10 periods before its ringing falls to 1e-9
     /// (the forward-Euler observer can leave a discrete damping of 0.01)
-    /// may need more than the walk's 4096 evaluations: past them its bounds
-    /// come from the envelopes, valid but looser, and only a factor of two
-    /// is asserted there (one ringing for 1100 periods came out within
-    /// 1e-4; with a budget of 768 evaluations it was 17 times the truth).
+    /// may spend the walk's budget: past it its bounds come from closed
+    /// forms and the envelopes, valid but looser, and 5e-3 is asserted up
+    /// to 100 periods (measured 6e-4: an observer at `ζ = 0.1` ringing 33
+    /// periods over a slow overdamped controller), a factor of two beyond
+    /// (measured 2.6e-2).
     #[test]
     fn random_sampled_loops_are_bounded_from_above(
         lb in -2.0..2.0_f64,
@@ -1259,7 +1260,13 @@ proptest! {
             .filter(|z| z.im != 0.0 || z.re < 0.0)
             .map(|z| 20.7 / -z.norm().ln() * z.im.atan2(z.re).abs() / std::f64::consts::TAU)
             .fold(0.0, f64::max);
-        let (above, windows_above) = if periods > 100.0 { (1.0, 1.0) } else { (1e-4, 0.2) };
+        let (above, windows_above) = if periods > 100.0 {
+            (1.0, 1.0)
+        } else if periods > 10.0 {
+            (5e-3, 0.2)
+        } else {
+            (1e-4, 0.2)
+        };
         check_sampled_within(&name, &sampled, (kp, ki), horizon, above);
         let n = 10f64.powf(ln) as usize + 1;
         for ratio in sampled_window_ratios(&sampled, (kp, ki), n, horizon) {

@@ -431,14 +431,20 @@ fn ramp_l1(ring: &Ring, (r, phi): (f64, f64)) -> f64 {
     first + halves + 256.0 * f64::EPSILON * size
 }
 
+/// Beats slower than this many decay rates have their peak from
+/// [`amplitude_peak`] (its grid then takes some 33(1 + BEATS) steps a decay
+/// time); faster ones are left to the two rings' peaks, which their
+/// drifting phases meet anyway.
+const BEATS: f64 = 4.0;
+
 /// `sup_{s≥0} e^{−σs}|A₁ + A₂E(s)|`, `E(s) = (e^{δs} − 1)/δ` (`Re δ ≤ 0`),
-/// which bounds the signal's magnitude (beats and all): on a grid of steps
-/// `Δ = 0.02/(σ + |δ|)`, `E` and `e^{δs}` carried by `E(s + Δ) = E(s) +
-/// e^{δs}E(Δ)`, each step's top at most the larger end of `F² = e^{−2σs}|G|²`
-/// plus `Δ²/8` times a bound on `(F²)''` there (`G' = A₂e^{δs}`, `G'' =
-/// δG'`); until `e^{−σs}(|A₁| + |A₂|s)`, which lies above `F` and falls
-/// past `1/σ − |A₁|/|A₂|`, is below the largest top (or after 4096 steps,
-/// then at most that bound).
+/// which bounds the signal's magnitude (beats and all), for `|δ| ≤ BEATS·σ`
+/// (else infinite): on a grid of steps `Δ = 0.03/(σ + |δ|)`, `E` and
+/// `e^{δs}` carried by `E(s + Δ) = E(s) + e^{δs}E(Δ)`, each step's top at
+/// most the larger end of `F² = e^{−2σs}|G|²` plus `Δ²/8` times a bound on
+/// `(F²)''` there (`G' = A₂e^{δs}`, `G'' = δG'`); until `e^{−σs}(|A₁| +
+/// |A₂|s)`, which lies above `F` and falls past `1/σ − |A₁|/|A₂|`, is below
+/// the largest top (or after 1024 steps, then at most that bound).
 pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let (m, a) = (a1.abs(), a2.abs());
     let d = delta.abs();
@@ -448,7 +454,13 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     if a == 0.0 {
         return m;
     }
-    let step = 0.02 / (sigma + d);
+    // (for slow beats only: past a few decay rates the rings' phases drift
+    // apart so fast that the sum of their peaks is met anyway, and the grid
+    // would be long)
+    if d > BEATS * sigma {
+        return f64::INFINITY;
+    }
+    let step = 0.03 / (sigma + d);
     // E(Δ) = Δ φ₁(δΔ), e^{δΔ} = 1 + δE(Δ)
     let z = delta.scale(step);
     let phi1 = C::new(1.0, 0.0)
@@ -461,7 +473,7 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let g0 = a1;
     let mut f2 = (g0.re * g0.re + g0.im * g0.im) * decay * decay;
     let mut best = f2;
-    for _ in 0..4096 {
+    for _ in 0..1024 {
         let upper = decay * (m + a * s);
         if s >= falls_from && upper * upper <= best {
             return cx::sqrt(best) * (1.0 + 1e-9);
