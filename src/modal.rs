@@ -752,6 +752,7 @@ impl Loop {
         let o = slow.other();
         let ka = |o: usize| m.rounding_part(o, tails);
         let (mut fast_sup, mut fast_l1) = m.part(o, tails);
+        let worth_sup = worth.0;
         let worth = fast_sup > worth.0 || (with_l1 && fast_l1 > worth.1);
         // two rings' peak together, beats and all ([`beat::amplitude_peak`])
         let mut joint = f64::INFINITY;
@@ -766,7 +767,9 @@ impl Loop {
             if l1.is_finite() {
                 fast_l1 = fast_l1.min(l1);
             }
-            if let (Slow::Ring(rs), Slow::Ring(ro)) = (slow, other) {
+            // (where the peak may matter: `worth.0` is half the walk's)
+            let parts = slow.sup_from(slow.wave(m), t) + fast_sup;
+            if let (Slow::Ring(rs), Slow::Ring(ro), true) = (slow, other, parts > 2.0 * worth_sup) {
                 joint = rs.joint_peak(&ro, (slow.wave(m), w), t) + e + ka_sup;
             }
         }
@@ -899,7 +902,7 @@ impl Loop {
             (_, _, true) | (Time::Continuous, true, _) => 2,
             (Time::Sampled, true, false) => 3,
             (Time::Continuous, false, false) => 4,
-            (Time::Sampled, false, false) => 7,
+            (Time::Sampled, false, false) => 8,
         }
     }
 
@@ -2192,7 +2195,7 @@ impl Track {
             let jets = rows.map(|m| m.at(b_end));
             let err = rows.map(|m| lp.rounding(m).0);
             let windows = dwell.filter(|_| windowed && windows_open);
-            let at = (!s.peak_only, windows.map(|tau| (x0, tau)));
+            let at = (!s.peak_only, windows.map(|tau| (x0, tau)), self.sup);
             let (sup, l1, w) = beat.rest(jets, err, at);
             (rf.sup, rf.l1, beat_windows) = (rf.sup.min(sup), rf.l1.min(l1), w);
         }

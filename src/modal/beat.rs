@@ -114,12 +114,13 @@ impl Beat {
     /// its value and first three derivatives there (`jets`) with their
     /// rounding bounds (`err`): the peak and integral of `|h|` over
     /// `s ≥ 0`, and, for `windows = Some((x₀, τ))`, the sum over the windows
-    /// `[x₀ + jτ, x₀ + (j+1)τ]` (`x₀ ≥ 0`) of the peak in each.
+    /// `[x₀ + jτ, x₀ + (j+1)τ]` (`x₀ ≥ 0`) of the peak in each; the peak
+    /// only as tight as it may matter against `found`, the walk's.
     pub(super) fn rest(
         &self,
         jets: [f64; 4],
         err: [f64; 4],
-        (with_l1, windows_at): (bool, Option<(f64, f64)>),
+        (with_l1, windows_at, found): (bool, Option<(f64, f64)>, f64),
     ) -> (f64, f64, f64) {
         let mut unit = 1.0;
         let mut j = Vector4::zeros();
@@ -161,10 +162,15 @@ impl Beat {
         } else {
             self.peak((r + r_err, amp2, amp2 / rho))
         });
-        // or the peak of the amplitude itself, beats included
-        let (a2s, beat) = self.amplitude_form(a2);
-        let err = r_err + da2 * envelope.peak();
-        let sup = sup.min(amplitude_peak(c1, a2s, beat, sigma) + err);
+        // or the peak of the amplitude itself, beats included, where the
+        // peak may matter against the walk's (`found`)
+        let sup = if sup > found {
+            let (a2s, beat) = self.amplitude_form(a2);
+            let err = r_err + da2 * envelope.peak();
+            sup.min(amplitude_peak(c1, a2s, beat, sigma) + err)
+        } else {
+            sup
+        };
         if self.sampled || !with_l1 {
             let l1 = if !with_l1 {
                 f64::INFINITY
@@ -442,9 +448,10 @@ const BEATS: f64 = 4.0;
 /// (else infinite): on a grid of steps `Δ = 0.03/(σ + |δ|)`, `E` and
 /// `e^{δs}` carried by `E(s + Δ) = E(s) + e^{δs}E(Δ)`, each step's top at
 /// most the larger end of `F² = e^{−2σs}|G|²` plus `Δ²/8` times a bound on
-/// `(F²)''` there (`G' = A₂e^{δs}`, `G'' = δG'`); until `e^{−σs}(|A₁| +
-/// |A₂|s)`, which lies above `F` and falls past `1/σ − |A₁|/|A₂|`, is below
-/// the largest top (or after 1024 steps, then at most that bound).
+/// `(F²)''` there (`G' = A₂e^{δs}`, `G'' = δG'`); until the largest `F`
+/// can reach from where the grid stands, `|G|` growing by at most `|A₂|` a
+/// unit of time, is below the largest top (or after 1024 steps, then at
+/// most `e^{−σs}(|A₁| + |A₂|s)`, which falls past `1/σ − |A₁|/|A₂|`).
 pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let (m, a) = (a1.abs(), a2.abs());
     let d = delta.abs();
@@ -474,11 +481,18 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let mut f2 = (g0.re * g0.re + g0.im * g0.im) * decay * decay;
     let mut best = f2;
     for _ in 0..1024 {
-        let upper = decay * (m + a * s);
-        if s >= falls_from && upper * upper <= best {
+        // from here on `|G|` grows by at most `a` a unit of time, so `F` is
+        // at most the peak of `e^{−σs}(|G(s)| + a u)`, `u ≥ 0`
+        let here = (a1 + a2 * e).abs();
+        let ahead = if a > sigma * here {
+            decay * a / sigma * exp(sigma * here / a - 1.0)
+        } else {
+            decay * here
+        };
+        if ahead * ahead <= best {
             return cx::sqrt(best) * (1.0 + 1e-9);
         }
-        let g = (a1 + a2 * e).abs() + a * step;
+        let g = here + a * step;
         let curve =
             4.0 * sigma * sigma * g * g + 8.0 * sigma * g * a + 2.0 * a * a + 2.0 * g * a * d;
         e = e + rot * e_step;
