@@ -21,7 +21,10 @@
 //! ringing for 1100 periods over a slow ringing controller; and the
 //! slowest continuous loop a wider scan found (`coupled`): controller and
 //! observer poles nearly coinciding (`ω ≈ 2.87e-3` rad/s, `ζ ≈ 0.09` both),
-//! so the loop is not decoupled, ringing for dozens of periods.
+//! so the loop is not decoupled, ringing for dozens of periods; and the
+//! slowest sampled one (`beating`, `cert_cost -- scan 300 42 near`):
+//! controller and observer at one frequency, `ζ ≈ 0.01`, beating, so that
+//! the walk spends its budget and the rest is bounded in closed form.
 
 mod old;
 
@@ -86,6 +89,15 @@ fn bench(c: &mut Criterion) {
     let (b, kp, ki, l, eta) = gains(1.0, 0.02415, 19.22, 0.1, 0.1);
     let hostile_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
     let old_hostile_sampled = old::OldSampled::new(hostile_sampled.matrix(), t, kp, ki);
+    let (b, kp, ki, l, eta) = gains(
+        0.413_604_8,
+        0.723_470_83,
+        0.723_470_83,
+        0.011_137_69,
+        0.007_402_1,
+    );
+    let beating_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
+    let old_beating_sampled = old::OldSampled::new(beating_sampled.matrix(), t, kp, ki);
 
     let mut g = c.benchmark_group("certificate");
     g.bench_function("continuous_robot_new", |b| {
@@ -136,10 +148,24 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    g.bench_function("sampled_beating_new", |b| {
+        b.iter(|| {
+            black_box(
+                beating_sampled
+                    .compatibility(black_box(&query(24.17)))
+                    .unwrap(),
+            )
+        })
+    });
     g.finish();
 
     // the old method on the slow loops: one call each, timed by hand
-    for (name, lp) in [("slow", &old_slow), ("hostile", &old_hostile_sampled)] {
+    let slow_ones = [
+        ("slow", &old_slow),
+        ("hostile", &old_hostile_sampled),
+        ("beating", &old_beating_sampled),
+    ];
+    for (name, lp) in slow_ones {
         let start = Instant::now();
         black_box(lp.compatibility_norms(window));
         eprintln!(

@@ -110,6 +110,10 @@ fn case(name: &str) -> Option<(Case, bool)> {
         "hostile_c" => c(gains(0.0579, 0.337, 0.618, 2.08, 0.127)),
         "hostile_s" => Case::Sampled(sampled(gains(1.0, 0.02415, 19.22, 0.1, 0.1), 0.01)),
         "coupled_c" => c([33.2077, 0.0173557, 2.72783e-4, 5.10586e-4, 2.72581e-4]),
+        "beating_s" => Case::Sampled(sampled(
+            gains(0.4136048, 0.72347083, 0.72347083, 0.01113769, 0.0074021),
+            0.01,
+        )),
         _ => {
             // "c:b,wc,wo,zc,zo" or "s:b,wc,wo,zc,zo"
             let (kind, rest) = base.split_once(':')?;
@@ -161,6 +165,7 @@ fn main() {
                 "hostile_c",
                 "hostile_s",
                 "coupled_c",
+                "beating_s",
             ] {
                 println!("{name}\n{name}_bounds");
             }

@@ -754,6 +754,8 @@ impl Loop {
         let (mut fast_sup, mut fast_l1) = m.part(o, tails);
         let worth_sup = worth.0;
         let worth = fast_sup > worth.0 || (with_l1 && fast_l1 > worth.1);
+        let wave = slow.wave(m);
+        let s_sup = slow.sup_from(wave, t);
         // two rings' peak together, beats and all ([`beat::amplitude_peak`])
         let mut joint = f64::INFINITY;
         if let (Some(other), true) = (self.other, worth) {
@@ -768,18 +770,18 @@ impl Loop {
                 fast_l1 = fast_l1.min(l1);
             }
             // (where the peak may matter: `worth.0` is half the walk's)
-            let parts = slow.sup_from(slow.wave(m), t) + fast_sup;
-            if let (Slow::Ring(rs), Slow::Ring(ro), true) = (slow, other, parts > 2.0 * worth_sup) {
-                joint = rs.joint_peak(&ro, (slow.wave(m), w), t) + e + ka_sup;
+            if let (Slow::Ring(rs), Slow::Ring(ro)) = (slow, other) {
+                if s_sup + fast_sup > 2.0 * worth_sup {
+                    joint = rs.joint_peak(&ro, (wave, w), t) + e + ka_sup;
+                }
             }
         }
-        let wave = slow.wave(m);
         let s_l1 = if with_l1 {
             slow.l1_from(wave, t)
         } else {
             f64::INFINITY
         };
-        let (s_sup, err) = (slow.sup_from(wave, t), slow.err(wave, t));
+        let err = slow.err(wave, t);
         let (ka_sup, ka_l1) = ka(2 - o);
         let (err, err_l1) = (err + ka_sup, err * slow.decay_sum() + ka_l1);
         let split = Rest {
@@ -891,7 +893,9 @@ impl Loop {
     /// included): about 1.5k instructions for a decoupled continuous loop
     /// or one whose poles are all real, 2.1k decoupled at the samples, 3k
     /// coupled (the eight functions, their divided differences at all four
-    /// poles) and 4.6k so at the samples (complex powers).
+    /// poles) and 5k so at the samples (complex powers), whose rest past
+    /// the cut (`beat`) costs about as much again and runs slower an
+    /// instruction (10 units then, 80 evaluations).
     pub(crate) fn max_points(&self) -> u32 {
         BUDGET / self.weight()
     }
@@ -902,7 +906,7 @@ impl Loop {
             (_, _, true) | (Time::Continuous, true, _) => 2,
             (Time::Sampled, true, false) => 3,
             (Time::Continuous, false, false) => 4,
-            (Time::Sampled, false, false) => 8,
+            (Time::Sampled, false, false) => 10,
         }
     }
 
@@ -1997,7 +2001,7 @@ const MAX_WINDOWS: u32 = 48;
 /// a looser, still sound, bound for the loop that needs more: one ringing
 /// for hundreds of periods, or with time constants spread over dozens of
 /// decades. Set so that the slowest calls found stay near 0.9M
-/// instructions, 80 µs here.
+/// instructions (`cert_cost -- scan … near`: 0.91M, 93 µs here unloaded).
 const BUDGET: u32 = 800;
 
 /// Streaming state of one signal along the grid.
@@ -2270,9 +2274,18 @@ impl Track {
             }
             None => 0.0,
         };
+        let sup = self.sup.max(env_f) + self.sup_extra + r_f;
+        // windows of one sample (two samples each, `[w − 1, w]`): their sum
+        // is at most `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2`, as `max(a, b) = (a +
+        // b)/2 + |a − b|/2` (the walk's window sums came out up to 2 %
+        // below the truth there, found by a helper's probe)
+        let windows = match (lp.time, dwell) {
+            (Time::Sampled, Some(tau)) if windowed && tau <= 1.0 => l1 + 0.5 * (sup + tv),
+            _ => windows,
+        };
         Norms {
             l1: if s.peak_only { f64::INFINITY } else { l1 },
-            sup: self.sup.max(env_f) + self.sup_extra + r_f,
+            sup,
             windows,
         }
     }

@@ -1340,3 +1340,33 @@ fn hidden_extremum_pairs_found_by_a_probe() {
         "sampled: {ratio}"
     );
 }
+
+/// Windows of one sample (`N = 1`, a dwell between `T` and `2T`: each
+/// window the two samples `w − 1` and `w`), found by a helper's probe 2 %
+/// below the truth (the walk's window sums; `N = 2` and `3` were above):
+/// now `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2`, from `max(a, b) = (a + b)/2 + |a −
+/// b|/2`. Against propagated window maxima: never below, within 10 %
+/// above (measured 8 %).
+#[test]
+fn windows_of_one_sample() {
+    let g = [
+        9.539_044_315_965_757,
+        17.605_507_377_655_435,
+        9.047_791_101_555_104,
+        0.054_653_232_174_274_716,
+        0.060_566_757_022_068_31,
+    ];
+    let (sampled, (kp, ki)) = forward_euler(g);
+    let horizon = (80.0 / -sampled.spectral_radius().ln()) as usize;
+    for n in [1, 2, 3] {
+        for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
+            .into_iter()
+            .enumerate()
+        {
+            assert!(
+                (1.0 - 1e-8..=1.1).contains(&ratio),
+                "N = {n}, row {k}: {ratio}"
+            );
+        }
+    }
+}
