@@ -732,12 +732,12 @@ impl Loop {
     /// envelopes' bounds, or, when they are looser, those of [`Slow`]: the
     /// slow block's part in closed form plus the other block's part, in
     /// closed form too where that block has one and it is tighter, or by
-    /// its envelopes (only where those exceed `worth`, `(sup, ∫)`, so that
-    /// a walk that has followed that part until it died out does not pay
-    /// for it); the
-    /// coefficients' rounding by the envelopes. Without `with_l1` the
-    /// parts' integrals are not summed (`l1` is then the envelopes';
-    /// `loose` is what the least of the two would have, either way).
+    /// its envelopes (the closed form only where those exceed `worth`,
+    /// `(sup, ∫)`, so that a walk that has followed that part until it died
+    /// out does not pay for it); the coefficients' rounding by the
+    /// envelopes. Without `with_l1` the parts' integrals are not summed
+    /// (`l1` is then the envelopes'; `loose` is what the least of the two
+    /// would have, either way).
     fn rest(
         &self,
         m: &Modal,
@@ -1174,9 +1174,9 @@ impl Ring {
     /// e^{σx} cos(ωx − φ)` (`a` a sample), by Euler–Maclaurin: at most
     /// `∫_a^∞ |g| + |g(a)|/2 + |g'(a)|/12 + ∫_a^∞ |(|g|)''|/12`, the last
     /// counting `|g''| ≤ R|λ|²e^{σx}` and the kinks at the zeros, `2|g'(z)| =
-    /// 2Rω e^{σz}`, a geometric sum (`at_a` is `|g(a)|`, with its
-    /// rounding). Within about `ω²/6` of the truth (1.5e-4 at `ω = 0.03`);
-    /// the integral is the continuous closed form.
+    /// 2Rω e^{σz}`, a geometric sum (`at_a` is `|g(a)|`). Within about
+    /// `ω²/6` of the truth (1.5e-4 at `ω = 0.03`); the integral is the
+    /// continuous closed form, with its rounding.
     fn euler_maclaurin(&self, (r, phi): (f64, f64), a: f64, at_a: f64) -> f64 {
         let continuous = Ring {
             delta: None,
@@ -1372,9 +1372,9 @@ fn ceil_fast(x: f64) -> f64 {
 /// a distance `d` (|d| < 1) from an extremum, where `ωe − φ = ψ` (mod π,
 /// `ψ = atan2(σ, ω)` in `(−π/2, 0]`): `cos(ψ + x) = cos ψ cos x − sin ψ
 /// sin x` with `cos x ≤ 1 − x²/2 + x⁴/24`, `sin x ≤ x − x³/6 + x⁵/120`
-/// (`x ≥ 0`) or `≤ x − x³/6` (`x < 0`), and `e^y ≤ 1 + y + y²/2` (`y ≤ 0`) or `≤ 1 + y + y²/2 +
-/// 0.28y³` (`0 ≤ y ≤ 1/2`); the cosine's factor at most 1 where `ψ + x`
-/// leaves `(−π/2, π/2)`.
+/// (`x ≥ 0`) or `≤ x − x³/6` (`x < 0`), and `e^y ≤ 1 + y + y²/2` (`y ≤ 0`)
+/// or `≤ 1 + y + y²/2 + 0.28y³` (`0 ≤ y ≤ 1/2`); the cosine's factor at
+/// most 1 where `ψ + x` leaves `(−π/2, π/2)`.
 fn ring_near(y: f64, x: f64, (psi, s_psi, c_psi): (f64, f64, f64)) -> f64 {
     let ey = if y <= 0.0 {
         1.0 + y + 0.5 * y * y
@@ -2226,14 +2226,14 @@ impl Track {
         let windows = match dwell {
             _ if !windowed => 0.0,
             Some(tau) if windows_open => {
-                // the window under way peaks before `t_end` or after; each
-                // later one at most at its mean plus its variation, or, for
-                // a slow block in closed form, at its peak plus the fast part's
-                // later windows by their means plus their variations, or,
-                // once every envelope falls, each at most at its envelopes'
-                // peak at its start: the first at `sup`, the others at most
-                // their mean over the window before (a ringing or
-                // alternating part varies far more than it peaks)
+                // the window under way peaks before `t_end` or after; the
+                // later ones: each at most its mean plus its variation, or
+                // (a beating loop) as `Beat` sums them, or, once every
+                // envelope falls, each at most its envelopes' peak at its
+                // start: the first at `sup`, the others at most their mean
+                // over the window before (a ringing or alternating part
+                // varies far more than it peaks); for a slow block in
+                // closed form, its windows plus the other block's
                 let mut plain = (tail_f / tau + tail_df).min(beat_windows);
                 if lp.envelopes_fall(t_end) {
                     plain = plain.min(rf.sup + Loop::plain_rest(&s.f, tails).l1 / tau);
