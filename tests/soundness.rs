@@ -1075,8 +1075,10 @@ fn sampled_windows_against_propagation() {
 /// drift bounded and added): an observer ringing at 0.33, 0.64 and 0.14
 /// rad a sample over a controller of about its decay, one with a mode
 /// alternating in sign (`μ ≈ −0.96`), one whose pair sits next to the
-/// negative axis (`μ ≈ −0.9 ± 0.19i`), and one not decoupled whose
-/// controller alternates (`μ ≈ −0.99`) for thousands of samples. Against
+/// negative axis (`μ ≈ −0.9 ± 0.19i`), one whose controller alternates (`μ
+/// ≈ −0.99`) for thousands of samples (not decoupled until decoupling
+/// judged each pole pair by its own size), and two not decoupled, their
+/// observer's poles on the controller's (0.1 and 0.2 rad a sample). Against
 /// partial sums (integrals and peaks) and propagated window maxima: within
 /// 1e-8 below (the references' own rounding) and 1e-5 above (integrals and
 /// peaks) or 1e-4 (windows, `N = 100` and `314`). Measured: at most 2e-6
@@ -1091,8 +1093,12 @@ fn fast_rings_sample_by_sample() {
         [1.922, 0.2498, 139.5, 1.808, 1.056],
         [6.672, 0.8594, 13.99, 2.969, 0.1646],
         [0.5, 0.8, 191.0, 0.8, 0.995],
-        // not decoupled: the coupling functions carried too
+        // a controller alternating (μ ≈ −0.99) for thousands of samples
         [0.05935, 55.16, 2.377, 1.670, 2.929],
+        // not decoupled (the forward-Euler observer lands on the
+        // controller's poles): the coupling functions carried too
+        [1.0, 10.0, 10.0, 0.3, 0.35],
+        [1.0, 20.0, 20.0, 0.1, 0.2],
     ] {
         let (sampled, (kp, ki)) = forward_euler([b, wc, wo, zc, zo]);
         let name = format!("{b} {wc} {wo} {zc} {zo}");

@@ -84,16 +84,18 @@ fn run() -> bool {
         Err(_) => false,
     };
     // sampled certificates whose walks take their samples one by one: an
-    // observer ringing 0.64 rad a sample, and a loop not decoupled whose
-    // controller alternates (all eight functions carried); the host
-    // computes tracking <= 0.017533174 and 0.36075583 in f32
+    // observer ringing 0.64 rad a sample, a loop whose controller
+    // alternates for thousands of samples, and one not decoupled (all eight
+    // functions carried); the host computes tracking <= 0.017533174,
+    // 0.36076319 and 0.12383519 in f32
     let mut sampled_certified = true;
     for ((b, wc, wo, zc, zo), want) in [
         (
             (2.135_f32, 1.086_f32, 62.45_f32, 2.057_f32, 0.3333_f32),
             0.017_533_174_f32,
         ),
-        ((0.05935, 55.16, 2.377, 1.670, 2.929), 0.360_755_83),
+        ((0.05935, 55.16, 2.377, 1.670, 2.929), 0.360_763_19),
+        ((1.0, 10.0, 10.0, 0.3, 0.35), 0.123_835_19),
     ] {
         let t = 0.01_f32;
         let (kp, ki) = (2.0 * zc * wc * b, wc * wc * b);
