@@ -2309,7 +2309,10 @@ const NEGLIGIBLE: f64 = 1e-9;
 /// 11 to 25 % fewer instructions.
 const RELAXED: f64 = 1e-6;
 
-/// Evaluations after which a walk aims for [`RELAXED`].
+/// Evaluations after which a walk aims for [`RELAXED`]. No budget reaches
+/// it since budgets are in cost units ([`Loop::max_points`], 400 at most):
+/// at 128 some bounds moved by up to 5 %, beyond what 1e-6 allows, so the
+/// stop test's looseness estimates need a look before it is lowered.
 const RELAX_AFTER: u32 = 512;
 
 /// What a walk that has spent `spent` evaluations may leave to the
