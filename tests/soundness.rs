@@ -1348,31 +1348,65 @@ fn hidden_extremum_pairs_found_by_a_probe() {
 }
 
 /// Windows of one sample (`N = 1`, a dwell between `T` and `2T`: each
-/// window the two samples `w − 1` and `w`), found by a helper's probe 2 %
-/// below the truth (the walk's window sums; `N = 2` and `3` were above):
-/// now `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2`, from `max(a, b) = (a + b)/2 + |a −
-/// b|/2`. Against propagated window maxima: never below, within 10 %
-/// above (measured 8 %).
+/// window the two samples `w − 1` and `w`), found by a helper's probes up
+/// to 28 % below the truth (the walk's window sums, 2 %; then a bound whose
+/// variation missed what sample-by-sample runs saw while windows were
+/// open, 28 %; `N = 2` and `3` were above): now `Σ|hₖ| + |h₀|/2 +
+/// Σ|hₖ₊₁ − hₖ|/2`, from `max(a, b) = (a + b)/2 + |a − b|/2`, the
+/// variation counted on every sample. The probes' worst loops against
+/// propagated window maxima: never below, within a factor of two above
+/// (measured 1.96, on an effort response that alternates in sign).
 #[test]
 fn windows_of_one_sample() {
-    let g = [
-        9.539_044_315_965_757,
-        17.605_507_377_655_435,
-        9.047_791_101_555_104,
-        0.054_653_232_174_274_716,
-        0.060_566_757_022_068_31,
-    ];
-    let (sampled, (kp, ki)) = forward_euler(g);
-    let horizon = (80.0 / -sampled.spectral_radius().ln()) as usize;
-    for n in [1, 2, 3] {
-        for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
-            .into_iter()
-            .enumerate()
-        {
-            assert!(
-                (1.0 - 1e-8..=1.1).contains(&ratio),
-                "N = {n}, row {k}: {ratio}"
-            );
+    for g in [
+        [
+            9.539_044_315_965_757,
+            17.605_507_377_655_435,
+            9.047_791_101_555_104,
+            0.054_653_232_174_274_716,
+            0.060_566_757_022_068_31,
+        ],
+        [
+            0.859_445_482_027_225_6,
+            8.380_198_016_379_683,
+            8.380_303_321_593_54,
+            0.286_430_271_496_643,
+            0.356_356_455_569_040_33,
+        ],
+        [
+            0.013_637_799_358_018_314,
+            49.012_987_927_241_504,
+            9.424_641_514_233_446,
+            0.060_105_220_087_869_46,
+            0.084_218_278_954_664_44,
+        ],
+        [
+            0.307_375_347_409_762_6,
+            36.581_458_977_731_35,
+            0.011_580_785_652_791_156,
+            2.561_905_779_576_332,
+            1.493_133_351_493_176_6,
+        ],
+        [
+            0.516_065_002_943_126_5,
+            46.433_497_386_718_834,
+            14.976_166_486_132_215,
+            1.948_664_636_231_293_4,
+            0.633_280_943_349_888_8,
+        ],
+    ] {
+        let (sampled, (kp, ki)) = forward_euler(g);
+        let horizon = (80.0 / -sampled.spectral_radius().ln()) as usize;
+        for n in [1, 2, 3] {
+            for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), n, horizon)
+                .into_iter()
+                .enumerate()
+            {
+                assert!(
+                    (1.0 - 1e-8..=2.0).contains(&ratio),
+                    "{g:?} N = {n}, row {k}: {ratio}"
+                );
+            }
         }
     }
 }
