@@ -648,12 +648,15 @@ fn dense<const K: usize, const N: usize>(
             worst[i] = larger(worst[i], e);
         }
     };
-    // the variation, for every windowed signal (dwell windows of one
-    // sample are bounded by it, `Track::finish`), from the first step on:
-    // `h_{k₀+1} − h_{k₀}` here, the later ones sample by sample below
-    let first_step = |k: &[f64; N], b: &[f64; N]| -> f64 { (0..N).map(|i| k[i] * b[i]).sum() };
-    for lane in lanes[..windowed].iter_mut() {
-        lane.var += first_step(&lane.kd, &b).abs();
+    // the variation of the windowed signals where it counts (below), from
+    // the run's first step on: `h_{k₀+1} − h_{k₀}` here, the later ones
+    // sample by sample
+    let vary = !windows || open == Some(1);
+    if vary {
+        let first_step = |k: &[f64; N], b: &[f64; N]| -> f64 { (0..N).map(|i| k[i] * b[i]).sum() };
+        for lane in lanes[..windowed].iter_mut() {
+            lane.var += first_step(&lane.kd, &b).abs();
+        }
     }
     let mut anchor = ANCHOR;
     for j in k0 + 1..k1 {
@@ -695,9 +698,12 @@ fn dense<const K: usize, const N: usize>(
             lane.peak = larger(lane.peak, v);
             lane.in_window = larger(lane.in_window, v);
         }
-        // (the variation of the windowed signals only)
-        for lane in lanes[..windowed].iter_mut() {
-            lane.var += dot(&lane.kd).abs();
+        // the variation of the windowed signals, once the windows are past
+        // one by one (`Track::finish`), or for windows of one sample
+        if vary {
+            for lane in lanes[..windowed].iter_mut() {
+                lane.var += dot(&lane.kd).abs();
+            }
         }
     }
     close(&big, since);
