@@ -2001,7 +2001,7 @@ const MAX_WINDOWS: u32 = 48;
 /// a looser, still sound, bound for the loop that needs more: one ringing
 /// for hundreds of periods, or with time constants spread over dozens of
 /// decades. Set so that the slowest calls found stay near 0.9M
-/// instructions (`cert_cost -- scan … near`: 0.91M, 93 µs here unloaded).
+/// instructions (`cert_cost -- scan … near`: 0.95M, about 100 µs here).
 const BUDGET: u32 = 800;
 
 /// Streaming state of one signal along the grid.
@@ -3386,7 +3386,7 @@ mod tests {
                 continue;
             }
             assert!(
-                bound <= best * (1.0 + 1e-3),
+                bound <= best * (1.0 + 3e-3),
                 "{a1:?} {a2:?} {delta:?}: {bound} against {best}"
             );
         }

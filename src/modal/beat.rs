@@ -438,14 +438,14 @@ fn ramp_l1(ring: &Ring, (r, phi): (f64, f64)) -> f64 {
 }
 
 /// Beats slower than this many decay rates have their peak from
-/// [`amplitude_peak`] (its grid then takes some 33(1 + BEATS) steps a decay
+/// [`amplitude_peak`] (its grid then takes some 20(1 + BEATS) steps a decay
 /// time); faster ones are left to the two rings' peaks, which their
 /// drifting phases meet anyway.
 const BEATS: f64 = 4.0;
 
 /// `sup_{s≥0} e^{−σs}|A₁ + A₂E(s)|`, `E(s) = (e^{δs} − 1)/δ` (`Re δ ≤ 0`),
 /// which bounds the signal's magnitude (beats and all), for `|δ| ≤ BEATS·σ`
-/// (else infinite): on a grid of steps `Δ = 0.03/(σ + |δ|)`, `E` and
+/// (else infinite): on a grid of steps `Δ = 0.05/(σ + |δ|)`, `E` and
 /// `e^{δs}` carried by `E(s + Δ) = E(s) + e^{δs}E(Δ)`, each step's top at
 /// most the larger end of `F² = e^{−2σs}|G|²` plus `Δ²/8` times a bound on
 /// `(F²)''` there (`G' = A₂e^{δs}`, `G'' = δG'`); until the largest `F`
@@ -467,7 +467,7 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     if d > BEATS * sigma {
         return f64::INFINITY;
     }
-    let step = 0.03 / (sigma + d);
+    let step = 0.05 / (sigma + d);
     // E(Δ) = Δ φ₁(δΔ), e^{δΔ} = 1 + δE(Δ)
     let z = delta.scale(step);
     let phi1 = C::new(1.0, 0.0)
@@ -480,7 +480,7 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let g0 = a1;
     let mut f2 = (g0.re * g0.re + g0.im * g0.im) * decay * decay;
     let mut best = f2;
-    for _ in 0..1024 {
+    for _ in 0..512 {
         // from here on `|G|` grows by at most `a` a unit of time, so `F` is
         // at most the peak of `e^{−σs}(|G(s)| + a u)`, `u ≥ 0`
         let here = (a1 + a2 * e).abs();
