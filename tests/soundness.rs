@@ -276,7 +276,7 @@ fn coupled_rings_past_the_budget() {
 /// walk spends its budget, and the rest comes from the signals' jets at its
 /// end (`src/modal/beat.rs`: the joint form, or the two modes apart where
 /// they are far enough apart). Against propagation and partial sums: never
-/// below, within 50 % above: measured, the peaks within 8e-4 (2.6 times
+/// below, within 50 % above: measured, the peaks within 1.6e-3 (2.6 times
 /// the truth before the two rings' peak was taken together, beats and
 /// all), the integrals within 4e-2 for `δ ≤ 1e-3` continuous, and up to
 /// 35 % (continuous, `δ = 9e-3`, where the rings beat over about their
