@@ -36,8 +36,7 @@
 //! from any time on ([`Slow`]: a ringing pair, [`Ring`], or two real modes,
 //! [`Pair`]), so the walk ends once the other part has died out; a fast
 //! block that rings is dropped ([`mute`]) once its part adds less than
-//! [`NEGLIGIBLE`] of every norm ([`RELAXED`] once the walk has spent an
-//! eighth of its evaluations), its envelopes added, so the grid no longer
+//! [`NEGLIGIBLE`] of every norm, its envelopes added, so the grid no longer
 //! steps at its period. At the samples, a block that rings fast enough to
 //! make the grid take most samples is followed sample by sample
 //! (`sampled::dense`).
@@ -2300,31 +2299,6 @@ const MAX_SPLITS: u32 = 256;
 /// to the bound, not dropped.
 const NEGLIGIBLE: f64 = 1e-9;
 
-/// [`NEGLIGIBLE`] for a walk that has spent [`RELAX_AFTER`] evaluations
-/// (four times what the paper's loops take): a hostile
-/// loop, ringing for dozens of periods while both blocks last, ends a third
-/// sooner, its bounds still far inside their stated factor (1e-4 above the
-/// truth). Measured on 600 loops of `cert_cost -- dump` against the walk
-/// that always aims for 1e-9: at most 5.6e-8 higher, the slowest calls
-/// 11 to 25 % fewer instructions.
-const RELAXED: f64 = 1e-6;
-
-/// Evaluations after which a walk aims for [`RELAXED`]. No budget reaches
-/// it since budgets are in cost units ([`Loop::max_points`], 400 at most):
-/// at 128 some bounds moved by up to 5 %, beyond what 1e-6 allows, so the
-/// stop test's looseness estimates need a look before it is lowered.
-const RELAX_AFTER: u32 = 512;
-
-/// What a walk that has spent `spent` evaluations may leave to the
-/// envelopes, relative to a norm.
-fn negligible(spent: u32) -> f64 {
-    if spent > RELAX_AFTER {
-        RELAXED
-    } else {
-        NEGLIGIBLE
-    }
-}
-
 /// A zero or an extremum is located until what its misplacement may add
 /// to a norm is a tenth of the rounding of the values, or of this much of
 /// the norm so far: a few Newton steps more than √ε of the time would take,
@@ -2336,7 +2310,7 @@ const LOCATE: f64 = 1e-12;
 /// can no longer grow: what `finish` adds for `t_end ≥ t` is at most the
 /// envelope at `t`), and tells whether every track is done, that is, what
 /// the envelopes add past `t` to each norm is at most `negligible` of it
-/// ([`negligible`]; the walk may then end at `t`, `finish` adding the
+/// ([`NEGLIGIBLE`]; the walk may then end at `t`, `finish` adding the
 /// envelopes from `t`).
 #[allow(clippy::too_many_arguments)]
 fn retire<const K: usize>(
@@ -2415,12 +2389,12 @@ fn retire<const K: usize>(
 fn checkpoint<const K: usize>(
     lp: &Loop,
     (tracks, signals): (&mut [Track; K], &mut [Signal; K]),
-    (t, b, spent): (f64, &[f64; 8], u32),
+    (t, b): (f64, &[f64; 8]),
     (windowed, dwell, windows): (usize, Option<f64>, (bool, f64)),
     (ringing, muted): (&mut Option<usize>, &mut Option<usize>),
 ) -> bool {
     let tails = lp.tails(t);
-    let negligible = negligible(spent);
+    let negligible = NEGLIGIBLE;
     if let Some(o) = *ringing {
         let at = (b, &tails, negligible);
         if mute(tracks, signals, at, o, windowed, dwell, windows.0) {
@@ -2670,9 +2644,8 @@ pub(crate) fn norms<const K: usize>(
                 windows_open,
                 dwell.map_or(0.0, |tau| tau * f64::from(next_k)),
             );
-            let spent = points + tracks.iter().map(|t| t.work).sum::<u32>();
             let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
-            let at = (t, &b1, spent);
+            let at = (t, &b1);
             let done = checkpoint(lp, walk, at, (windowed, dwell, windows), state);
             look = look_after(lp, t, ringing.is_some());
             if done {

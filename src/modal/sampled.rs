@@ -210,9 +210,8 @@ pub(crate) fn sequence_norms<const K: usize>(
             let tau = dwell.map(|n| n as f64);
             // the next window covers samples from next_w·N − 1 on
             let windows = (windows_open, tau.map_or(0.0, |n| next_w as f64 * n - 1.0));
-            let spent = points + tracks.iter().map(|t| t.work).sum::<u32>();
             let (walk, state) = ((&mut tracks, &mut signals), (&mut ringing, &mut muted));
-            let at = (k as f64, &b1, spent);
+            let at = (k as f64, &b1);
             let done = checkpoint(lp, walk, at, (windowed, tau, windows), state);
             look = look_after(lp, k as f64, ringing.is_some());
             if done {
