@@ -281,7 +281,9 @@ fn coupled_rings_past_the_budget() {
 /// all), the integrals within 4e-2 for `δ ≤ 1e-3` continuous, and up to
 /// 35 % (continuous, `δ = 9e-3`, where the rings beat over about their
 /// decay time) and 43 % (sampled): what the budget's cut leaves to the
-/// triangle inequality (with 2048 evaluations, 1.7e-3).
+/// triangle inequality (with 2048 evaluations, 1.7e-3). Their dwell
+/// windows (`τ = π`) against propagated window maxima: never below, within
+/// a factor of two (measured 1.11 continuous, 1.50 sampled).
 #[test]
 fn beating_rings_past_the_budget() {
     for delta in [0.0, 1e-6, 1e-4, 1e-3, 9e-3] {
@@ -291,9 +293,22 @@ fn beating_rings_past_the_budget() {
         let lp = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
         let name = format!("δ = {delta:e}");
         check(&name, bounds64(&lp), references(b, kp, ki, l, eta), 0.5);
+        // and their dwell windows (τ = π): the windows of the beat's forms
+        for ratio in window_ratios([b, kp, ki, l, eta], std::f64::consts::PI, 400.0, 1e6).unwrap() {
+            assert!(
+                (1.0 - 1e-6..=2.0).contains(&ratio),
+                "{name} windows: {ratio}"
+            );
+        }
         let (sampled, (kp, ki)) = forward_euler([b, wc, wo, z, z]);
         let horizon = (35.0 / -sampled.spectral_radius().ln()) as usize;
         check_sampled_within(&name, &sampled, (kp, ki), horizon, 0.5);
+        for ratio in sampled_window_ratios(&sampled, (kp, ki), 314, horizon) {
+            assert!(
+                (1.0 - 1e-8..=2.0).contains(&ratio),
+                "{name} sampled windows: {ratio}"
+            );
+        }
     }
 }
 
