@@ -1242,6 +1242,7 @@ impl Ring {
             ];
             let q = exp(self.sigma * half);
             let (stop, eps) = (1e-13 * g, 256.0 * f64::EPSILON);
+            let curve = near_curve(self.sigma, self.omega, self.psi);
             for _ in 0..RING_WINDOWS {
                 if envelope <= stop * sum {
                     break;
@@ -1273,7 +1274,25 @@ impl Ring {
                         at_end
                     };
                     let below = floor_fast(e);
-                    near(below).max(near(below + 1.0)).max(next)
+                    let by_near = if let Some(k2) = curve {
+                        // the inside sample nearer the extremum, by
+                        // [`near_curve`]
+                        let (lo, hi) = (below >= x, below + 1.0 <= end);
+                        let d = match (lo, hi) {
+                            (true, true) => (e - below).min(below + 1.0 - e),
+                            (true, false) => e - below,
+                            (false, true) => below + 1.0 - e,
+                            (false, false) => f64::INFINITY,
+                        };
+                        if d.is_finite() {
+                            amp_e * (c_psi - k2 * d * d)
+                        } else {
+                            0.0
+                        }
+                    } else {
+                        near(below).max(near(below + 1.0))
+                    };
+                    by_near.max(next)
                 };
                 sum += at_x.max(inner);
                 err += eps * (2.0 + self.omega * x) * envelope;
@@ -1351,7 +1370,8 @@ pub(super) const SLOW_TURN: f64 = 0.2;
 /// the library call of the windows' inner loops.
 fn floor_fast(x: f64) -> f64 {
     if (0.0..4.5e15).contains(&x) {
-        (x as u64) as f64
+        // (a signed conversion is one instruction, an unsigned one a few)
+        (x as i64) as f64
     } else {
         cx::floor(x)
     }
@@ -1394,6 +1414,27 @@ fn ring_near(y: f64, x: f64, (psi, s_psi, c_psi): (f64, f64, f64)) -> f64 {
     let c = c_psi * cos_x - s_psi * sin_x;
     let positive = psi + x > -0.5 * core::f64::consts::PI && psi + x < 0.5 * core::f64::consts::PI;
     ey * if positive { c.min(1.0) } else { 1.0 }
+}
+
+/// For a ring that turns very slowly (at most 0.05 rad a sample) whose
+/// samples next to an extremum keep their sign: `k` such that `e^{σd}
+/// cos(ψ + ωd) ≤ cos ψ − k d²` for `|d| ≤ 1` (`d` the distance from the
+/// extremum, as in [`ring_near`]). The function `h(d) = e^{σd} cos(ψ + ωd)`
+/// has `h'(0) = 0` (`tan ψ = σ/ω`) and `−h''(d) = |λ|² e^{σd} cos(ωd − ψ)`,
+/// at least `|λ|² e^{σ} cos(ω − ψ)` while `ω − ψ < π/2` (which also keeps
+/// `ψ + ωd` inside `(−π/2, π/2)`, so `h > 0`), and Taylor's remainder gives
+/// `k` as half that (less a millionth, for the rounding). One product a
+/// window instead of two polynomial bounds; within `|λ|³` of the sample
+/// (the curvature's change over the sample's distance), 1.3e-4 of the peak
+/// at `ω = 0.05`, where [`ring_near`] takes over.
+fn near_curve(sigma: f64, omega: f64, psi: f64) -> Option<f64> {
+    let arg = omega - psi;
+    if !(omega <= 0.05 && sigma < 0.0 && arg < 0.5 * core::f64::consts::PI) {
+        return None;
+    }
+    let lam2 = sigma * sigma + omega * omega;
+    let k = 0.5 * lam2 * exp(sigma) * cx::sin_cos(arg).1 * (1.0 - 1e-6);
+    (k > 0.0).then_some(k)
 }
 
 /// Most dwell windows of a [`Ring`] (or of a [`Pair`] before its last
@@ -3323,6 +3364,48 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn near_curve_bounds_the_samples_next_to_an_extremum() {
+        // cos ψ − k d² against e^{σd} cos(ψ + ωd), including a ring so damped
+        // that it has no curve (ω − ψ past π/2) and one turning too fast
+        let mut curved = 0;
+        for (sigma, omega) in [
+            (-1e-4, 0.01),
+            (-2.5e-5, 0.0089),
+            (-0.01, 0.05),
+            (-0.04, 0.05),
+            (-1e-7, 1e-5),
+            (-2.0, 0.05),
+            (-1e-4, 0.06),
+        ] {
+            let psi = cx::atan2(sigma, omega);
+            let Some(k) = near_curve(sigma, omega, psi) else {
+                continue;
+            };
+            curved += 1;
+            let c_psi = psi.cos();
+            for i in 0..=400 {
+                let d = -1.0 + f64::from(i) / 200.0;
+                let exact = exp(sigma * d) * (psi + omega * d).cos().abs();
+                let bound = c_psi - k * d * d;
+                // (up to the rounding of both sides, which the windows'
+                // sum carries as `256ε` of the envelope a window)
+                assert!(
+                    bound + 4.0 * f64::EPSILON >= exact,
+                    "{sigma} {omega} {d}: {bound} < {exact}"
+                );
+                // (the curvature's change over `|d| ≤ 1` and the millionth)
+                let lam = sigma.hypot(omega);
+                let slack = lam.powi(3) + 1e-6 * lam * lam + 1e-15;
+                assert!(
+                    bound <= exact + slack,
+                    "{sigma} {omega} {d}: {bound} against {exact}"
+                );
+            }
+        }
+        assert_eq!(curved, 5, "the two edge rings must have no curve");
     }
 
     #[test]

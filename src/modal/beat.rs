@@ -477,17 +477,23 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
     let fall = exp(-sigma * step);
     let falls_from = (1.0 / sigma - m / a).max(0.0);
     let (mut e, mut rot, mut decay, mut s) = (C::new(0.0, 0.0), C::new(1.0, 0.0), 1.0, 0.0);
-    let g0 = a1;
-    let mut f2 = (g0.re * g0.re + g0.im * g0.im) * decay * decay;
+    // `|G(s)|²`, carried from each step to the next
+    let mut g2 = a1.re * a1.re + a1.im * a1.im;
+    let mut f2 = g2;
     let mut best = f2;
-    for _ in 0..512 {
+    for n in 0..512 {
         // from here on `|G|` grows by at most `a` a unit of time, so `F` is
-        // at most the peak of `e^{−σs}(|G(s)| + a u)`, `u ≥ 0`
-        let here = (a1 + a2 * e).abs();
-        let ahead = if a > sigma * here {
+        // at most the peak of `e^{−σs}(|G(s)| + a u)`, `u ≥ 0`: `(a/σ)
+        // e^{σ|G|/a − 1}`, or by `e^{x−1} ≤ x + 1/e` (`x ≤ 1`, the chord of
+        // a convex function) `|G| + a/(eσ)`, which spares the exponential
+        // on three steps in four
+        let here = cx::sqrt(g2);
+        let ahead = if a <= sigma * here {
+            decay * here
+        } else if n % 4 == 0 {
             decay * a / sigma * exp(sigma * here / a - 1.0)
         } else {
-            decay * here
+            decay * (here + a / (core::f64::consts::E * sigma))
         };
         if ahead * ahead <= best {
             return cx::sqrt(best) * (1.0 + 1e-9);
@@ -500,7 +506,8 @@ pub(super) fn amplitude_peak(a1: C, a2: C, delta: C, sigma: f64) -> f64 {
         decay *= fall;
         s += step;
         let g1 = a1 + a2 * e;
-        let f2_next = (g1.re * g1.re + g1.im * g1.im) * decay * decay;
+        g2 = g1.re * g1.re + g1.im * g1.im;
+        let f2_next = g2 * decay * decay;
         let top = f2.max(f2_next) + step * step * curve * (decay / fall) * (decay / fall) / 8.0;
         best = best.max(top);
         f2 = f2_next;

@@ -38,8 +38,17 @@ pub(crate) fn ln_1p(x: f64) -> f64 {
     <f64 as ComplexField>::ln_1p(x)
 }
 
+/// `√(x² + y²)`: by the squares where neither can overflow nor the larger
+/// underflow (within an ε of the libm call, which guards its scaling at
+/// some 50 instructions a call, and the certificates take a few hundred a
+/// call), else by libm.
 pub(crate) fn hypot(x: f64, y: f64) -> f64 {
-    <f64 as ComplexField>::hypot(x, y)
+    let top = x.abs().max(y.abs());
+    if top > 1e-150 && top < 1e150 {
+        sqrt(x * x + y * y)
+    } else {
+        <f64 as ComplexField>::hypot(x, y)
+    }
 }
 
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
