@@ -149,6 +149,42 @@ impl C {
     }
 }
 
+/// `e^z − 1` for a small `z = x + iy` (`|y| < π/2`), without cancellation:
+/// `expm1(x) cos y − sin²y/(1 + cos y)` (the second term is `1 − cos y`)
+/// and `eˣ sin y`, each within a few ε of the modulus.
+pub(crate) fn exp_m1_c(z: C) -> C {
+    let e = exp_m1(z.re);
+    let (s, c) = sin_cos(z.im);
+    C::new(e * c - s * s / (1.0 + c), (1.0 + e) * s)
+}
+
+/// `zᵏ[z_a, z_b]` for two complex nodes close on the scale of the power
+/// (`k|z_a − z_b| ≤ |z_b|/4`, say), given as `δ = z − 1`, from `z_bᵏ`:
+/// `z_b^{k−1}((1 + w)ᵏ − 1)/w` with `w = (δ_a − δ_b)/(1 + δ_b)`, the power
+/// through `ln(1 + w)` and `e^{·} − 1`, so that it does not cancel however
+/// close the nodes ([`C::log1p`], [`exp_m1_c`]); within some 16 ε of the
+/// modulus. `None` for a node at zero.
+pub(crate) fn near_pow_pair(da: C, db: C, k: u64, pow_b: C) -> Option<C> {
+    let zb = C::ONE + db;
+    if zb == C::ZERO || k == 0 {
+        return None;
+    }
+    let w = (da - db) / zb;
+    let n = k as f64;
+    let ratio = if w == C::ZERO {
+        C::new(n, 0.0)
+    } else {
+        let (log_r, arg) = w.log1p();
+        let z = C::new(log_r * n, arg * n);
+        // (the nodes far apart on the power's scale: not this form's case)
+        if !(z.re.abs() <= 1.0 && z.im.abs() <= 1.0) {
+            return None;
+        }
+        exp_m1_c(z) / w
+    };
+    Some(pow_b / zb * ratio)
+}
+
 /// `1 + δ` in logarithmic form, for its powers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Pow1p {
@@ -422,5 +458,62 @@ impl Scalar for f64 {
     }
     fn imag(self) -> f64 {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `zᵏ[z_a, z_b] = Σ_{j<k} z_aʲ z_b^{k−1−j}` by the recurrence `f ←
+    /// z_a f + z_bⁱ`: every term of one sign and size for close nodes, so it
+    /// is within `k·ε` of the truth, a reference that shares nothing with
+    /// the logarithmic form.
+    fn by_sum(za: C, zb: C, k: u64) -> C {
+        let (mut f, mut pb) = (C::ZERO, C::ONE);
+        for _ in 0..k {
+            f = f * za + pb;
+            pb = pb * zb;
+        }
+        f
+    }
+
+    #[test]
+    fn near_pow_pair_matches_the_sum_of_its_terms() {
+        let mut checked = 0;
+        for db in [
+            C::new(-0.01, 0.05),
+            C::new(-1e-4, 0.0089),
+            C::new(-0.3, -0.4),
+            C::new(-2e-6, 1e-3),
+        ] {
+            for gap in [0.0, 1e-14, 1e-9, 1e-6, 1e-4, 3e-3] {
+                for (dir, k) in [
+                    (C::new(0.6, 0.8), 1),
+                    (C::new(-1.0, 0.0), 7),
+                    (C::new(0.0, 1.0), 300),
+                    (C::new(0.28, -0.96), 2000),
+                ] {
+                    let da = db + dir.scale(gap);
+                    let zb = C::ONE + db;
+                    // the form's case: the nodes close on the power's scale
+                    if (k as f64) * gap > 0.25 * zb.abs() {
+                        continue;
+                    }
+                    let pow_b = db.pow1p(k);
+                    let Some(v) = near_pow_pair(da, db, k, pow_b) else {
+                        panic!("{da:?} {db:?} {k}: refused");
+                    };
+                    let want = by_sum(C::ONE + da, zb, k);
+                    let err = (v - want).abs() / want.abs();
+                    assert!(
+                        err < 1e-13 + (k as f64) * 4.0 * f64::EPSILON,
+                        "{da:?} {db:?} {k}: {err:e}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 60, "{checked}");
     }
 }

@@ -14,7 +14,7 @@
 //! factor (about `1/(1 − e^{−1/2})`) to cancellation. Each subset is
 //! evaluated once, in an order that has its parts ready ([`ORDER`]).
 
-use super::cx::{pair, pair_exp, powi, Pow1p, PowPair, Scalar};
+use super::cx::{near_pow_pair, pair, pair_exp, powi, Pow1p, PowPair, Scalar, C};
 
 /// Which function the differences are of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -377,6 +377,17 @@ impl<'a, S: Scalar> Table<'a, S> {
             }
         };
         if r <= 0.5 {
+            if let (2, Kernel::Pow(k)) = (m, self.kernel) {
+                // two complex nodes (a real pair has its closed form
+                // above): by `ln(1 + w)` and `e^{·} − 1`, from the second
+                // node's power already there
+                let (a, b) = (usize::from(sub.idx[0]), usize::from(sub.idx[1]));
+                let c = |z: S| C::new(z.real(), z.imag());
+                let (da, db) = (c(self.nodes.nodes[a]), c(self.nodes.nodes[b]));
+                if let Some(v) = near_pow_pair(da, db, k, c(self.get(1 << b))) {
+                    return S::from_c(v);
+                }
+            }
             if let (2, Kernel::Exp(t)) = (m, self.kernel) {
                 // two nodes: f[a, b] = e^{bt}·t·φ₁((a − b)t), φ₁(z) =
                 // (e^z − 1)/z = Σ zᵏ/(k+1)!, from the node's value already
