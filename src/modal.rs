@@ -2316,11 +2316,12 @@ impl Track {
         };
         let sup = self.sup.max(env_f) + self.sup_extra + r_f;
         // windows of one sample (two samples each, `[w − 1, w]`): their sum
-        // is at most `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2`, as `max(a, b) = (a +
-        // b)/2 + |a − b|/2` (the walk's window sums came out up to 2 %
-        // below the truth there, found by a helper's probe)
+        // is also at most `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2`, as `max(a, b) =
+        // (a + b)/2 + |a − b|/2`, the tighter where a response alternates
         let windows = match (lp.time, dwell) {
-            (Time::Sampled, Some(tau)) if windowed && tau <= 1.0 => l1 + 0.5 * (sup + tv),
+            (Time::Sampled, Some(tau)) if windowed && tau <= 1.0 => {
+                windows.min(l1 + 0.5 * (sup + tv))
+            }
             _ => windows,
         };
         Norms {

@@ -1366,11 +1366,16 @@ fn hidden_extremum_pairs_found_by_a_probe() {
 /// window the two samples `w − 1` and `w`), found by a helper's probes up
 /// to 28 % below the truth (the walk's window sums, 2 %; then a bound whose
 /// variation missed what sample-by-sample runs saw while windows were
-/// open, 28 %; `N = 2` and `3` were above): now `Σ|hₖ| + |h₀|/2 +
-/// Σ|hₖ₊₁ − hₖ|/2`, from `max(a, b) = (a + b)/2 + |a − b|/2`, the
-/// variation counted on every sample. The probes' worst loops against
-/// propagated window maxima: never below, within a factor of two above
-/// (measured 1.96, on an effort response that alternates in sign).
+/// open, 28 %; `N = 2` and `3` were above). The 2 % had a cause, found
+/// later: the first boundary, sample 0, was never closed, so that a
+/// sample-by-sample run from 0 closed none of its boundaries, and the
+/// grid closed them past the last window summed one by one, whose mark
+/// for the later windows' integral and variation then held samples after
+/// it (the first loop below: 0.2 % below; its integral 4.7 % above). Now
+/// the walk's sums, or `Σ|hₖ| + |h₀|/2 + Σ|hₖ₊₁ − hₖ|/2` (from `max(a, b)
+/// = (a + b)/2 + |a − b|/2`) where that is less. The probes' worst loops
+/// against propagated window maxima: never below, within 2 % above
+/// (measured 1.0095; the bound alone had come to 1.96).
 #[test]
 fn windows_of_one_sample() {
     for g in [
@@ -1418,7 +1423,7 @@ fn windows_of_one_sample() {
                 .enumerate()
             {
                 assert!(
-                    (1.0 - 1e-8..=2.0).contains(&ratio),
+                    (1.0 - 1e-8..=1.02).contains(&ratio),
                     "{g:?} N = {n}, row {k}: {ratio}"
                 );
             }

@@ -66,6 +66,18 @@ pub(crate) fn sequence_norms<const K: usize>(
     let mut points: u32 = 0;
     let mut look = look_after(lp, 0.0, ringing.is_some());
     let mut splits = 0;
+    // windows of one sample: the first boundary is sample 0, where the
+    // walk starts, which no step reaches (every later one closes after the
+    // step that reaches it; a sample-by-sample run from 0 missed it, and
+    // with it every boundary of the run, which the grid then closed past
+    // the last window summed one by one, so that the later windows' share
+    // of the integral and variation lost the run's samples after it)
+    if let (true, Some(1)) = (windows_open, dwell) {
+        for (track, s) in tracks.iter_mut().zip(signals.iter()).take(windowed) {
+            track.close_window(s, 0.0, &b0);
+        }
+        next_w += 1;
+    }
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > lp.max_points() {
