@@ -828,7 +828,7 @@ impl Loop {
                 let e = if b.0 == a.rate { decay[0] } else { decay[1] };
                 tail_continuous(k, n, b.0, t, e)
             }
-            Time::Sampled => tail_sampled(k, n, b.1, b.0, t),
+            Time::Sampled => tail_sampled(k, n, b.0, t),
         };
         let least = |x: (f64, f64), y: (f64, f64)| (x.0.min(y.0), x.1.min(y.1));
         let none = (f64::INFINITY, f64::INFINITY);
@@ -1874,23 +1874,37 @@ fn tail_continuous(k: f64, n: u32, a: f64, t: f64, e_at: f64) -> (f64, f64) {
     (sup, k * e_at * sum)
 }
 
-/// `(sup_{j≥k}, Σ_{j≥k})` of `K C(j, n) ρ^{j−n}` (`a = −ln ρ`); `k` must
-/// be past the peak, `k ≥ n/(1 − ρ)`, else the whole-sequence bounds.
-fn tail_sampled(kc: f64, n: u32, rho: f64, a: f64, k: f64) -> (f64, f64) {
+/// `(sup_{j≥k}, Σ_{j≥k})` of `K C(j, n) ρ^{j−n}` (`a = −ln ρ`): past the
+/// peak (`k ≥ (n + 1)/(1 − ρ)`, and for `n = 0` from the start) the first
+/// term and a geometric sum of the ratio there; before it, the whole
+/// sequence's sum and the peak of `xⁿρ^{x−n}/n!` over real `x`.
+fn tail_sampled(kc: f64, n: u32, a: f64, k: f64) -> (f64, f64) {
     let nf = f64::from(n);
     let g = -cx::exp_m1(-a); // 1 − ρ
+    if n == 0 {
+        // never rising: `ρᵏ`, and its sum by `1 − ρ` without cancellation
+        let first = kc * exp(-k * a);
+        return (first, first / g);
+    }
     if k * g < nf + 1.0 {
-        // whole sequence: Σ C(j, n) ρ^{j−n} = (1 − ρ)^{−n−1}; sup ≤ that too
+        // whole sequence: Σ C(j, n) ρ^{j−n} = (1 − ρ)^{−n−1}; the peak, by
+        // C(j, n) ≤ jⁿ/n!, at most (n/(ea))ⁿ ρ^{−n}/n! (at x = n/a)
         let total = kc / cx::powi(g, n as i32 + 1);
-        return (total, total);
+        let mut peak = exp(nf * (cx::ln(nf / a) - 1.0) + nf * a);
+        for i in 1..=n {
+            peak /= f64::from(i);
+        }
+        return (total.min(kc * peak), total);
     }
     let mut binom = 1.0;
     for i in 0..n {
         binom *= (k - f64::from(i)) / f64::from(i + 1);
     }
     let first = kc * binom * exp(-(k - nf) * a);
-    let q = (k + 1.0) * rho / (k + 1.0 - nf);
-    (first, first / (1.0 - q))
+    // the ratio of the terms from k on is at most q = (k + 1)ρ/(k + 1 − n),
+    // and 1 − q = ((k + 1)(1 − ρ) − n)/(k + 1 − n) without its cancellation
+    let one_less = ((k + 1.0) * g - nf) / (k + 1.0 - nf);
+    (first, first / one_less)
 }
 
 /// The decoupling `X` (`A X − X D = −C`) when every pole of one block is at
@@ -3363,6 +3377,43 @@ mod tests {
                     bound <= exact + 1e-4,
                     "{sigma} {omega} {d}: {bound} against {exact}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn sampled_tails_bound_the_sequence() {
+        // sup and sum of C(j, n) ρ^{j−n} from j = k on, term by term
+        for n in 0..=3u32 {
+            for rho in [0.5, 0.99, 0.9999, (-0.3f64).exp()] {
+                let a = -rho.ln();
+                for k in [0.0, 1.0, 3.0, 50.0, 300.0, 20_000.0, 200_000.0] {
+                    let (sup, sum) = tail_sampled(1.0, n, a, k);
+                    let (mut best, mut total) = (0.0f64, 0.0);
+                    let mut j = k;
+                    loop {
+                        let mut c = 1.0;
+                        for i in 0..n {
+                            c *= (j - f64::from(i)) / f64::from(i + 1);
+                        }
+                        let term = c.max(0.0) * rho.powf(j - f64::from(n));
+                        (best, total) = (best.max(term), total + term);
+                        let past = j > k + f64::from(n) / (1.0 - rho);
+                        if past && (term < 1e-18 * total || term < 1e-300) {
+                            break;
+                        }
+                        j += 1.0;
+                    }
+                    let at = (n, rho, k, sup, sum, best, total);
+                    assert!(sup >= best * (1.0 - 1e-12), "{at:?}");
+                    assert!(sum >= total * (1.0 - 1e-12), "{at:?}");
+                    // (the peak of xⁿρ^{x−n}/n! over real x, and the whole
+                    // sum, before the peak; the ratio at k past it)
+                    assert!(sup <= 3.0 * best + 1e-300, "{at:?}");
+                    if n == 0 {
+                        assert!(sum <= total * (1.0 + 1e-12), "{at:?}");
+                    }
+                }
             }
         }
     }
