@@ -940,6 +940,34 @@ impl Loop {
         }
     }
 
+    /// For a decoupled loop whose blocks' `p₁` have an envelope without a
+    /// power of time (`pc` finite), the envelopes of [`Loop::tails`] from
+    /// `t` on that do not rise, `e^{−at}` (sampled `ρᵏ`) times `1` or `pc`:
+    /// what [`Loop::envelopes_fall`] grants the envelopes only once their
+    /// powers of time are past their peaks.
+    fn falling_tails(&self, t: f64) -> Option<[(f64, f64); 8]> {
+        self.decoupled?;
+        let (a, d) = (&self.a, &self.d);
+        if !(a.pc.is_finite() && d.pc.is_finite()) {
+            return None;
+        }
+        let tail = |b: &Block, k: f64| match self.time {
+            Time::Continuous => tail_continuous(k, 0, b.rate, t, exp(-b.rate * t)),
+            Time::Sampled => tail_sampled(k, 0, b.rate, t),
+        };
+        let zero = (0.0, 0.0);
+        Some([
+            tail(a, 1.0),
+            tail(a, a.pc),
+            tail(d, 1.0),
+            tail(d, d.pc),
+            zero,
+            zero,
+            zero,
+            zero,
+        ])
+    }
+
     /// Rounding bounds of a signal's values and of its integral (or sum):
     /// the functions' own rounding (the budget times the terms' size) plus
     /// the coefficients' (their bounds `ka` times the functions' sizes).
@@ -2291,6 +2319,8 @@ impl Track {
                 let mut plain = (tail_f / tau + tail_df).min(beat_windows);
                 if lp.envelopes_fall(t_end) {
                     plain = plain.min(rf.sup + Loop::plain_rest(&s.f, tails).l1 / tau);
+                } else if let Some(falling) = lp.falling_tails(t_end) {
+                    plain = plain.min(rf.sup + Loop::envelope(&s.f, &falling).1 / tau);
                 }
                 let (current, later) = match (lp.slow(), rf.wave) {
                     (Some(slow), Some(wave)) => {
