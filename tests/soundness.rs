@@ -498,6 +498,43 @@ fn check_sampled_within(
     }
 }
 
+/// A forward-Euler loop at the edge (`ω_c T ≈ 0.8`) whose controller
+/// alternates, `μ = −0.99983`, for some 6 000 samples, longer than a walk
+/// goes: its envelopes past the cut are `ρᵏ` times a constant, which does
+/// not rise, where the tails had taken their whole sum for the peak until
+/// one time constant had passed (peaks up to 10⁴ times the truth, `u + d`
+/// 13 907 against 1.32), and its later dwell windows each at most the
+/// envelope at its start (windows 800 times the truth before). Against
+/// partial sums and window maxima of 60 000 propagated samples: never
+/// below, peaks within 1.25 times the truth, integrals and windows within
+/// 2.5 (measured 1.21, 1.87 and 1.94).
+#[test]
+fn an_alternating_controller_past_the_budget() {
+    let (sampled, (kp, ki)) = forward_euler([26.6614, 80.5188, 10.1652, 1.04056, 2.84787]);
+    check_sampled_within("alternating", &sampled, (kp, ki), 60_000, 1.5);
+    // (the sup within 1.25: checked on its own, tighter than the integral)
+    let var = sampled.ultimate_bounds(&VARIATION).unwrap();
+    let rows = [
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [ki, kp, 0.0, 1.0],
+    ];
+    let sums = partial_sums(&sampled, &rows, 60_000);
+    for (sup, (_, peak)) in [var.estimation, var.tracking, var.effort]
+        .into_iter()
+        .zip(sums)
+    {
+        assert!(sup <= 1.25 * peak, "peak {sup} against {peak}");
+    }
+    let horizon = 60_000;
+    for (k, ratio) in sampled_window_ratios(&sampled, (kp, ki), 314, horizon)
+        .into_iter()
+        .enumerate()
+    {
+        assert!((1.0 - 1e-8..=2.5).contains(&ratio), "row {k}: {ratio}");
+    }
+}
+
 /// An observer pole pair next to the negative axis, `μ ≈ −0.5 ± 2e-8 i`
 /// (`ζ_o = 1` with `ω_o T` between 1 and 2; the last bit of `l₂` makes the
 /// pair complex), found by a probe: powers taken in polar form carried
