@@ -1760,11 +1760,26 @@ impl Pair {
     /// The peak over `[t, end]`: at the ends or at the extremum (sampled:
     /// the samples around it).
     fn sup_between(&self, w: Wave, t: f64, end: f64) -> f64 {
-        let mut best = self.at(w, t);
-        if end.is_finite() {
-            best = best.max(self.at(w, end));
-        }
-        if let Some(x) = self.turn(w) {
+        let last = if end.is_finite() {
+            self.at(w, end)
+        } else {
+            0.0
+        };
+        self.peak_between(w, (t, self.at(w, t)), (end, last), self.turn(w))
+    }
+
+    /// [`Pair::sup_between`] given `|f|` at both ends (with its rounding)
+    /// and the extremum [`Pair::turn`]: the larger end, or the extremum's
+    /// value (sampled: the samples around it) where it lies inside.
+    fn peak_between(
+        &self,
+        w: Wave,
+        (t, at_t): (f64, f64),
+        (end, at_end): (f64, f64),
+        turn: Option<f64>,
+    ) -> f64 {
+        let mut best = at_t.max(at_end);
+        if let Some(x) = turn {
             if self.sampled {
                 let k = cx::floor(x);
                 for k in [k - 1.0, k, k + 1.0, k + 2.0] {
@@ -1815,14 +1830,17 @@ impl Pair {
     /// should `|f|` still rise after [`RING_WINDOWS`] windows, the rest is
     /// bounded by [`Pair::windows_rest`].
     fn windows(&self, w: Wave, x0: f64, tau: f64) -> f64 {
-        let settled = self.settled(w);
-        let (mut sum, mut x) = (0.0, x0);
+        let (settled, turn) = (self.settled(w), self.turn(w));
+        let (mut sum, mut x, mut at_x) = (0.0, x0, self.at(w, x0));
         for _ in 0..RING_WINDOWS {
             if x >= settled {
                 break;
             }
-            sum += self.sup_between(w, x, x + tau);
-            x += tau;
+            // (a window's end opens the next)
+            let end = x + tau;
+            let at_end = self.at(w, end);
+            sum += self.peak_between(w, (x, at_x), (end, at_end), turn);
+            (x, at_x) = (end, at_end);
         }
         if x >= settled {
             let g = self.geometric(w, Some(tau));
