@@ -1302,23 +1302,15 @@ impl Ring {
                         at_end
                     };
                     let below = floor_fast(e);
-                    let by_near = if let Some(k2) = curve {
-                        // the inside sample nearer the extremum, by
+                    let both = below >= x && below + 1.0 <= end;
+                    let by_near = match curve {
+                        // both samples inside: the nearer bounds them, by
                         // [`near_curve`]
-                        let (lo, hi) = (below >= x, below + 1.0 <= end);
-                        let d = match (lo, hi) {
-                            (true, true) => (e - below).min(below + 1.0 - e),
-                            (true, false) => e - below,
-                            (false, true) => below + 1.0 - e,
-                            (false, false) => f64::INFINITY,
-                        };
-                        if d.is_finite() {
+                        Some(k2) if both => {
+                            let d = (e - below).min(below + 1.0 - e);
                             amp_e * (c_psi - k2 * d * d)
-                        } else {
-                            0.0
                         }
-                    } else {
-                        near(below).max(near(below + 1.0))
+                        _ => near(below).max(near(below + 1.0)),
                     };
                     by_near.max(next)
                 };
@@ -1444,24 +1436,25 @@ fn ring_near(y: f64, x: f64, (psi, s_psi, c_psi): (f64, f64, f64)) -> f64 {
     ey * if positive { c.min(1.0) } else { 1.0 }
 }
 
-/// For a ring that turns very slowly (at most 0.05 rad a sample) whose
-/// samples next to an extremum keep their sign: `k` such that `e^{σd}
-/// cos(ψ + ωd) ≤ cos ψ − k d²` for `|d| ≤ 1` (`d` the distance from the
-/// extremum, as in [`ring_near`]). The function `h(d) = e^{σd} cos(ψ + ωd)`
-/// has `h'(0) = 0` (`tan ψ = σ/ω`) and `−h''(d) = |λ|² e^{σd} cos(ωd − ψ)`,
-/// at least `|λ|² e^{σ} cos(ω − ψ)` while `ω − ψ < π/2` (which also keeps
-/// `ψ + ωd` inside `(−π/2, π/2)`, so `h > 0`), and Taylor's remainder gives
-/// `k` as half that (less a millionth, for the rounding). One product a
-/// window instead of two polynomial bounds; within `|λ|³` of the sample
-/// (the curvature's change over the sample's distance), 1.3e-4 of the peak
-/// at `ω = 0.05`, where [`ring_near`] takes over.
+/// For a ring that turns slowly (at most 0.1 rad a sample) whose samples
+/// next to an extremum keep their sign: `k` such that `e^{σd} cos(ψ + ωd)
+/// ≤ cos ψ − k d²` for `|d| ≤ 1/2` (`d` the distance from the extremum, as
+/// in [`ring_near`]; the nearer of the two samples around it is at most
+/// half a sample away). The function `h(d) = e^{σd} cos(ψ + ωd)` has
+/// `h'(0) = 0` (`tan ψ = σ/ω`) and `−h''(d) = |λ|² e^{σd} cos(ωd − ψ)`, at
+/// least `|λ|² e^{σ/2} cos(ω/2 − ψ)` while `ω/2 − ψ < π/2` (which also
+/// keeps `ψ + ωd` inside `(−π/2, π/2)`, so `h > 0`), and Taylor's
+/// remainder gives `k` as half that (less a millionth, for the rounding).
+/// One product a window instead of two polynomial bounds; within
+/// `|λ|³/8` of the sample (the curvature's change over half a sample),
+/// 1.3e-4 of the peak at `ω = 0.1`.
 fn near_curve(sigma: f64, omega: f64, psi: f64) -> Option<f64> {
-    let arg = omega - psi;
-    if !(omega <= 0.05 && sigma < 0.0 && arg < 0.5 * core::f64::consts::PI) {
+    let arg = 0.5 * omega - psi;
+    if !(omega <= 0.1 && sigma < 0.0 && arg < 0.5 * core::f64::consts::PI) {
         return None;
     }
     let lam2 = sigma * sigma + omega * omega;
-    let k = 0.5 * lam2 * exp(sigma) * cx::sin_cos(arg).1 * (1.0 - 1e-6);
+    let k = 0.5 * lam2 * exp(0.5 * sigma) * cx::sin_cos(arg).1 * (1.0 - 1e-6);
     (k > 0.0).then_some(k)
 }
 
@@ -3477,8 +3470,10 @@ mod tests {
             (-0.01, 0.05),
             (-0.04, 0.05),
             (-1e-7, 1e-5),
+            (-0.002, 0.1),
+            (-0.05, 0.09),
             (-2.0, 0.05),
-            (-1e-4, 0.06),
+            (-1e-4, 0.11),
         ] {
             let psi = cx::atan2(sigma, omega);
             let Some(k) = near_curve(sigma, omega, psi) else {
@@ -3487,7 +3482,7 @@ mod tests {
             curved += 1;
             let c_psi = psi.cos();
             for i in 0..=400 {
-                let d = -1.0 + f64::from(i) / 200.0;
+                let d = -0.5 + f64::from(i) / 400.0;
                 let exact = exp(sigma * d) * (psi + omega * d).cos().abs();
                 let bound = c_psi - k * d * d;
                 // (up to the rounding of both sides, which the windows'
@@ -3496,16 +3491,16 @@ mod tests {
                     bound + 4.0 * f64::EPSILON >= exact,
                     "{sigma} {omega} {d}: {bound} < {exact}"
                 );
-                // (the curvature's change over `|d| ≤ 1` and the millionth)
+                // (the curvature's change over `|d| ≤ 1/2` and the millionth)
                 let lam = sigma.hypot(omega);
-                let slack = lam.powi(3) + 1e-6 * lam * lam + 1e-15;
+                let slack = lam.powi(3) / 8.0 + 1e-6 * lam * lam + 1e-15;
                 assert!(
                     bound <= exact + slack,
                     "{sigma} {omega} {d}: {bound} against {exact}"
                 );
             }
         }
-        assert_eq!(curved, 5, "the two edge rings must have no curve");
+        assert_eq!(curved, 7, "the two edge rings must have no curve");
     }
 
     #[test]
