@@ -2093,8 +2093,8 @@ const MAX_WINDOWS: u32 = 48;
 /// That keeps every call's time bounded whatever the loop, at the price of
 /// a looser, still sound, bound for the loop that needs more: one ringing
 /// for hundreds of periods, or with time constants spread over dozens of
-/// decades. Set so that the slowest calls found stay near 0.75M
-/// instructions (`cert_cost -- scan … near`: 0.74M, 72 µs here).
+/// decades. Set so that the slowest calls found stay near 0.8M
+/// instructions (`cert_cost -- scan … near`: 0.81M, 60 µs here).
 const BUDGET: u32 = 800;
 
 /// Streaming state of one signal along the grid.
