@@ -1257,8 +1257,9 @@ impl Ring {
             // inside `err`). Sampled (a ring that turns slowly), the
             // samples are those of `R e^{σx} cos(ωx − φ)` at the integers:
             // the window's samples are at most its ends, the two next to
-            // its first extremum `e` ([`ring_near`]), and what the next
-            // extremum reaches, if it is inside
+            // its first extremum `e` ([`near_curve`] when both are inside,
+            // else [`ring_near`]), and what the next extremum reaches, if
+            // it is inside
             let half = core::f64::consts::PI / self.omega;
             let (s_psi, c_psi) = cx::sin_cos(self.psi);
             let mut e = self.next(wave.1, self.psi, x0);
