@@ -1,37 +1,36 @@
 //! Cost of a full certificate for one channel (the saturation-compatibility
 //! test: three impulse responses with dwell windows plus six transient
-//! peaks, one call), continuous and sampled, against the method the crate
-//! used before issue 8, in the same run.
+//! peaks, one call), continuous and sampled.
 //!
 //! `cargo bench --bench certificate`
 //!
-//! The old method lives in `benches/old/` (a copy of the modal decoupling
-//! with pole-collision extrapolation and of the sample-by-sample sums, as of
-//! commit d8fa1d8), timed on the same loops for the same nine norms. The
-//! old sampled method is timed on the slow loop with a single sample
-//! (criterion's minimum is ten): one call takes seconds.
-//!
 //! Cases: the paper's robot (angular channel, Section 5), the stiff Section
-//! 4.1 loop (observer poles at −500 and −10⁴), the worst kind of valid
-//! loop for the old sampled method: `ω_c = 1.5e-4` rad/s at `T = 0.01` s,
-//! and the slowest loops for the new method that `cert_cost -- scan` found
-//! (`hostile`): continuous, a lightly damped observer (`ζ_o = 0.13`)
-//! ringing while an overdamped controller decays about as slowly; sampled,
-//! a forward-Euler observer left with a discrete damping near 0.003,
-//! ringing for 1100 periods over a slow ringing controller; and the
-//! slowest continuous loop a wider scan found (`coupled`): controller and
-//! observer poles nearly coinciding (`ω ≈ 2.87e-3` rad/s, `ζ ≈ 0.09` both),
-//! so the loop is not decoupled, ringing for dozens of periods; and the
-//! slowest sampled one (`beating`, `cert_cost -- scan 300 42 near`):
-//! controller and observer at one frequency, `ζ ≈ 0.01`, beating, so that
-//! the walk spends its budget and the rest is bounded in closed form.
-
-mod old;
+//! 4.1 loop (observer poles at −500 and −10⁴), a slow sampled loop
+//! (`ω_c = 1.5e-4` rad/s at `T = 0.01` s), and the slowest loops that
+//! `cert_cost -- scan` found (`hostile`): continuous, a lightly damped
+//! observer (`ζ_o = 0.13`) ringing while an overdamped controller decays
+//! about as slowly; sampled, a forward-Euler observer left with a discrete
+//! damping near 0.003, ringing for 1100 periods over a slow ringing
+//! controller; the slowest continuous loop a wider scan found (`coupled`):
+//! controller and observer poles nearly coinciding (`ω ≈ 2.87e-3` rad/s,
+//! `ζ ≈ 0.09` both), so the loop is not decoupled; and the slowest sampled
+//! one (`beating`, `cert_cost -- scan 300 42 near`): controller and observer
+//! at one frequency, `ζ ≈ 0.01`, beating, so that the walk spends its
+//! budget and the rest is bounded in closed form.
+//!
+//! # The previous method, as recorded
+//! The crate's first certificate method (modal decoupling with
+//! pole-collision extrapolation, and sample-by-sample sums for the sampled
+//! loop) was unsound near coinciding poles and has been removed. Its cost on
+//! the same loops, measured in one run beside this method on this project's
+//! two-core machine (wall time): robot 15.8 µs, stiff 16.3 µs, hostile
+//! 404 µs, coupled 932 µs (continuous); robot 2.0 ms, slow 4.5 s, hostile
+//! 0.07 s, beating 0.05 s (sampled). Against this bench's figures (12-71 µs
+//! for the same loops) that is the ratio the method change bought.
 
 use adrc::{ClosedLoop, DisturbanceClass, SampledLoop, SaturationQuery, VelocityConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use std::time::Instant;
 
 fn bench(c: &mut Criterion) {
     let class = DisturbanceClass::RateAndJumps {
@@ -46,28 +45,19 @@ fn bench(c: &mut Criterion) {
         initial_error: 1.0,
         initial_estimation_error: [0.01, 0.01],
     };
-    let robot_numbers = (0.2, 0.85, 0.1, 71.34, 254.47);
-    let stiff_numbers = (0.2, 82.0, 800.0, 10_500.0, 1e6);
     let robot = VelocityConfig::<f64>::paper_experiment()
         .angular
         .closed_loop()
         .unwrap();
     let stiff = ClosedLoop::new(0.2, 82.0, 800.0, 10_500.0, 1e6).unwrap();
-    let old = |(b, kp, ki, l, eta)| old::OldClosed::new(b, kp, ki, l, eta);
-    let (old_robot, old_stiff) = (old(robot_numbers), old(stiff_numbers));
-    let dwell = Some(std::f64::consts::PI);
 
     let robot_sampled = VelocityConfig::<f64>::paper_experiment()
         .angular
         .sampled_loop(0.01)
         .unwrap();
-    let old_robot_sampled = old::OldSampled::new(robot_sampled.matrix(), 0.01, 0.85, 0.1);
-    // dwell π at T = 0.01: windows of ⌈π/T⌉ − 1 = 314 samples
-    let window = Some(314);
     let (wc, wo, t) = (1.5e-4, 10.0, 0.01);
     let (kp, ki) = (2.0 * wc, wc * wc);
     let slow = SampledLoop::new(1.0, kp, ki, t, 2.0 * wo * t, wo * wo * t);
-    let old_slow = old::OldSampled::new(slow.matrix(), t, kp, ki);
     // `(b, ω_c, ω_o, ζ_c, ζ_o)` to gains
     let gains = |b: f64, wc: f64, wo: f64, zc: f64, zo: f64| {
         (
@@ -81,14 +71,11 @@ fn bench(c: &mut Criterion) {
     let hostile_numbers = gains(0.0579, 0.337, 0.618, 2.08, 0.127);
     let (b, kp, ki, l, eta) = hostile_numbers;
     let hostile = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
-    let old_hostile = old(hostile_numbers);
     let coupled_numbers = (33.2077, 0.0173557, 2.72783e-4, 5.10586e-4, 2.72581e-4);
     let (b, kp, ki, l, eta) = coupled_numbers;
     let coupled = ClosedLoop::new(b, kp, ki, l, eta).unwrap();
-    let old_coupled = old(coupled_numbers);
     let (b, kp, ki, l, eta) = gains(1.0, 0.02415, 19.22, 0.1, 0.1);
     let hostile_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
-    let old_hostile_sampled = old::OldSampled::new(hostile_sampled.matrix(), t, kp, ki);
     let (b, kp, ki, l, eta) = gains(
         0.413_604_8,
         0.723_470_83,
@@ -97,20 +84,13 @@ fn bench(c: &mut Criterion) {
         0.007_402_1,
     );
     let beating_sampled = SampledLoop::new(b, kp, ki, t, l * t, eta * t);
-    let old_beating_sampled = old::OldSampled::new(beating_sampled.matrix(), t, kp, ki);
 
     let mut g = c.benchmark_group("certificate");
     g.bench_function("continuous_robot_new", |b| {
         b.iter(|| black_box(robot.compatibility(black_box(&query(24.17))).unwrap()))
     });
-    g.bench_function("continuous_robot_old", |b| {
-        b.iter(|| black_box(old_robot.compatibility_norms(black_box(dwell))))
-    });
     g.bench_function("continuous_stiff_new", |b| {
         b.iter(|| black_box(stiff.compatibility(black_box(&query(5.0))).unwrap()))
-    });
-    g.bench_function("continuous_stiff_old", |b| {
-        b.iter(|| black_box(old_stiff.compatibility_norms(black_box(dwell))))
     });
     g.bench_function("sampled_robot_new", |b| {
         b.iter(|| {
@@ -121,23 +101,14 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
-    g.bench_function("sampled_robot_old", |b| {
-        b.iter(|| black_box(old_robot_sampled.compatibility_norms(black_box(window))))
-    });
     g.bench_function("sampled_slow_new", |b| {
         b.iter(|| black_box(slow.compatibility(black_box(&query(24.17))).unwrap()))
     });
     g.bench_function("continuous_hostile_new", |b| {
         b.iter(|| black_box(hostile.compatibility(black_box(&query(24.17))).unwrap()))
     });
-    g.bench_function("continuous_hostile_old", |b| {
-        b.iter(|| black_box(old_hostile.compatibility_norms(black_box(dwell))))
-    });
     g.bench_function("continuous_coupled_new", |b| {
         b.iter(|| black_box(coupled.compatibility(black_box(&query(24.17))).unwrap()))
-    });
-    g.bench_function("continuous_coupled_old", |b| {
-        b.iter(|| black_box(old_coupled.compatibility_norms(black_box(dwell))))
     });
     g.bench_function("sampled_hostile_new", |b| {
         b.iter(|| {
@@ -158,21 +129,6 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
-
-    // the old method on the slow loops: one call each, timed by hand
-    let slow_ones = [
-        ("slow", &old_slow),
-        ("hostile", &old_hostile_sampled),
-        ("beating", &old_beating_sampled),
-    ];
-    for (name, lp) in slow_ones {
-        let start = Instant::now();
-        black_box(lp.compatibility_norms(window));
-        eprintln!(
-            "certificate/sampled_{name}_old: one call {:.2} s",
-            start.elapsed().as_secs_f64()
-        );
-    }
 }
 
 criterion_group!(benches, bench);

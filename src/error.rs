@@ -70,7 +70,7 @@ pub enum ErrorKind {
     /// over which no tuning of the grid is certified.
     Infeasible {
         /// The constraint no tuning meets.
-        constraint: crate::tune::Constraint,
+        constraint: Constraint,
         /// The best that can be had.
         best: f64,
     },
@@ -253,4 +253,32 @@ pub(crate) fn stabilizing<T: nalgebra::RealField + Copy>(
         }
         r => r,
     }
+}
+
+/// A constraint of the tuning problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Constraint {
+    /// The motors' limit: a faster tuning would ask the tracks for more
+    /// torque than they have (disturbance, initial errors and noise).
+    Motors,
+    /// The noise share: a faster observer would put more noise into the
+    /// tracks than allowed.
+    Noise,
+    /// The sample period: the bandwidths are at the end of what the
+    /// recursion accepts at this period.
+    Period,
+    /// The inertia range: a faster tuning is unstable or cannot be
+    /// certified somewhere in the range.
+    InertiaRange,
+    /// The error targets of [`Goal::MeetError`](crate::Goal::MeetError).
+    ErrorTarget,
+}
+
+/// The inertia of a channel: finite, within `[10⁻¹², 10¹²]` (kg or
+/// kg·m²), so that no product with a gain or a period leaves the float
+/// type's normal range.
+pub(crate) fn inertia<T: nalgebra::RealField + Copy>(b: T) -> Result<T, Error> {
+    positive("inertia", b).and_then(|b| within("inertia", b, 1e-12, 1e12))
 }

@@ -5,49 +5,48 @@
 #[cfg(any(feature = "sim", feature = "proptest"))]
 extern crate std;
 
-mod adrc;
-mod analysis;
-mod channel;
-mod conditioning;
-mod disturbance;
+// Layers, each importing only those listed before it (`tests/layers.rs`
+// holds the tree to it): `math` and `error` at the bottom; the runtime
+// (`control`) and the models (`model`) beside each other; the certificates
+// (`certify`) over both; the design tools (`design`) over the certificates;
+// the simulator and the proptest helpers on top.
 mod error;
-mod eso;
-mod identify;
-mod kalman;
 mod math;
-mod mixer;
-mod modal;
-mod pi;
-mod plant;
+
+mod control;
+mod model;
+
+mod certify;
+
+mod design;
+
 #[cfg(feature = "sim")]
 pub mod sim;
 #[cfg(feature = "proptest")]
 pub mod strategies;
-mod tune;
-mod velocity;
 
 /// The linear-algebra crate of the public API (`Matrix4`, `Vector4`,
 /// `Complex`, `RealField`), re-exported so that a user need not depend on
 /// the same nalgebra version.
 pub use nalgebra;
 
-pub use crate::adrc::{Adrc, AdrcConfig};
-pub use analysis::{
+pub use certify::{
     spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, InertiaMargin, InertiaMargins,
     InertiaRange, Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum,
     TrackCompatibility,
 };
-pub use channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
-pub use conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};
-pub use disturbance::{
+pub use control::adrc::{Adrc, AdrcConfig};
+pub use control::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
+pub use control::conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};
+pub use control::eso::{Discretization, Eso, EsoConfig, ObserverGains};
+pub use control::kalman::{KalmanConfig, VelocityKalman};
+pub use control::mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
+pub use control::pi::{Pi, PiConfig, PiGains};
+pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
+pub use design::identify::{DisturbanceModel, Identified, Identifier};
+pub use design::tune::{Bandwidths, ChannelRequest, Goal, Tuning, TuningRequest};
+pub use error::{Constraint, Error, ErrorKind};
+pub use model::disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,
 };
-pub use error::{Error, ErrorKind};
-pub use eso::{Discretization, Eso, EsoConfig, ObserverGains};
-pub use identify::{DisturbanceModel, Identified, Identifier};
-pub use kalman::{KalmanConfig, VelocityKalman};
-pub use mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
-pub use pi::{Pi, PiConfig, PiGains};
-pub use plant::{Advance, PlantConfig, SaturatedScalarPlant};
-pub use tune::{Bandwidths, ChannelRequest, Constraint, Goal, Tuning, TuningRequest};
-pub use velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
+pub use model::plant::{Advance, PlantConfig, SaturatedScalarPlant};

@@ -77,6 +77,19 @@ pub(crate) fn sampled_poles<T: RealField + Copy>(a: &Matrix2<T>, t: T) -> (T, T)
     }
 }
 
+/// `x` within `±limit` (`limit ≥ 0`) by two comparisons: unlike
+/// `RealField::clamp` it has no panic path, and it costs less.
+#[inline(always)]
+pub(crate) fn bound<T: nalgebra::RealField + Copy>(x: T, limit: T) -> T {
+    if x > limit {
+        limit
+    } else if x < -limit {
+        -limit
+    } else {
+        x
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

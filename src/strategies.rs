@@ -32,11 +32,11 @@ use std::vec::Vec;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
-use crate::analysis::{Bounds, DisturbanceClass, SaturationQuery};
-use crate::disturbance::{Disturbance, Profile};
+use crate::certify::{Bounds, DisturbanceClass, SaturationQuery};
+use crate::control::velocity::{Velocities, VelocityConfig, VelocityController};
 use crate::error::{non_negative, positive, Error};
-use crate::plant::{PlantConfig, SaturatedScalarPlant};
-use crate::velocity::{Velocities, VelocityConfig, VelocityController};
+use crate::model::disturbance::{Disturbance, Profile};
+use crate::model::plant::{PlantConfig, SaturatedScalarPlant};
 use crate::{AdrcConfig, Channel, Load};
 
 /// A generated disturbance: sines (zero at `t = 0`), a continuous piecewise

@@ -250,7 +250,7 @@ fn near_coincident_rings() {
 /// (`ζ ≈ 0.02` and `0.014`, `ω ≈ 1.74` both; found by a helper's probe of
 /// coupled loops): the walk spends its whole budget, and the rest is
 /// bounded from the signals' jets at its end (the two modes' beat in closed
-/// form: `src/modal/beat.rs`). Against propagation: never below, within
+/// form: `src/certify/modal/beat.rs`). Against propagation: never below, within
 /// 2e-2 above (measured 7.6e-3 for the integrals, 4.3e-4 for the peaks;
 /// 1.7e-3 with ten times the budget).
 #[test]
@@ -274,7 +274,7 @@ fn coupled_rings_past_the_budget() {
 /// Lightly damped rings that beat (`ζ = 0.02` both, `ω_o = ω_c(1 + δ)`),
 /// continuous and at the samples (`T = 0.01`, forward-Euler observer): each
 /// walk spends its budget, and the rest comes from the signals' jets at its
-/// end (`src/modal/beat.rs`: the joint form, or the two modes apart where
+/// end (`src/certify/modal/beat.rs`: the joint form, or the two modes apart where
 /// they are far enough apart). Against propagation and partial sums: never
 /// below, within 50 % above: measured, the peaks within 1.6e-3 (2.6 times
 /// the truth before the two rings' peak was taken together, beats and

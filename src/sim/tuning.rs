@@ -16,10 +16,10 @@
 
 use std::vec::Vec;
 
-use crate::identify::{DisturbanceModel, Identified, Identifier};
-use crate::pi::{PiConfig, PiGains};
+use crate::control::pi::{PiConfig, PiGains};
+use crate::control::velocity::{Velocities, VelocityConfig, VelocityController};
+use crate::design::identify::{DisturbanceModel, Identified, Identifier};
 use crate::sim::{Rng, Sensors, TrackedVehicle, UniformGround, VehicleParams, VehicleState};
-use crate::velocity::{Velocities, VelocityConfig, VelocityController};
 use crate::{
     ChannelRequest, Discretization, DisturbanceClass, Error, Goal, InertiaRange, Load,
     TuningRequest,

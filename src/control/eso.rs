@@ -96,7 +96,7 @@ impl<T: RealField + Copy> EsoConfig<T> {
     /// negative or zero `l` or `eta` makes the continuous observer unstable
     /// and is reported as [`ErrorKind::NotHurwitz`].
     pub fn resolved_gains(&self) -> Result<(T, T), Error> {
-        let b = crate::pi::inertia(self.inertia)?;
+        let b = crate::error::inertia(self.inertia)?;
         match self.observer {
             ObserverGains::Bandwidth { omega_o } => {
                 let w = positive("omega_o", omega_o)?;
@@ -294,7 +294,7 @@ impl<T: RealField + Copy> Eso<T> {
     /// Keeps `|x̂₂| ≤ bound`.
     #[inline]
     pub(crate) fn bound_disturbance(&mut self, limit: T) {
-        self.x2 = crate::channel::bound(self.x2, limit);
+        self.x2 = crate::math::bound(self.x2, limit);
     }
 
     /// Estimated output `x̂₁` (rad/s or m/s).

@@ -3,8 +3,9 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::channel::{bound, Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
-use crate::error::{positive, stabilizing, Error, ErrorKind};
+use crate::control::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
+use crate::error::{inertia, positive, stabilizing, Error, ErrorKind};
+use crate::math::bound;
 use crate::math::to_f64;
 
 /// PI gains `kP`, `kI` of eqs. 18 and 20.
@@ -496,13 +497,6 @@ pub(crate) fn output_limit<T: RealField + Copy>(
         (None, Some(outer)) => Ok(outer),
         (None, None) => Ok(T::max_value().unwrap_or(T::one())),
     }
-}
-
-/// The inertia of a channel: finite, within `[10⁻¹², 10¹²]` (kg or
-/// kg·m²), so that no product with a gain or a period leaves the float
-/// type's normal range.
-pub(crate) fn inertia<T: RealField + Copy>(b: T) -> Result<T, Error> {
-    positive("inertia", b).and_then(|b| crate::error::within("inertia", b, 1e-12, 1e12))
 }
 
 /// Run-time check of a bumpless reset's arguments.

@@ -2,14 +2,14 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::adrc::{Adrc, AdrcConfig};
-use crate::channel::{Channel, ChannelConfig, ChannelOutput};
-use crate::conditioning::{Conditioned, Conditioner, ConditioningConfig};
+use crate::control::adrc::{Adrc, AdrcConfig};
+use crate::control::channel::{Channel, ChannelConfig, ChannelOutput};
+use crate::control::conditioning::{Conditioned, Conditioner, ConditioningConfig};
+use crate::control::eso::{Discretization, ObserverGains};
+use crate::control::mixer::{MixOutput, MixerConfig, TrackMixer};
+use crate::control::pi::{finite_pair, PiConfig, PiGains};
 use crate::error::{positive, Error, ErrorKind};
-use crate::eso::{Discretization, ObserverGains};
 use crate::math::to_f64;
-use crate::mixer::{MixOutput, MixerConfig, TrackMixer};
-use crate::pi::{finite_pair, PiConfig, PiGains};
 
 /// A pair of body-frame velocities.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -1,6 +1,7 @@
 //! The continuous closed loop of one channel (eqs. 22-23).
 
 use super::*;
+use crate::control::adrc::AdrcConfig;
 
 /// The continuous closed loop of one ADRC channel (eqs. 22-23).
 ///
@@ -322,4 +323,16 @@ fn matrices<T: RealField + Copy>(
         Matrix2::new(z, z, z, -o / b),
         Matrix2::new(-l, o / b, -eta, z),
     )
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// The continuous closed loop (eqs. 22-23) of this channel's gains.
+    ///
+    /// # Errors
+    /// Those of the gains' resolution and of [`ClosedLoop::new`].
+    pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
+        let (l, eta) = self.eso().resolved_gains()?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        ClosedLoop::new(self.inertia, kp, ki, l, eta)
+    }
 }

@@ -6,7 +6,8 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::analysis::DisturbanceClass;
+use crate::error::{non_negative, positive, Error};
+use crate::math::to_f64;
 
 /// What is known about a disturbance: the constants of Assumption 2.3 and
 /// a little more. Units are input units (N·m or N) and seconds.
@@ -311,6 +312,63 @@ impl<T: RealField + Copy, A: Disturbance<T>, B: Disturbance<T>> Disturbance<T> f
             jump: a.jump + b.jump,
             dwell,
             variation: add(a.variation, b.variation),
+        }
+    }
+}
+
+/// A class of total disturbances (Assumption 2.3), by what is known of
+/// their upper Dini derivative `D⁺d` (input units per second).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+pub enum DisturbanceClass<T> {
+    /// `|D⁺d(t)| ≤ rate` for all `t` (the `L∞` case): continuous, rate
+    /// limited disturbances such as ramps and sines. `d(0) = 0`.
+    BoundedRate {
+        /// Bound `M̄` on the rate (N·m/s or N/s).
+        rate: T,
+    },
+    /// `‖D⁺d‖₁ ≤ variation` (the `L1` case): total variation bounded, so
+    /// steps and pulses whose heights add up to at most `variation`.
+    BoundedVariation {
+        /// Bound `M̄` on the total variation (N·m or N).
+        variation: T,
+    },
+    /// A rate-limited part plus jumps of bounded height, consecutive jumps
+    /// at least `dwell` apart: friction jumps on a surface that also varies
+    /// smoothly, or the paper's `sin(10t) + pulse(t)`.
+    RateAndJumps {
+        /// Bound on the rate of the continuous part (N·m/s or N/s).
+        rate: T,
+        /// Bound on each jump's height (N·m or N).
+        jump: T,
+        /// Minimum time between jumps (s).
+        dwell: T,
+    },
+}
+
+impl<T: RealField + Copy> DisturbanceClass<T> {
+    pub(crate) fn validate(&self) -> Result<(), Error> {
+        match *self {
+            Self::BoundedRate { rate } => non_negative("rate", rate).map(|_| ()),
+            Self::BoundedVariation { variation } => {
+                non_negative("variation", variation).map(|_| ())
+            }
+            Self::RateAndJumps { rate, jump, dwell } => {
+                non_negative("rate", rate)?;
+                non_negative("jump", jump)?;
+                positive("dwell", dwell).map(|_| ())
+            }
+        }
+    }
+
+    pub(crate) fn dwell(&self) -> Option<f64> {
+        match *self {
+            Self::RateAndJumps { dwell, .. } => Some(to_f64(dwell)),
+            _ => None,
         }
     }
 }

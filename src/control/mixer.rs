@@ -2,8 +2,8 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::channel::bound;
 use crate::error::{positive, within, Error};
+use crate::math::bound;
 
 /// What to give up when a track's motor cannot deliver its share.
 ///

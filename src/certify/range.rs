@@ -57,8 +57,8 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 type M2 = Matrix2<f64>;
 
 use super::*;
-use crate::adrc::AdrcConfig;
-use crate::eso::Eso;
+use crate::control::adrc::AdrcConfig;
+use crate::control::eso::Eso;
 
 /// Most pieces a range may be split into.
 pub(crate) const MAX_PIECES: usize = 64;
@@ -172,7 +172,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// [`SampledLoop::compatibility`], with both included in every figure
     /// (`bounds` from rest without noise; `transient_effort`, `peak_error`
     /// and `worst_input` with everything). The method is in the docs of
-    /// `src/analysis/range.rs`: exact stability over the range, then a
+    /// `src/certify/range.rs`: exact stability over the range, then a
     /// small-gain bound per piece of the range (an upper bound, never an
     /// estimate from a grid).
     ///

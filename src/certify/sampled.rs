@@ -1,6 +1,8 @@
 //! The loop as it runs: sampled at the period, at the samples (eq. 27).
 
 use super::*;
+use crate::control::adrc::AdrcConfig;
+use crate::control::eso::Eso;
 
 /// The loop as it runs: sampled at the period `T`, held input (eq. 27),
 /// observer recursion as configured, integral by the backward rectangle.
@@ -244,5 +246,21 @@ impl<T: RealField + Copy> SampledLoop<T> {
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];
         compatibility(query, &bounds, t, effort, error)
+    }
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// The loop as implemented at the sample period `period` (s) with this
+    /// channel's discretization. Its stability is reported by
+    /// [`SampledLoop::spectral_radius`], not refused here.
+    ///
+    /// # Errors
+    /// Those of [`Eso::new`] (an unstable observer recursion is refused
+    /// there) and of the gains' resolution.
+    pub fn sampled_loop(&self, period: T) -> Result<SampledLoop<T>, Error> {
+        let eso = Eso::new(&self.eso(), period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let (l1, l2) = eso.discrete_gains();
+        Ok(SampledLoop::new(self.inertia, kp, ki, period, l1, l2))
     }
 }

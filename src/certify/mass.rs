@@ -36,9 +36,9 @@
 
 use nalgebra::{ComplexField, RealField};
 
-use crate::adrc::AdrcConfig;
+use crate::control::adrc::AdrcConfig;
+use crate::control::eso::Eso;
 use crate::error::{positive, Error, ErrorKind};
-use crate::eso::Eso;
 use crate::math::to_f64;
 
 /// The interval of true inertias around the nominal one for which a loop
@@ -79,7 +79,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// The largest intervals of true inertia around [`inertia`](Self::inertia)
     /// (the controller's) for which this channel stays stable, continuous
     /// and sampled at `period`, decided exactly from the closed loop's
-    /// characteristic polynomial (the docs of `src/analysis/mass.rs` give
+    /// characteristic polynomial (the docs of `src/certify/mass.rs` give
     /// the method: no sampling over the inertia).
     ///
     /// # Example

@@ -2,19 +2,6 @@
 
 use crate::error::Error;
 
-/// `x` within `±limit` (`limit ≥ 0`) by two comparisons: unlike
-/// `RealField::clamp` it has no panic path, and it costs less.
-#[inline(always)]
-pub(crate) fn bound<T: nalgebra::RealField + Copy>(x: T, limit: T) -> T {
-    if x > limit {
-        limit
-    } else if x < -limit {
-        -limit
-    } else {
-        x
-    }
-}
-
 /// Which measurements a channel believes; a measurement outside them is a
 /// fault, flagged ([`Faults::implausible`]) and held like a NaN.
 ///

@@ -20,8 +20,8 @@
 
 use nalgebra::{Matrix4, RealField, RowVector4, Vector4};
 
-use crate::adrc::AdrcConfig;
-use crate::analysis::{round_up, ClosedLoop};
+use crate::certify::{round_up, ClosedLoop};
+use crate::control::adrc::AdrcConfig;
 use crate::error::{Error, ErrorKind};
 use crate::math::to_f64;
 
@@ -69,7 +69,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         let f = to_f64::<T>;
         let (kp, ki, t, b) = (f(kp), f(ki), f(period), f(self.inertia));
         let phi: Matrix4<f64> = sampled.matrix().map(f);
-        let eso = crate::eso::Eso::new(&self.eso(), period)?;
+        let eso = crate::control::eso::Eso::new(&self.eso(), period)?;
         let (l1, l2) = eso.discrete_gains();
         let b0 = Vector4::new(t * t * kp / b, t * kp / b, -f(l1), -f(l2));
         let b1 = Vector4::new(-t, 0.0, 0.0, 0.0);

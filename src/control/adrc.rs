@@ -2,11 +2,10 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::analysis::{ClosedLoop, SampledLoop};
-use crate::channel::{Channel, ChannelConfig, ChannelOutput, Plausibility};
+use crate::control::channel::{Channel, ChannelConfig, ChannelOutput, Plausibility};
+use crate::control::eso::{Discretization, Eso, EsoConfig, ObserverGains};
+use crate::control::pi::{Pi, PiConfig, PiGains};
 use crate::error::Error;
-use crate::eso::{Discretization, Eso, EsoConfig, ObserverGains};
-use crate::pi::{Pi, PiConfig, PiGains};
 
 /// Plain-data configuration of one [`Adrc`] channel. The sample period is
 /// given to [`Adrc::new`] (in a
@@ -212,31 +211,5 @@ impl<T: RealField + Copy> ChannelConfig<T> for AdrcConfig<T> {
 
     fn inertia(&self) -> T {
         self.inertia
-    }
-}
-
-impl<T: RealField + Copy> AdrcConfig<T> {
-    /// The continuous closed loop (eqs. 22-23) of this channel's gains.
-    ///
-    /// # Errors
-    /// Those of the gains' resolution and of [`ClosedLoop::new`].
-    pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
-        let (l, eta) = self.eso().resolved_gains()?;
-        let (kp, ki) = self.controller.resolve(self.inertia)?;
-        ClosedLoop::new(self.inertia, kp, ki, l, eta)
-    }
-
-    /// The loop as implemented at the sample period `period` (s) with this
-    /// channel's discretization. Its stability is reported by
-    /// [`SampledLoop::spectral_radius`], not refused here.
-    ///
-    /// # Errors
-    /// Those of [`Eso::new`] (an unstable observer recursion is refused
-    /// there) and of the gains' resolution.
-    pub fn sampled_loop(&self, period: T) -> Result<SampledLoop<T>, Error> {
-        let eso = Eso::new(&self.eso(), period)?;
-        let (kp, ki) = self.controller.resolve(self.inertia)?;
-        let (l1, l2) = eso.discrete_gains();
-        Ok(SampledLoop::new(self.inertia, kp, ki, period, l1, l2))
     }
 }

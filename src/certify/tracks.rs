@@ -15,13 +15,13 @@ use nalgebra::RealField;
 
 use super::noise::NoiseGains;
 use super::range::{range_verdict, InertiaRange, Piece, Pieces};
-use crate::adrc::AdrcConfig;
-use crate::analysis::{round_down, round_up, Compatibility, DisturbanceClass};
+use crate::certify::{round_down, round_up, Compatibility, DisturbanceClass};
+use crate::control::adrc::AdrcConfig;
+use crate::control::mixer::TrackMixer;
+use crate::control::pi::output_limit;
+use crate::control::velocity::VelocityConfig;
 use crate::error::{non_negative, Error};
 use crate::math::to_f64;
-use crate::mixer::TrackMixer;
-use crate::pi::output_limit;
-use crate::velocity::VelocityConfig;
 
 /// What one channel meets, for [`VelocityConfig::track_compatibility`]: as
 /// [`SaturationQuery`](crate::SaturationQuery), without the input limit, which comes from the

@@ -29,17 +29,17 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::adrc::AdrcConfig;
-use crate::analysis::{range_verdict, InertiaRange, Load, TrackCompatibility};
-use crate::channel::Plausibility;
-use crate::conditioning::ConditioningConfig;
-use crate::error::{non_negative, positive, Error, ErrorKind};
-use crate::eso::{Discretization, ObserverGains};
+use crate::certify::modal::cx;
+use crate::certify::{range_verdict, InertiaRange, Load, TrackCompatibility};
+use crate::control::adrc::AdrcConfig;
+use crate::control::channel::Plausibility;
+use crate::control::conditioning::ConditioningConfig;
+use crate::control::eso::{Discretization, ObserverGains};
+use crate::control::mixer::{MixerConfig, TrackMixer};
+use crate::control::pi::PiGains;
+use crate::control::velocity::VelocityConfig;
+use crate::error::{non_negative, positive, Constraint, Error, ErrorKind};
 use crate::math::to_f64;
-use crate::mixer::{MixerConfig, TrackMixer};
-use crate::modal::cx;
-use crate::pi::PiGains;
-use crate::velocity::VelocityConfig;
 
 /// Steps of `ω_c T` on the grid.
 const OMEGA_STEPS: usize = 16;
@@ -114,27 +114,6 @@ pub struct TuningRequest<T> {
     pub noise_share: T,
     /// What to optimise.
     pub goal: Goal<T>,
-}
-
-/// A constraint of the tuning problem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
-pub enum Constraint {
-    /// The motors' limit: a faster tuning would ask the tracks for more
-    /// torque than they have (disturbance, initial errors and noise).
-    Motors,
-    /// The noise share: a faster observer would put more noise into the
-    /// tracks than allowed.
-    Noise,
-    /// The sample period: the bandwidths are at the end of what the
-    /// recursion accepts at this period.
-    Period,
-    /// The inertia range: a faster tuning is unstable or cannot be
-    /// certified somewhere in the range.
-    InertiaRange,
-    /// The error targets of [`Goal::MeetError`].
-    ErrorTarget,
 }
 
 /// The bandwidths of one tuned channel.
@@ -364,7 +343,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
         };
         let config = self.config(&a, &l)?;
         // what is handed back is what a controller accepts
-        crate::velocity::VelocityController::new(&config)?;
+        crate::control::velocity::VelocityController::new(&config)?;
         let certificate =
             config.track_compatibility(&self.load(&self.angular), &self.load(&self.linear))?;
         let (wa, wl) = (
@@ -432,9 +411,9 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 omega_o: convert(l.omega_o),
             },
             certificate,
-            track_speed_error: crate::analysis::round_up(track_speed_error)?,
-            motor_share: crate::analysis::round_up(motor_share)?,
-            noise_share: crate::analysis::round_up(fa.noise + fl.noise)?,
+            track_speed_error: crate::certify::round_up(track_speed_error)?,
+            motor_share: crate::certify::round_up(motor_share)?,
+            noise_share: crate::certify::round_up(fa.noise + fl.noise)?,
             binding,
         })
     }
