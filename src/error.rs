@@ -39,6 +39,9 @@ pub enum ErrorKind {
         what: &'static str,
         /// The implied value.
         value: f64,
+        /// The smallest plausible value (zero where only an upper bound is
+        /// checked).
+        min: f64,
         /// The largest plausible value.
         max: f64,
         /// The likely slip.
@@ -54,6 +57,13 @@ pub enum ErrorKind {
         max: f64,
         /// The sample period (s).
         period: f64,
+    },
+    /// A sample period longer than the 1 s a velocity loop allows, most
+    /// likely a rate in Hz or a period in milliseconds: the message gives
+    /// both readings in seconds.
+    NotSeconds {
+        /// The value given.
+        value: f64,
     },
     /// A piece of an inertia range is too wide for its small-gain bound:
     /// the loop gain from the inertia's deviation (reported) is not below
@@ -149,17 +159,37 @@ impl fmt::Display for Error {
             ErrorKind::Implausible {
                 what,
                 value,
+                min: 0.0,
                 max,
                 hint,
             } => write!(
                 f,
                 "`{p}` is implausible: {what} would be {value:.4} (at most {max} is plausible); {hint}"
             ),
+            ErrorKind::Implausible {
+                what,
+                value,
+                min,
+                max,
+                hint,
+            } => write!(
+                f,
+                "`{p}` is implausible: {what} would be {value:.4} (from {min} to {max} is \
+                 plausible); {hint}"
+            ),
             ErrorKind::TooFastForPeriod { value, max, period } => write!(
                 f,
                 "`{p}` = {value} makes the loop unstable at the sample period {period} s: \
                  at this period it must be below {}",
                 round_down(max)
+            ),
+            ErrorKind::NotSeconds { value } => write!(
+                f,
+                "`{p}` = {value} is longer than the 1 s a velocity loop allows: the period is \
+                 in seconds (as a rate in Hz, {value} would be a period of {} s; as \
+                 milliseconds, {} s)",
+                1.0 / value,
+                value / 1000.0
             ),
             ErrorKind::RangeTooWide { loop_gain } => write!(
                 f,
@@ -189,6 +219,17 @@ fn round_down(x: f64) -> f64 {
     }
     let scale = 10f64.powi(3 - ComplexField::floor(ComplexField::log10(x)) as i32);
     ComplexField::floor(x * scale) / scale
+}
+
+/// A velocity loop's sample period: finite, within `[10⁻⁶, 1]` s, and a
+/// longer one named as the likely unit slip (Hz or ms).
+pub(crate) fn period<T: nalgebra::RealField + Copy>(value: T) -> Result<T, Error> {
+    let t = positive("period", value)?;
+    if t > nalgebra::convert(1.0) {
+        let value = crate::math::to_f64(t);
+        return Err(Error::new("period", ErrorKind::NotSeconds { value }));
+    }
+    within("period", t, 1e-6, 1.0)
 }
 
 /// Checks that `value` is finite and strictly positive.

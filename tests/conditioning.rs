@@ -309,6 +309,7 @@ fn conditioning_that_does_not_bind_is_transparent() {
         angular: limits(100.0, 1e4, 1e7),
         command_timeout: Some(60.0),
         track_slew_rate: Some(1e6),
+        ..Default::default()
     };
     let mut plain = VelocityController::new(&config::<f64>(Default::default())).unwrap();
     let mut shaped = VelocityController::new(&config::<f64>(loose)).unwrap();

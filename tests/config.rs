@@ -447,7 +447,7 @@ fn inverse_inertias_are_refused_as_implausible() {
     assert_eq!(
         err.to_string(),
         "linear channel: `inertia` is implausible: the acceleration at full force, in m/s², \
-         would be 15000.0000 (at most 1000 is plausible); `inertia` is the mass m in kg, \
+         would be 15000.0000 (from 0.05 to 1000 is plausible); `inertia` is the mass m in kg, \
          not b₀ = 1/m"
     );
     // only the yaw inertia inverted
@@ -460,8 +460,65 @@ fn inverse_inertias_are_refused_as_implausible() {
     let mut hz = robot(30.0, 1.8, 0.45);
     hz.period = 50.0;
     let err = VelocityController::new(&hz).unwrap_err();
+    assert_eq!(err.kind, ErrorKind::NotSeconds { value: 50.0 });
     assert_eq!(
         err.to_string(),
-        "`period` = 50 is outside the accepted range [0.000001, 1]"
+        "`period` = 50 is longer than the 1 s a velocity loop allows: the period is in \
+         seconds (as a rate in Hz, 50 would be a period of 0.02 s; as milliseconds, 0.05 s)"
     );
+    // and in milliseconds
+    hz.period = 20.0;
+    let err = VelocityController::new(&hz).unwrap_err();
+    assert!(err.to_string().contains("as milliseconds, 0.02 s"), "{err}");
+    // the mass in grams
+    let err = VelocityController::new(&robot(30_000.0, 1800.0, 0.45)).unwrap_err();
+    assert_eq!((err.channel, err.parameter), (Some("linear"), "inertia"));
+    assert!(err.to_string().ends_with("not grams"), "{err}");
+}
+
+/// A heavy robot's yaw inertia entered as `1/J` is small, not large: the
+/// radius of gyration it implies is refused from below as well as above.
+#[test]
+fn a_heavy_robots_inverse_yaw_inertia_is_refused() {
+    let robot = |yaw: f64| VelocityConfig::<f64> {
+        period: 0.02,
+        angular: AdrcConfig {
+            inertia: yaw,
+            controller: PiGains::Bandwidth { omega_c: 3.0 },
+            observer: ObserverGains::Bandwidth { omega_o: 15.0 },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: None,
+            plausibility: Default::default(),
+        },
+        linear: AdrcConfig {
+            inertia: 120.0,
+            controller: PiGains::Bandwidth { omega_c: 3.0 },
+            observer: ObserverGains::Bandwidth { omega_o: 15.0 },
+            discretization: Discretization::ZeroOrderHold,
+            output_limit: None,
+            plausibility: Default::default(),
+        },
+        mixer: MixerConfig {
+            sprocket_diameter: 0.18,
+            track_spacing: 0.62,
+            torque_limit: 35.0,
+            policy: Default::default(),
+        },
+        conditioning: Default::default(),
+    };
+    // J = 18 kg·m² for a 120 kg crawler: a radius of gyration of 0.39 m
+    VelocityController::new(&robot(18.0)).unwrap();
+    for inverse in [1.0 / 18.0, 1e-3, 1e-6] {
+        let err = VelocityController::new(&robot(inverse)).unwrap_err();
+        assert_eq!((err.channel, err.parameter), (Some("angular"), "inertia"));
+        assert!(
+            matches!(err.kind, ErrorKind::Implausible { min, .. } if min == 0.1),
+            "{err:?}"
+        );
+    }
+    // and after construction, as a load update
+    let mut controller = VelocityController::new(&robot(18.0)).unwrap();
+    let err = controller.set_inertia(None, Some(1.0 / 18.0)).unwrap_err();
+    assert_eq!(err.parameter, "inertia");
+    assert_eq!(controller.angular().inertia(), 18.0);
 }

@@ -617,3 +617,66 @@ fn track_slip_explains_the_linear_bias() {
         assert!(b[2] < b[0], "encoders {} vs momentum {}", b[2], b[0]);
     }
 }
+
+/// A period the identifier cannot have been given for a velocity log is
+/// refused, the likely unit named: `f64::MAX` gave an infinite inertia.
+#[test]
+fn a_period_out_of_range_is_refused() {
+    for period in [f64::MAX, 50.0, 1e-9] {
+        let e = Identifier::<f64>::new(period, DisturbanceModel::Viscous).unwrap_err();
+        assert_eq!(e.parameter, "period");
+    }
+    let e = Identifier::<f64>::new(20.0, DisturbanceModel::Viscous).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::NotSeconds { value: 20.0 });
+}
+
+/// One glitch of any size in a clean run: either the fit still stands,
+/// finite and with the truth in its interval, or it is refused; garbage
+/// never passes for a result (one sample of 1e300 gave an inertia of
+/// 1.3e-298 with infinite errors, one of 1e10 an inertia of 3e-6 with a
+/// relative error of 1.2).
+#[test]
+fn a_glitch_never_passes_for_a_result() {
+    let inputs = schedule(2000, 25, 5.0, 20.0);
+    for glitch in [1e300, 1e30, 1e10, 1e3, -1e300] {
+        let mut k = 0;
+        let fit = scalar_run::<f64>(7.7, 2.0, &inputs, DisturbanceModel::Viscous, || {
+            k += 1;
+            if k == 1000 {
+                glitch
+            } else {
+                0.0
+            }
+        });
+        match fit {
+            Ok(fit) => {
+                let values = [
+                    fit.inertia,
+                    fit.inertia_relative_error,
+                    fit.constant_error,
+                    fit.viscous_error,
+                    fit.residual_rms,
+                ];
+                assert!(values.iter().all(|v| v.is_finite()), "{glitch}: {fit:?}");
+                // what a fit that stands must still say: the truth within
+                // its own interval, or no upper end to it (the glitch left
+                // the inertia undetermined, and the interval says so)
+                match fit.inertia_interval(3.0) {
+                    Ok((lo, hi)) => assert!(lo <= 7.7 && 7.7 <= hi, "{glitch}: [{lo}, {hi}]"),
+                    Err(e) => assert!(matches!(e.kind, ErrorKind::NotExcited { .. })),
+                }
+                eprintln!(
+                    "glitch {glitch}: inertia {} ± {}",
+                    fit.inertia, fit.inertia_relative_error
+                );
+            }
+            Err(e) => {
+                eprintln!("glitch {glitch}: {e}");
+                assert!(
+                    matches!(e.kind, ErrorKind::NotExcited { .. }),
+                    "{glitch}: {e}"
+                )
+            }
+        }
+    }
+}

@@ -190,3 +190,36 @@ proptest! {
         }
     }
 }
+
+/// Finite inputs whose track torques overflow: the proportional policy
+/// scaled `∞·0` into NaN tracks without a flag.
+#[test]
+fn proportional_mixing_of_overflowing_inputs_is_finite() {
+    let mixer = TrackMixer::new(&MixerConfig {
+        sprocket_diameter: 7.05,
+        track_spacing: 0.83,
+        torque_limit: 6.94,
+        policy: SaturationPolicy::Proportional,
+    })
+    .unwrap();
+    for (force, torque) in [
+        (-f64::MAX, 0.0),
+        (f64::MAX, f64::MAX),
+        (0.0, -f64::MAX),
+        (1e300, -1e300),
+    ] {
+        let out = mixer.mix(force, torque);
+        assert!(!out.invalid_input);
+        assert!(out.left.is_finite() && out.right.is_finite(), "{out:?}");
+        assert!(out.left.abs() <= 6.94 && out.right.abs() <= 6.94);
+        // the direction of (force, torque) is kept: a pure force drives
+        // both tracks alike, a pure torque them opposite
+        if torque == 0.0 {
+            assert_eq!(out.left, out.right);
+            assert!(out.left.signum() == force.signum() && out.left.abs() == 6.94);
+        }
+        if force == 0.0 {
+            assert_eq!(out.left, -out.right);
+        }
+    }
+}

@@ -239,7 +239,7 @@ fn robot() -> impl Strategy<Value = (MixerConfig<f64>, f64, f64)> {
         edge(1e-2, 100.0),
         edge(1e-6, 1e6),
         edge(1e-2, 1e5),
-        edge(0.01, 1.99),
+        edge(0.11, 1.99),
         prop_oneof![
             Just(SaturationPolicy::PerTrack),
             Just(SaturationPolicy::YawPriority),
@@ -248,7 +248,10 @@ fn robot() -> impl Strategy<Value = (MixerConfig<f64>, f64, f64)> {
     )
         .prop_map(|(d, spacing, tau, mass, gyration, policy)| {
             let spacing = spacing.min(99.9 * d).max(1e-2);
-            let tau = tau.min(0.999 * 1000.0 * mass * d / 4.0);
+            // accelerations at full force within what `new` finds plausible
+            let tau = tau
+                .min(0.999 * 1000.0 * mass * d / 4.0)
+                .max(1.001 * 0.05 * mass * d / 4.0);
             let mixer = MixerConfig {
                 sprocket_diameter: d,
                 track_spacing: spacing,
@@ -523,9 +526,10 @@ where
     };
     let period = f(config.period);
 
-    // sensor dropout for k samples: the held input keeps the robot near its
-    // reference, and the loop picks up where it left off
-    for k in [1, 10, 50] {
+    // sensor dropout for k samples, within the fault timeout (25 samples):
+    // the held input keeps the robot near its reference, and the loop picks
+    // up where it left off
+    for k in [1, 10, 24] {
         let (mut ctl, mut r) = fresh();
         settled(&mut ctl, &mut r);
         run(&mut ctl, &mut r, k, |_, _| Velocities {
@@ -540,6 +544,27 @@ where
         run(&mut ctl, &mut r, 1000, |_, m| m);
         assert!(near(r.measure(), 0.01 + slack), "after dropout {k}");
     }
+
+    // a dropout past the fault timeout: a safe stop (both track torques at
+    // zero, at once without a slew limit), then back to the reference
+    // once the sensors have been clean for a timeout
+    let (mut ctl, mut r) = fresh();
+    settled(&mut ctl, &mut r);
+    let lost = Velocities {
+        linear: c::<T>(f64::NAN),
+        angular: c::<T>(f64::NAN),
+    };
+    let timeout = (0.25 / period).round() as usize;
+    for k in 1..=60 {
+        let out = ctl.step(reference(), lost);
+        r.apply(&out, period, (-2.0, 0.3), 1.0);
+        assert_eq!(out.safe_stop(), k >= timeout, "sample {k}");
+        if out.safe_stop() {
+            assert!(f(out.tracks.left) == 0.0 && f(out.tracks.right) == 0.0);
+        }
+    }
+    run(&mut ctl, &mut r, 2000, |_, m| m);
+    assert!(near(r.measure(), 0.01 + slack), "after a safe stop");
 
     // a motor that delivers only 30 % of its torque for 3 s: the observer
     // books the loss as disturbance (bounded), and nothing winds up

@@ -384,6 +384,7 @@ fn robot_loop<T: Num, C>(channel: impl Fn(f64) -> C) -> VelocityConfig<T, C> {
             linear: limits(1.2, 0.8, Some(4.0)),
             angular: limits(1.0, 2.0, None),
             command_timeout: Some(T::of(0.5)),
+            fault_timeout: Some(T::of(0.25)),
             track_slew_rate: Some(T::of(100.0)),
         },
     }

@@ -248,6 +248,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
                 what:
                     "the distance of the inertia range from the controller's inertia, as a factor,",
                 value: away,
+                min: 0.0,
                 max: 10.0,
                 hint: "the range of this channel (kg for linear, kg·m² for angular)",
             };

@@ -5,10 +5,25 @@ use crate::error::Error;
 /// Which measurements a channel believes; a measurement outside them is a
 /// fault, flagged ([`Faults::implausible`]) and held like a NaN.
 ///
-/// The step check compares the measurement with the last one accepted, and
-/// widens by `max_step` for every sample rejected since, so a real motion
-/// (which moves at most `max_step` per sample) is never locked out, while a
-/// spike is refused for as long as it stands out.
+/// A measurement is believed when `|y| ≤ max_abs` and it lies within a
+/// window of the last believed one: `max_step` after a believed sample, one
+/// more `max_step` for every sample refused since. A real motion moves at
+/// most `max_step` per sample, so it is never locked out, while a spike is
+/// refused for as long as it stands out.
+///
+/// A channel starts from what it was told: at rest when built, at the
+/// measurement given to a reset. So the first sample is judged from there
+/// too, and garbage on it is refused rather than taken as the speed that
+/// later samples are judged from (a robot already moving when the
+/// controller is built is caught up with at `max_step` per sample; reset
+/// the controller to start from its speed). A garbage sample that lands
+/// within the window is believed for that sample; clean data is then
+/// believed again within two samples.
+///
+/// A sensor that keeps lying (dead, stuck, in the wrong unit) is refused
+/// sample after sample: the controller's fault timeout then stops the
+/// robot rather than hold its torque, see
+/// [`ConditioningConfig::fault_timeout`](crate::ConditioningConfig::fault_timeout).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]

@@ -6,7 +6,7 @@
 
 use nalgebra::{convert, RealField};
 
-use crate::error::{positive, Error};
+use crate::error::{positive, within, Error};
 
 /// Limits on one channel's reference (all optional).
 ///
@@ -18,7 +18,13 @@ use crate::error::{positive, Error};
 /// `acceleration` and a rate that changes by at most `jerk·T` per sample.
 /// With a jerk limit the rate is also kept low enough that braking with that
 /// jerk stops the reference at the target: for a target that stays put the
-/// reference never passes it, and lands on it exactly.
+/// reference never passes it, and lands on it exactly (a target moved
+/// closer than the reference, moving, can stop at is passed and come back
+/// to, within the limits; from rest that never happens). The velocity limit
+/// is kept exactly, but after a [`reset`](crate::VelocityController::reset)
+/// at a speed beyond it: the reference then starts at the measurement and
+/// comes back within the limit at the acceleration limit (at once without
+/// one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -45,10 +51,20 @@ impl<T> Default for ReferenceLimits<T> {
 }
 
 /// Conditioning of a [`VelocityController`](crate::VelocityController)'s
-/// references and track torques; the default is all off.
+/// references and track torques, and its watchdog: the default is all off
+/// but the fault timeout (0.25 s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(
+            serialize = "T: serde::Serialize",
+            deserialize = "T: serde::Deserialize<'de> + Default + RealField + Copy"
+        )
+    )
+)]
 pub struct ConditioningConfig<T> {
     /// Limits on the linear reference `v` (m/s, m/s², m/s³).
     #[cfg_attr(feature = "serde", serde(default))]
@@ -62,18 +78,34 @@ pub struct ConditioningConfig<T> {
     /// reference limits, and every output says `timed_out`. `None`: never.
     #[cfg_attr(feature = "serde", serde(default))]
     pub command_timeout: Option<T>,
+    /// Time (s) a channel's faults may last before the robot is stopped
+    /// (see the controller's *Faults*): the faulted channel's input is
+    /// brought to zero, the other channel brakes to standstill, and every
+    /// output says `safe_stop` until the channel's measurements have been
+    /// clean for as long again. Default 0.25 s (the order of ROS's
+    /// `cmd_vel_timeout` and of motor drivers' watchdogs); `None` holds a
+    /// faulted channel's last input for as long as the fault lasts, which
+    /// drives the robot blind.
+    #[cfg_attr(feature = "serde", serde(default = "default_fault_timeout"))]
+    pub fault_timeout: Option<T>,
     /// Largest rate of change of each track torque (N·m/s). The observers
     /// are fed the torque that was really applied.
     #[cfg_attr(feature = "serde", serde(default))]
     pub track_slew_rate: Option<T>,
 }
 
-impl<T> Default for ConditioningConfig<T> {
+/// The default fault timeout, 0.25 s.
+fn default_fault_timeout<T: RealField + Copy>() -> Option<T> {
+    Some(convert(0.25))
+}
+
+impl<T: RealField + Copy> Default for ConditioningConfig<T> {
     fn default() -> Self {
         Self {
             linear: ReferenceLimits::default(),
             angular: ReferenceLimits::default(),
             command_timeout: None,
+            fault_timeout: default_fault_timeout(),
             track_slew_rate: None,
         }
     }
@@ -91,6 +123,12 @@ pub struct Conditioned {
     pub angular_limited: bool,
     /// A track torque was held back by the slew-rate limit.
     pub slew_limited: bool,
+    /// The linear channel's faults outlasted the fault timeout: its input
+    /// is being brought to zero, and the robot to standstill.
+    pub linear_stopped: bool,
+    /// The angular channel's faults outlasted the fault timeout: its input
+    /// is being brought to zero, and the robot to standstill.
+    pub angular_stopped: bool,
 }
 
 /// One channel's reference shaper (runtime state).
@@ -105,20 +143,31 @@ pub(crate) struct Shaper<T> {
     /// the shaped reference and its rate
     r: T,
     rate: T,
+    /// the last goal, and whether the reference could stop at it when it
+    /// was set (then it never passes it while it stays put)
+    goal: T,
+    stoppable: bool,
 }
 
 impl<T: RealField + Copy> Shaper<T> {
     fn new(limits: &ReferenceLimits<T>, period: T) -> Result<Self, Error> {
-        let opt = |name, v: Option<T>| v.map(|v| positive(name, v)).transpose();
-        let jerk = opt("jerk", limits.jerk)?;
+        // ranged like the other parameters: a subnormal limit would lose
+        // its digits in the products below
+        let opt = |name, v: Option<T>, max: f64| {
+            v.map(|v| positive(name, v).and_then(|v| within(name, v, 1e-6, max)))
+                .transpose()
+        };
+        let jerk = opt("jerk", limits.jerk, 1e9)?;
         Ok(Self {
-            velocity: opt("velocity", limits.velocity)?,
-            acceleration: opt("acceleration", limits.acceleration)?,
+            velocity: opt("velocity", limits.velocity, 1e6)?,
+            acceleration: opt("acceleration", limits.acceleration, 1e6)?,
             jerk_step: jerk.map(|j| j * period),
             jerk: jerk.unwrap_or(T::zero()),
             period,
             r: T::zero(),
             rate: T::zero(),
+            goal: T::zero(),
+            stoppable: true,
         })
     }
 
@@ -130,6 +179,8 @@ impl<T: RealField + Copy> Shaper<T> {
     pub(crate) fn reset(&mut self, r: T) {
         self.r = r;
         self.rate = T::zero();
+        self.goal = r;
+        self.stoppable = true;
     }
 
     /// The reference for this sample towards a finite `target`, and whether
@@ -149,10 +200,19 @@ impl<T: RealField + Copy> Shaper<T> {
         if let Some(a) = self.acceleration {
             want = want.clamp(-a, a);
         }
+        let fresh = goal != self.goal;
+        self.goal = goal;
+        if fresh {
+            self.stoppable = true;
+        }
         let rate = match self.jerk_step {
             Some(step) => {
                 let land = delta / self.period;
-                if (land - self.rate).abs() <= step && land.abs() <= step {
+                // landing takes a rate of `land` this sample and zero the
+                // next: both changes within the jerk limit, and the rate
+                // itself within the acceleration limit
+                let within_acceleration = self.acceleration.is_none_or(|a| land.abs() <= a);
+                if (land - self.rate).abs() <= step && land.abs() <= step && within_acceleration {
                     // reach the goal now and stop next sample, both within
                     // the jerk limit
                     land
@@ -167,13 +227,51 @@ impl<T: RealField + Copy> Shaper<T> {
                     let room = (delta.abs() - eighth * step * self.period).max(T::zero());
                     let root = (step * step + convert::<f64, T>(8.0) * j * room).sqrt();
                     let brake = (root - step) * convert::<f64, T>(0.5);
+                    // Within a jerk step of the goal the bound above is
+                    // zero (it leaves out the remainder): there any rate
+                    // up to |delta|/T stops the reference at or before the
+                    // goal and lands it next sample within the jerk limit.
+                    // Without this, a goal the acceleration limit keeps
+                    // from landing on in one sample is never reached.
+                    let near = delta.abs() / self.period;
+                    let brake = if near <= step { brake.max(near) } else { brake };
+                    if fresh {
+                        // From rest, or moving away from the goal, it can
+                        // always stop there; moving towards it, only if
+                        // this sample's braking brings the rate within the
+                        // bound. Once stoppable, the exact recursion stays
+                        // so while the goal stays put.
+                        let towards = self.rate * delta > T::zero();
+                        self.stoppable = !towards || self.rate.abs() <= brake + step;
+                    }
                     let want = want.clamp(-brake, brake);
                     self.rate + (want - self.rate).clamp(-step, step)
                 }
             }
             None => want,
         };
-        let r = self.r + rate * self.period;
+        let mut r = self.r + rate * self.period;
+        // Rounding may carry the reference an ulp past a goal it can stop
+        // at (riding the braking curve, the rate sits on its bound up to
+        // rounding), or past the velocity limit, which the exact recursion
+        // never does: such a goal reached or crossed is the goal. A goal
+        // moved closer than the jerk limit can stop at is passed, and come
+        // back to, within the limits.
+        let (before, after) = (goal - self.r, goal - r);
+        let crossed = (before > T::zero()) != (after > T::zero());
+        if self.stoppable && (before == T::zero() || crossed) {
+            // standing on the goal, it stays there while the rate winds
+            // down within the jerk limit
+            r = goal;
+        }
+        if let Some(v) = self.velocity {
+            // a reset above the limit comes back at the acceleration
+            // limit, so only a reference already within the limit is held
+            // to it
+            if self.r.abs() <= v {
+                r = r.clamp(-v, v);
+            }
+        }
         if r.is_finite() {
             self.r = r;
             self.rate = rate;
@@ -182,15 +280,22 @@ impl<T: RealField + Copy> Shaper<T> {
     }
 }
 
+/// The target of a channel during a safe stop: standstill, but a
+/// non-finite command passes on, so that it is still flagged.
+#[inline]
+pub(crate) fn stopped<T: RealField + Copy>(command: T) -> T {
+    if command.is_finite() {
+        T::zero()
+    } else {
+        command
+    }
+}
+
 /// The runtime conditioning of a controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Conditioner<T> {
     pub(crate) linear: Shaper<T>,
     pub(crate) angular: Shaper<T>,
-    /// samples after which a command is stale
-    timeout: Option<u32>,
-    /// samples since the last command
-    age: u32,
     /// largest change of a track torque per sample
     slew_step: Option<T>,
     /// track torques of the last sample `(left, right)`
@@ -203,44 +308,39 @@ impl<T: RealField + Copy> Conditioner<T> {
     pub(crate) fn new(config: &ConditioningConfig<T>, period: T) -> Result<Self, Error> {
         let linear = Shaper::new(&config.linear, period).map_err(|e| e.in_channel("linear"))?;
         let angular = Shaper::new(&config.angular, period).map_err(|e| e.in_channel("angular"))?;
-        let timeout = match config.command_timeout {
-            Some(t) => {
-                let samples = (positive("command_timeout", t)? / period).ceil();
-                // anything beyond u32::MAX samples is "never" in practice
-                let cap: T = convert(f64::from(u32::MAX));
-                Some(crate::math::to_f64(samples.min(cap)) as u32)
-            }
-            None => None,
-        };
         let slew_step = config
             .track_slew_rate
             .map(|s| positive("track_slew_rate", s).map(|s| s * period))
             .transpose()?;
         Ok(Self {
-            off: linear.is_off() && angular.is_off() && timeout.is_none() && slew_step.is_none(),
+            off: linear.is_off()
+                && angular.is_off()
+                && config.command_timeout.is_none()
+                && slew_step.is_none(),
             linear,
             angular,
-            timeout,
-            age: 0,
             slew_step,
             last: (T::zero(), T::zero()),
         })
     }
 
-    /// A new command arrived.
-    pub(crate) fn fresh(&mut self) {
-        self.age = 0;
-    }
-
     /// This sample's references from the commands `(linear, angular)`, and
-    /// the flags. A non-finite command passes through untouched (the channel
-    /// flags it) and leaves its shaper as it was.
-    pub(crate) fn references(&mut self, linear: T, angular: T, flags: &mut Conditioned) -> (T, T) {
-        let stale = self.timeout.is_some_and(|n| self.age >= n);
-        self.age = self.age.saturating_add(1);
+    /// the flags; `stale` (the command timed out) or `stop` (a safe stop)
+    /// makes both targets zero (see [`stopped`]). A non-finite command passes through
+    /// untouched (the channel flags it) and leaves its shaper as it was.
+    pub(crate) fn references(
+        &mut self,
+        linear: T,
+        angular: T,
+        stale: bool,
+        stop: bool,
+        flags: &mut Conditioned,
+    ) -> (T, T) {
+        flags.timed_out = stale;
         let (linear, angular) = if stale {
-            flags.timed_out = true;
             (T::zero(), T::zero())
+        } else if stop {
+            (stopped(linear), stopped(angular))
         } else {
             (linear, angular)
         };

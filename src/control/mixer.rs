@@ -127,6 +127,8 @@ pub struct TrackMixer<T> {
     torque_per_torque: T,
     limit: T,
     policy: SaturationPolicy,
+    /// the largest `|F|` or `|τ|` whose track torques cannot overflow
+    overflow: T,
 }
 
 impl<T: RealField + Copy> TrackMixer<T> {
@@ -151,17 +153,23 @@ impl<T: RealField + Copy> TrackMixer<T> {
                 crate::error::ErrorKind::Implausible {
                     what: "the track spacing, in sprocket diameters,",
                     value: ratio,
+                    min: 0.0,
                     max: 100.0,
                     hint: "both lengths are in metres",
                 },
             ));
         }
         let two: T = convert(2.0);
+        let (common, differential) = (d / convert::<f64, T>(4.0), d / (two * spacing));
+        // a sum of two products by at most the larger factor stays finite
+        let huge = T::max_value().unwrap_or(T::one());
+        let overflow = huge / (convert::<f64, T>(4.0) * common.max(differential));
         Ok(Self {
             diameter: d,
             spacing,
-            common: d / convert::<f64, T>(4.0),
-            differential: d / (two * spacing),
+            common,
+            differential,
+            overflow,
             force_per_torque: two / d,
             torque_per_torque: spacing / d,
             limit: ranged("torque_limit", config.torque_limit, 1e-6, 1e6)?,
@@ -224,7 +232,16 @@ impl<T: RealField + Copy> TrackMixer<T> {
     #[inline]
     pub fn mix(&self, force: T, torque: T) -> MixOutput<T> {
         if force.is_finite() && torque.is_finite() {
-            self.mix_finite(force, torque, false)
+            // finite inputs whose track torques would overflow are scaled
+            // down together first: only their direction matters then, and
+            // the proportional policy would make `∞·0` of them
+            let size = force.abs().max(torque.abs());
+            let s = if size > self.overflow {
+                self.overflow / size
+            } else {
+                T::one()
+            };
+            self.mix_finite(force * s, torque * s, false)
         } else {
             self.mix_finite(T::zero(), T::zero(), true)
         }

@@ -10,7 +10,9 @@
 //! - [`mixer`]: channel inputs to track torques and back (eqs. 10-11);
 //! - [`conditioning`]: the reference shaping and the command timeout;
 //! - [`kalman`]: an optional velocity estimator for noisy encoders;
-//! - [`velocity`]: the two channels, the mixer and the conditioning composed.
+//! - [`watchdog`]: the command and fault timeouts;
+//! - [`velocity`]: the two channels, the mixer, the conditioning and the
+//!   watchdog composed.
 
 pub(crate) mod adrc;
 pub(crate) mod channel;
@@ -20,3 +22,4 @@ pub(crate) mod kalman;
 pub(crate) mod mixer;
 pub(crate) mod pi;
 pub(crate) mod velocity;
+pub(crate) mod watchdog;

@@ -164,9 +164,9 @@ pub struct Pi<T> {
     max_abs: T,
     integral: T,
     last: T,
-    /// last accepted measurement, and how far the next may be from it:
-    /// `max_step` after an accepted sample, one more `max_step` for every
-    /// sample rejected since (unbounded before the first)
+    /// last accepted measurement (zero when built), and how far the next
+    /// may be from it: `max_step` after an accepted sample, one more
+    /// `max_step` for every sample rejected since
     last_y: T,
     window: T,
     /// the error of the last sample that ran
@@ -239,18 +239,22 @@ impl<T: RealField + Copy> Pi<T> {
             Some(v) => positive(name, v),
             None => Ok(default),
         };
+        let max_step = check("max_step", config.plausibility.max_step, derived)?;
         Ok(Self {
             kp,
             ki,
             period,
             limit,
             integral_max: finite_or(convert::<f64, T>(2.0) * limit / ki),
-            max_step: check("max_step", config.plausibility.max_step, derived)?,
+            max_step,
             max_abs: check("max_abs", config.plausibility.max_abs, huge)?,
             integral: T::zero(),
             last: T::zero(),
+            // built at rest: the first measurement is judged from zero, so
+            // garbage on it cannot become the speed later samples are
+            // judged from
             last_y: T::zero(),
-            window: huge,
+            window: max_step,
             last_error: T::zero(),
             inertia: config.inertia,
             gains: config.controller,

@@ -4,11 +4,13 @@ use nalgebra::{convert, RealField};
 
 use crate::control::adrc::{Adrc, AdrcConfig};
 use crate::control::channel::{Channel, ChannelConfig, ChannelOutput};
-use crate::control::conditioning::{Conditioned, Conditioner, ConditioningConfig};
+use crate::control::conditioning::{stopped, Conditioned, Conditioner, ConditioningConfig};
 use crate::control::eso::{Discretization, ObserverGains};
 use crate::control::mixer::{MixOutput, MixerConfig, TrackMixer};
 use crate::control::pi::{finite_pair, PiConfig, PiGains};
-use crate::error::{positive, Error, ErrorKind};
+use crate::control::watchdog::{Verdict, Watchdog};
+use crate::error::{Error, ErrorKind};
+use crate::math::bound;
 use crate::math::to_f64;
 
 /// A pair of body-frame velocities.
@@ -30,7 +32,17 @@ pub struct Velocities<T> {
 /// "default" may be left out.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(
+            serialize = "T: serde::Serialize, C: serde::Serialize",
+            deserialize = "T: serde::Deserialize<'de> + Default + RealField + Copy, \
+                           C: serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct VelocityConfig<T, C = AdrcConfig<T>> {
     /// Sample period `T` (s) of both channels: call
     /// [`step`](VelocityController::step) once per period.
@@ -41,7 +53,8 @@ pub struct VelocityConfig<T, C = AdrcConfig<T>> {
     pub linear: C,
     /// Track geometry, motor limit and saturation policy.
     pub mixer: MixerConfig<T>,
-    /// Reference limits, command timeout and track slew limit; default off.
+    /// Reference limits, command and fault timeouts, track slew limit;
+    /// default all off but the fault timeout (0.25 s).
     #[cfg_attr(feature = "serde", serde(default))]
     pub conditioning: ConditioningConfig<T>,
 }
@@ -111,8 +124,8 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
 }
 
 /// Refuses inertias that describe no tracked robot with this mixer, the
-/// slips the ranges alone let through: a mass entered as `1/m`, a yaw
-/// inertia as `1/J` (the mixer refuses track spacing in centimetres).
+/// slips the ranges alone let through: a mass entered as `1/m` or in grams,
+/// a yaw inertia as `1/J` (the mixer refuses track spacing in centimetres).
 fn plausible_robot<T: RealField + Copy>(
     mass: T,
     yaw_inertia: T,
@@ -120,31 +133,41 @@ fn plausible_robot<T: RealField + Copy>(
 ) -> Result<(), Error> {
     let (m, j) = (to_f64(mass), to_f64(yaw_inertia));
     let f_max = to_f64(mixer.force_limit());
-    let implausible = |what, value: f64, max: f64, hint| {
-        (value > max).then_some(ErrorKind::Implausible {
+    // the hint names the slip that gives a value on that side
+    let implausible = |what, value: f64, min: f64, max: f64, hints: [&'static str; 2]| {
+        (!(min..=max).contains(&value)).then_some(ErrorKind::Implausible {
             what,
             value,
+            min,
             max,
-            hint,
+            hint: if value < min { hints[0] } else { hints[1] },
         })
     };
-    // 100 g at full force, with no load at all
+    // above: 100 g at full force, with no load at all; below: motors that
+    // could not climb a slope of 0.3°
     if let Some(kind) = implausible(
         "the acceleration at full force, in m/s²,",
         f_max / m,
+        0.05,
         1000.0,
-        "`inertia` is the mass m in kg, not b₀ = 1/m",
+        [
+            "`inertia` is the mass m in kg, not grams",
+            "`inertia` is the mass m in kg, not b₀ = 1/m",
+        ],
     ) {
         return Err(Error::new("inertia", kind).in_channel("linear"));
     }
     // a radius of gyration of more than twice the track spacing would put
-    // the robot's mass far outside its tracks
+    // the robot's mass far outside its tracks; below a tenth of it, the
+    // mass would sit in a column at the centre (a box as wide as the
+    // tracks has 0.29)
     let d = to_f64(mixer.spacing());
     if let Some(kind) = implausible(
         "the radius of gyration √(J/m), in track spacings,",
         nalgebra::ComplexField::sqrt(j / m) / d,
+        0.1,
         2.0,
-        "`inertia` is the yaw inertia J in kg·m², not b₀ = 1/J",
+        ["`inertia` is the yaw inertia J in kg·m², not b₀ = 1/J"; 2],
     ) {
         return Err(Error::new("inertia", kind).in_channel("angular"));
     }
@@ -173,6 +196,14 @@ impl<T> ControllerOutput<T> {
     pub fn faulted(&self) -> bool {
         self.angular.faults.any() || self.linear.faults.any()
     }
+
+    /// True while the watchdog stops the robot: a channel's faults outlasted
+    /// the fault timeout (see [`VelocityController`]'s *Faults*);
+    /// [`conditioning`](Self::conditioning) says which.
+    #[must_use]
+    pub fn safe_stop(&self) -> bool {
+        self.conditioning.linear_stopped || self.conditioning.angular_stopped
+    }
 }
 
 /// Two velocity channels and a [`TrackMixer`]: the paper's motion controller
@@ -194,11 +225,29 @@ impl<T> ControllerOutput<T> {
 /// timeout is replaced by standstill.
 ///
 /// # Faults
-/// A non-finite reference or measurement (or an overflowing command) never
-/// enters a channel's state: that channel holds its last applied input, its
-/// state is left as it was, and its [`Faults`](crate::Faults) say why. The
-/// torques stay finite and within the motor limits, and the channel resumes
-/// from its held state when valid data returns.
+/// A non-finite reference or measurement, an implausible measurement (see
+/// [`Plausibility`](crate::Plausibility)) or an overflowing command never
+/// enters a channel's state: that channel holds its last applied input for
+/// the sample, its state is left as it was, and its
+/// [`Faults`](crate::Faults) say why. The torques stay finite and within
+/// the motor limits, and the channel resumes from its held state when
+/// valid data returns.
+///
+/// Holding is right for a spike, and wrong for a sensor that has failed:
+/// once a channel's faults have lasted
+/// [`fault_timeout`](ConditioningConfig::fault_timeout) (0.25 s by
+/// default), the watchdog brings that channel's input to zero (at the
+/// track slew limit when one is set), the other channel brakes the robot
+/// to standstill if its own measurements are clean, and every output says
+/// [`safe_stop`](ControllerOutput::safe_stop). The channel resumes,
+/// bumplessly from its measurement and the input acting, after clean
+/// measurements for as long again, its authority growing from zero to its
+/// full bound over one more timeout. Isolated spikes never stop the robot;
+/// garbage every other sample stops it like a dead sensor. A channel that
+/// stops again within eight timeouts of resuming (a sensor in the wrong
+/// unit reads clean at rest, and lies as soon as the robot moves) stays
+/// stopped until [`reset`](Self::reset). Faults count in streaks that end
+/// after a clean quarter of the timeout.
 ///
 /// # Timing
 /// The controller is a fixed-period recursion: every call advances it by
@@ -221,15 +270,20 @@ pub struct VelocityController<T, L = Adrc<T>> {
     mixer: TrackMixer<T>,
     period: T,
     conditioner: Conditioner<T>,
+    watchdog: Watchdog,
     /// the last command `(linear, angular)`
     command: (T, T),
+    /// the force and torque that acted in the last sample
+    applied: (T, T),
 }
 
 impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// Validates `config` and builds the controller at rest.
     ///
     /// # Errors
-    /// A non-finite or non-positive `period`; the mixer's errors; the
+    /// A non-finite or non-positive `period`, or one outside `[10⁻⁶, 1]` s
+    /// (above 1 s: [`ErrorKind::NotSeconds`]); the mixer's errors; an
+    /// implausible mass or yaw inertia ([`ErrorKind::Implausible`]); the
     /// channels' errors with the channel named (a channel's `output_limit`
     /// above the mixer's `τ̄max` or `F_max` is
     /// [`ErrorKind::OutOfRange`]); a non-positive conditioning limit.
@@ -238,11 +292,9 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         C: ChannelConfig<T, Channel = L>,
     {
         // a velocity loop runs at 1 Hz or faster (a larger value is most
-        // likely a rate in Hz), and no faster than 1 MHz
-        let period = positive("period", config.period)
-            .and_then(|t| crate::error::within("period", t, 1e-6, 1.0))?;
+        // likely a rate in Hz or milliseconds), and no faster than 1 MHz
+        let period = crate::error::period(config.period)?;
         let mixer = TrackMixer::new(&config.mixer)?;
-        plausible_robot(config.linear.inertia(), config.angular.inertia(), &mixer)?;
         let angular = config
             .angular
             .build(period, mixer.torque_limit())
@@ -251,13 +303,20 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             .linear
             .build(period, mixer.force_limit())
             .map_err(|e| e.in_channel("linear"))?;
+        plausible_robot(config.linear.inertia(), config.angular.inertia(), &mixer)?;
         Ok(Self {
             angular,
             linear,
             mixer,
             period,
             conditioner: Conditioner::new(&config.conditioning, period)?,
+            watchdog: Watchdog::new(
+                config.conditioning.command_timeout,
+                config.conditioning.fault_timeout,
+                period,
+            )?,
             command: (T::zero(), T::zero()),
+            applied: (T::zero(), T::zero()),
         })
     }
 
@@ -294,7 +353,7 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     #[inline]
     pub fn command(&mut self, reference: Velocities<T>) {
         self.command = (reference.linear, reference.angular);
-        self.conditioner.fresh();
+        self.watchdog.fresh();
     }
 
     /// One control sample towards the last [`command`](Self::command).
@@ -315,14 +374,84 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         measurement: Velocities<T>,
     ) -> ControllerOutput<T> {
         let mut conditioning = Conditioned::default();
+        // with nothing on the watchdog's record and clean data, a sample
+        // never leaves this path: one flag and the faults to test
+        let busy = !self.watchdog.quiet();
+        let stopping = busy && self.watchdog.stopping();
         let (v_ref, w_ref) = if CONDITIONED {
             let (v, w) = self.command;
-            self.conditioner.references(v, w, &mut conditioning)
+            let stale = self.watchdog.command_stale();
+            self.conditioner
+                .references(v, w, stale, stopping, &mut conditioning)
+        } else if stopping {
+            let (v, w) = self.command;
+            (stopped(v), stopped(w))
         } else {
             self.command
         };
-        let mut angular = self.angular.propose(w_ref, measurement.angular);
-        let mut linear = self.linear.propose(v_ref, measurement.linear);
+        let angular = self.angular.propose(w_ref, measurement.angular);
+        let linear = self.linear.propose(v_ref, measurement.linear);
+        if busy || linear.faults.any() || angular.faults.any() {
+            return self.watched::<CONDITIONED>(
+                linear,
+                angular,
+                (v_ref, w_ref),
+                measurement,
+                conditioning,
+            );
+        }
+        self.finish::<CONDITIONED>(linear, angular, conditioning)
+    }
+
+    /// A sample the watchdog has to see: it records the faults, and its
+    /// verdicts change the proposals before they are mixed.
+    #[cold]
+    #[inline(never)]
+    fn watched<const CONDITIONED: bool>(
+        &mut self,
+        mut linear: ChannelOutput<T>,
+        mut angular: ChannelOutput<T>,
+        (v_ref, w_ref): (T, T),
+        measurement: Velocities<T>,
+        mut conditioning: Conditioned,
+    ) -> ControllerOutput<T> {
+        let (l, a) = self
+            .watchdog
+            .record(linear.faults.any(), angular.faults.any());
+        let (force, torque) = self.applied;
+        match Self::obey(
+            &mut self.linear,
+            l,
+            linear.output,
+            measurement.linear,
+            force,
+        ) {
+            Some(output) => linear.output = output,
+            None => linear = self.linear.propose(v_ref, measurement.linear),
+        }
+        match Self::obey(
+            &mut self.angular,
+            a,
+            angular.output,
+            measurement.angular,
+            torque,
+        ) {
+            Some(output) => angular.output = output,
+            None => angular = self.angular.propose(w_ref, measurement.angular),
+        }
+        conditioning.linear_stopped = l == Verdict::Stopped;
+        conditioning.angular_stopped = a == Verdict::Stopped;
+        self.finish::<CONDITIONED>(linear, angular, conditioning)
+    }
+
+    /// Mixes the proposals, limits the slew, and commits what acted.
+    #[inline(always)]
+    fn finish<const CONDITIONED: bool>(
+        &mut self,
+        mut linear: ChannelOutput<T>,
+        mut angular: ChannelOutput<T>,
+        mut conditioning: Conditioned,
+    ) -> ControllerOutput<T> {
         let mut tracks = self.mixer.mix(linear.output, angular.output);
         if CONDITIONED && self.conditioner.slew(&mut tracks.left, &mut tracks.right) {
             conditioning.slew_limited = true;
@@ -339,11 +468,37 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         };
         self.angular.commit(&mut angular, torque);
         self.linear.commit(&mut linear, force);
+        self.applied = (force, torque);
         ControllerOutput {
             tracks,
             angular,
             linear,
             conditioning,
+        }
+    }
+
+    /// Applies the watchdog's verdict to one channel: the output its
+    /// proposal is to have (none for a stopped channel, a growing share of
+    /// its bound for a resumed one), or `None` when it was restarted
+    /// bumplessly from its measurement and the input `acting` on it, and
+    /// must propose again.
+    fn obey(channel: &mut L, verdict: Verdict, output: T, measurement: T, acting: T) -> Option<T> {
+        match verdict {
+            Verdict::Run => Some(output),
+            Verdict::Stopped => Some(T::zero()),
+            Verdict::Ramp(k, n) => {
+                let share = convert::<f64, T>(f64::from(k) / f64::from(n));
+                Some(bound(output, share * channel.output_limit()))
+            }
+            Verdict::Resume => {
+                // a resuming sample is a clean one, and what acted came out
+                // of the mixer within the channel's bound (up to an ulp)
+                let acting = bound(acting, channel.output_limit());
+                match channel.reset(measurement, acting) {
+                    Ok(()) => None,
+                    Err(_) => Some(output),
+                }
+            }
         }
     }
 
@@ -410,7 +565,8 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
         self.angular.reset(measurement.angular, torque)?;
         self.linear.reset(measurement.linear, force)?;
         self.command = (measurement.linear, measurement.angular);
-        self.conditioner.fresh();
+        self.watchdog.clear();
+        self.applied = (force, torque);
         self.conditioner.linear.reset(measurement.linear);
         self.conditioner.angular.reset(measurement.angular);
         self.conditioner.last = (left, right);
@@ -423,8 +579,9 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// (see [`Channel::set_inertia`]). `None` leaves a channel as it is.
     ///
     /// # Errors
-    /// Those of the channels' construction, with the channel named; nothing
-    /// is changed then.
+    /// Those of the channels' construction, with the channel named, and a
+    /// pair that describes no robot, as [`new`](Self::new) refuses it
+    /// ([`ErrorKind::Implausible`]); nothing is changed then.
     pub fn set_inertia(&mut self, mass: Option<T>, yaw_inertia: Option<T>) -> Result<(), Error>
     where
         L: Copy,
@@ -438,6 +595,8 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
                 .set_inertia(j)
                 .map_err(|e| e.in_channel("angular"))?;
         }
+        // the pair must describe a robot, as at construction
+        plausible_robot(linear.inertia(), angular.inertia(), &self.mixer)?;
         (self.linear, self.angular) = (linear, angular);
         Ok(())
     }

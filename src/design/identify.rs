@@ -5,7 +5,7 @@ use core::cmp::Ordering::Greater;
 
 use nalgebra::{convert, ComplexField, RealField};
 
-use crate::error::{positive, Error, ErrorKind};
+use crate::error::{Error, ErrorKind};
 use crate::math::to_f64;
 
 /// Which disturbance terms of `d = −(d0 + c·y + f·sgn y)` are fitted.
@@ -434,10 +434,12 @@ impl<T: RealField + Copy> Identifier<T> {
     /// An empty accumulator for samples taken every `period` s.
     ///
     /// # Errors
-    /// A non-finite or non-positive `period`.
+    /// A non-finite or non-positive `period`, or one outside `[10⁻⁶, 1]` s
+    /// (one above 1 s is [`ErrorKind::NotSeconds`]: a rate in Hz, or
+    /// milliseconds).
     pub fn new(period: T, model: DisturbanceModel) -> Result<Self, Error> {
         Ok(Self {
-            period: positive("period", period)?,
+            period: crate::error::period(period)?,
             model,
             total: Factor::EMPTY,
             blocks: [Factor::EMPTY; BLOCKS],
@@ -568,7 +570,10 @@ impl<T: RealField + Copy> Identifier<T> {
     /// velocity that never changes sign under the Coulomb model
     /// (`coulomb`), or a fit with a non-positive inertia or an unstable
     /// pole (`inertia`), on the whole run or with one block left out: the
-    /// data contradict the model.
+    /// data contradict the model; and a fit that is not finite, whose
+    /// inertia is outside `[10⁻¹², 10¹²]`, or whose relative standard error
+    /// is 1 or more (`measured`): a glitch far outside the other samples,
+    /// or a period that is not the log's.
     pub fn estimate(&self) -> Result<Identified<T>, Error> {
         const WHY: [(&str, &str); P] = [
             ("samples", "the run has no samples"),
@@ -646,7 +651,7 @@ impl<T: RealField + Copy> Identifier<T> {
         let error = |j: usize| if used(j) { jack(j) } else { 0.0 };
         let value = |j: usize| if used(j) { values[j] } else { 0.0 };
         let c = convert::<f64, T>;
-        Ok(Identified {
+        let fitted = Identified {
             inertia: c(to_f64(self.period) / fit.q),
             inertia_relative_error: c(jack(0) / fit.q),
             inertia_relative_error_white: c(sigma * self.total.spread(gradients[0], p) / fit.q),
@@ -661,6 +666,41 @@ impl<T: RealField + Copy> Identifier<T> {
             samples: self.total.rows,
             skipped: self.skipped,
             blocks,
-        })
+        };
+        // A sample far outside the others (a glitch of 1e300) or a period
+        // far from the data's can leave a fit that is finite in part and
+        // meaningless: it is refused, never passed off as a result.
+        let values = [
+            fitted.inertia,
+            fitted.inertia_relative_error,
+            fitted.inertia_relative_error_white,
+            fitted.constant,
+            fitted.constant_error,
+            fitted.viscous,
+            fitted.viscous_error,
+            fitted.coulomb,
+            fitted.coulomb_error,
+            fitted.initial,
+            fitted.residual_rms,
+        ];
+        let inertia = to_f64(fitted.inertia);
+        // a standard error as large as the estimate leaves even the sign of
+        // 1/b open: that is no inertia at all
+        // (a NaN error is caught with the other non-finite values)
+        let undetermined = to_f64(fitted.inertia_relative_error) >= 1.0;
+        if values.iter().any(|v| !v.is_finite())
+            || !(1e-12..=1e12).contains(&inertia)
+            || undetermined
+        {
+            return Err(Error::new(
+                "measured",
+                ErrorKind::NotExcited {
+                    reason: "the fit is not finite, its inertia is outside [1e-12, 1e12] or \
+                             its standard error is as large as itself: a sample far outside the \
+                             others (a sensor glitch), or a period that is not the log's",
+                },
+            ));
+        }
+        Ok(fitted)
     }
 }

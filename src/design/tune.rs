@@ -54,7 +54,7 @@ const CANDIDATES: usize = OMEGA_STEPS * RATIOS.len();
     feature = "serde",
     serde(
         deny_unknown_fields,
-        bound(deserialize = "T: serde::Deserialize<'de> + Default")
+        bound(deserialize = "T: serde::Deserialize<'de> + Default + RealField + Copy")
     )
 )]
 pub struct ChannelRequest<T> {
@@ -93,7 +93,7 @@ pub enum Goal<T> {
     feature = "serde",
     serde(
         deny_unknown_fields,
-        bound(deserialize = "T: serde::Deserialize<'de> + Default")
+        bound(deserialize = "T: serde::Deserialize<'de> + Default + RealField + Copy")
     )
 )]
 pub struct TuningRequest<T> {
