@@ -26,7 +26,7 @@
 use nalgebra::{Matrix4, Vector4};
 
 use super::cx::{self, exp, powi, C};
-use super::{Ring, SLOW_TURN};
+use super::ring::{Ring, SLOW_TURN};
 
 /// The frame of a beating loop: its slower pole `α`, `ρ`, and the inverse
 /// of the jets' system in the time scale `1/|α|`.

@@ -10,9 +10,11 @@
 //! samples anyway, the walk takes them all ([`dense`]), by a recurrence
 //! between exact evaluations, and sums `|hₖ|` directly.
 
-use super::{
-    checkpoint, fast_ringing, hermite, hidden_turn, look_after, values, Block, Knot, Loop, Norms,
-    Signal, Track, MAX_SPLITS, MAX_WINDOWS,
+use super::search::{hermite, Knot};
+use super::signal::{Block, Loop, Modal, Signal};
+use super::track::Track;
+use super::walk::{
+    checkpoint, fast_ringing, hidden_turn, look_after, values, Norms, MAX_SPLITS, MAX_WINDOWS,
 };
 
 /// Largest horizon (in samples) that f64 indexes exactly.
@@ -378,7 +380,7 @@ enum At {
 /// bracket, twice running, is followed by a bisection.
 fn first_change(
     lp: &Loop,
-    (m, dm): (&super::Modal, &super::Modal),
+    (m, dm): (&Modal, &Modal),
     (lo, m_lo, d_lo): (u64, f64, f64),
     (hi, m_hi, d_hi): (u64, f64, f64),
     (negative, margin): (bool, f64),
@@ -723,7 +725,7 @@ fn dense<const K: usize, const N: usize>(
     let rounding = 1.0 + (k1 - k0) as f64 * f64::EPSILON;
     for (t, lane) in lanes.iter().enumerate() {
         let (track, s) = (&mut tracks[lane.track], &signals[lane.track]);
-        let size = |m: &super::Modal, d: &[f64; N]| -> f64 {
+        let size = |m: &Modal, d: &[f64; N]| -> f64 {
             (0..N).map(|f| (m.k[f].abs() + m.ka[f]) * d[f]).sum()
         };
         let at_most = size(&s.f, &worst);
