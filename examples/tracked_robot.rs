@@ -13,9 +13,10 @@
 use std::path::{Path, PathBuf};
 
 use adrc::sim::{
-    lab_loads, request, skid_loads, Candidate, IdentificationProtocol, LabCase, LabProtocol,
-    LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
+    lab_loads, request, skid_loads, Candidate, Identification, IdentificationProtocol, LabCase,
+    LabProtocol, LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
 };
+use adrc::Tuning;
 use plotters::prelude::*;
 
 /// The row of the tuner's configuration.
@@ -46,17 +47,22 @@ fn paper_skid(name: &str) -> Option<[f64; 3]> {
     })
 }
 
-fn main() {
-    let folder = std::env::args()
-        .nth(1)
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/tracked"));
-    std::fs::create_dir_all(&folder).expect("create the output folder");
-    let started = std::time::Instant::now();
+/// What the lab robot's half of the demonstration computes: its
+/// identification, the two certified tunings, and the Section 5.1 protocol
+/// without and with the growing mass.
+struct LabStudy {
+    id: Identification,
+    tuned: Tuning<f64>,
+    grown: Tuning<f64>,
+    lab: LabResults,
+    clean: LabResults,
+}
 
-    // the certified tuning, made as a user would: an identification run
-    // through the sensors, its 3σ intervals widened by 1 % for the track
-    // slip they do not cover (tests/identify.rs), the lab's loads
+/// The lab robot's half: identified as a user would (an identification run
+/// through the sensors, its 3σ intervals widened by 1 % for the track slip
+/// they do not cover, tests/identify.rs), tuned for the lab's loads, then
+/// Section 5.1 (3 cases × 3 seeds × the candidates) and the clean-up.
+fn lab_study(threads: usize) -> LabStudy {
     let ident = IdentificationProtocol::paper();
     let id = ident.run(1).expect("an identification run");
     let tune = |growth| {
@@ -66,6 +72,131 @@ fn main() {
             .expect("a certified tuning")
     };
     let (tuned, grown) = (tune(0.0), tune(0.5));
+    let mut candidates = LabProtocol::paper_candidates();
+    candidates.push(Candidate::new(CERTIFIED, tuned.config));
+    let lab = LabProtocol::paper()
+        .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], threads)
+        .expect("valid configurations");
+    // the clean-up robot: half its mass again in debris over the run, the
+    // tuning certified over that range (the mass changes while it runs, so
+    // the range is one piece: any rate of change)
+    let cleanup = LabProtocol {
+        mass_growth: 0.5,
+        ..LabProtocol::paper()
+    };
+    let mut cleaners = LabProtocol::paper_candidates();
+    cleaners.push(Candidate::new(CERTIFIED_GROWN, grown.config));
+    let clean = cleanup
+        .run_all(&cleaners, &LabCase::ALL, &[1, 2, 3], threads)
+        .expect("valid configurations");
+    LabStudy {
+        id,
+        tuned,
+        grown,
+        lab,
+        clean,
+    }
+}
+
+/// What the skid robot's half computes: its identification, the tuning
+/// for case 1, the tuner's answer for case 2, and Table 1's runs.
+struct SkidStudy {
+    id: Identification,
+    tuned: Tuning<f64>,
+    case2: Result<Tuning<f64>, adrc::Error>,
+    protocol: SkidProtocol,
+    skid: SkidResults,
+}
+
+/// The skid robot's half: identified the same way, tuned for case 1's
+/// loads (case 2's exceed what any tuning can certify on its motors), then
+/// Section 4.2 (2 cases × the candidates).
+fn skid_study(threads: usize) -> SkidStudy {
+    let ident = IdentificationProtocol::skid();
+    let id = ident.run(1).expect("an identification run");
+    let ranges = id.ranges(3.0, 0.01, 0.0).expect("identified ranges");
+    let [case1, case2] = skid_loads();
+    let tuned = request(&ident, ranges, case1)
+        .tune()
+        .expect("a certified tuning for case 1");
+    let case2 = request(&ident, ranges, case2).tune();
+    let protocol = SkidProtocol::paper();
+    let mut candidates = SkidProtocol::paper_candidates();
+    candidates.push(SkidCandidate::new(
+        "ADRC, certified for case 1",
+        tuned.config,
+        false,
+    ));
+    let skid = protocol
+        .run_all(&candidates, &SkidCase::paper(), threads)
+        .expect("valid configurations");
+    SkidStudy {
+        id,
+        tuned,
+        case2,
+        protocol,
+        skid,
+    }
+}
+
+/// A number in `width` columns, or `—` where there is none (a paper value
+/// the paper does not give, a cell not run).
+fn cell(value: Option<f64>, width: usize, decimals: usize) -> String {
+    match value {
+        Some(v) if v.is_finite() => format!("{v:>width$.decimals$}"),
+        _ => format!("{:>width$}", "—"),
+    }
+}
+
+/// How `candidate` compares with `baseline` on one table, as a sentence:
+/// `improvement` is [`LabResults::improvement`], so the candidate's mean
+/// over the cases of the absolute cells is `1 − improvement/100` times the
+/// baseline's.
+fn comparison(candidate: &str, baseline: &str, improvement: f64) -> String {
+    let ratio = 1.0 - improvement / 100.0;
+    if !ratio.is_finite() {
+        format!("{candidate}'s and {baseline}'s cannot be compared (a zero or missing cell)")
+    } else if (ratio - 1.0).abs() < 5e-4 {
+        format!("{candidate}'s equals {baseline}'s")
+    } else if ratio < 1.0 {
+        format!(
+            "{candidate}'s is {:.1} % smaller than {baseline}'s, so {candidate} is better",
+            100.0 * (1.0 - ratio)
+        )
+    } else {
+        format!("{candidate}'s is {ratio:.2}× {baseline}'s, so {baseline} is better")
+    }
+}
+
+fn main() {
+    let folder = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/tracked"));
+    std::fs::create_dir_all(&folder).expect("create the output folder");
+    let started = std::time::Instant::now();
+
+    // the two robots' halves share nothing, so they run side by side, and
+    // each splits its protocol runs over two threads as well: the cores
+    // stay busy through the serial identification runs and the uneven
+    // lengths of the runs. Every run depends only on its own inputs and
+    // the results come back in a fixed order, so the output is the same
+    // whatever the scheduling.
+    let threads = 2;
+    let (study, skid_study) = std::thread::scope(|scope| {
+        let skid = scope.spawn(|| skid_study(threads));
+        let lab = lab_study(threads);
+        let skid = skid.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+        (lab, skid)
+    });
+    let LabStudy {
+        id,
+        tuned,
+        grown,
+        lab,
+        clean,
+    } = study;
+
     println!(
         "Identified through the sensors: m = {:.3} kg, J = {:.4} kg·m² (the body alone: 7.7, 0.2)",
         id.linear.inertia, id.angular.inertia
@@ -85,22 +216,13 @@ fn main() {
     }
     println!();
 
-    // Section 5.1: 3 cases × 3 seeds × the candidates; Section 4.2: 2 cases
-    // × the candidates; each on two threads
-    let mut candidates = LabProtocol::paper_candidates();
-    candidates.push(Candidate::new(CERTIFIED, tuned.config));
-    let lab = LabProtocol::paper()
-        .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], 2)
-        .expect("valid configurations");
-    // the skid robot: identified the same way, tuned for case 1's loads;
-    // case 2's loads exceed what any tuning can certify on its motors
-    let skid_ident = IdentificationProtocol::skid();
-    let skid_id = skid_ident.run(1).expect("an identification run");
-    let skid_ranges = skid_id.ranges(3.0, 0.01, 0.0).expect("identified ranges");
-    let [case1, case2] = skid_loads();
-    let skid_tuned = request(&skid_ident, skid_ranges, case1)
-        .tune()
-        .expect("a certified tuning for case 1");
+    let SkidStudy {
+        id: skid_id,
+        tuned: skid_tuned,
+        case2,
+        protocol: skid_protocol,
+        skid,
+    } = skid_study;
     println!(
         "Skid robot identified: m = {:.1} kg, J = {:.2} kg·m² (the body alone: 150, 10); \
          tuned for case 1's loads: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.3}, {:.2} rad/s \
@@ -113,24 +235,14 @@ fn main() {
         skid_tuned.linear.omega_o,
         skid_tuned.binding
     );
-    match request(&skid_ident, skid_ranges, case2).tune() {
+    match case2 {
         Ok(t) => println!("case 2's loads certified too: {:?}", t.binding),
         Err(e) => println!("case 2's loads: {e}"),
     }
     println!();
-    let skid_protocol = SkidProtocol::paper();
-    let mut skid_candidates = SkidProtocol::paper_candidates();
-    skid_candidates.push(SkidCandidate::new(
-        "ADRC, certified for case 1",
-        skid_tuned.config,
-        false,
-    ));
-    let skid = skid_protocol
-        .run_all(&skid_candidates, &SkidCase::paper(), 2)
-        .expect("valid configurations");
 
     println!("Section 5.1 protocol on the simulated lab robot (m = 7.7 kg, J = 0.2 kg·m², 100 Hz)");
-    println!("paper values in brackets; each case the mean of three seeds\n");
+    println!("paper values in brackets (— where the paper has no such row); each case the mean of three seeds\n");
     let (pi, adrc) = (
         lab.candidate("PI").expect("a PI row"),
         lab.candidate("ADRC").expect("an ADRC row"),
@@ -147,21 +259,25 @@ fn main() {
             "", "Case A", "Case B", "Case C", "Average"
         );
         for (i, name) in lab.names.iter().enumerate() {
-            let paper = paper_lab(name, metric).map_or([f64::NAN; 4], |p| p);
+            let paper = paper_lab(name, metric).map_or([None; 4], |p| p.map(Some));
             print!("{name:<22}");
             let cells = LabCase::ALL
                 .map(|c| lab.mean(i, c).get(metric))
                 .into_iter()
                 .chain([lab.average(i).get(metric)]);
             for (v, p) in cells.zip(paper) {
-                print!(" {:>9.4} [{:>7.4}]", v, p);
+                print!(" {} [{}]", cell(Some(v), 9, 4), cell(p, 7, 4));
             }
             println!();
         }
         println!(
-            "ADRC over PI, |average|: {:+.1} %; certified tuning over PI: {:+.1} %\n",
-            lab.improvement(adrc, pi, metric),
-            lab.improvement(certified, pi, metric)
+            "Mean of the three cases' |error|: {}; {}\n",
+            comparison("ADRC", "PI", lab.improvement(adrc, pi, metric)),
+            comparison(
+                "the certified tuning",
+                "PI",
+                lab.improvement(certified, pi, metric)
+            )
         );
     }
     println!("Velocity errors a signed mean hides (mean absolute / RMS)");
@@ -177,24 +293,16 @@ fn main() {
             print!("{name:<22} {label}");
             for c in LabCase::ALL {
                 let m = lab.mean(i, c);
-                print!(" {:>11.4} / {:>9.4}", m.get(mae), m.get(rms));
+                print!(
+                    " {} / {}",
+                    cell(Some(m.get(mae)), 11, 4),
+                    cell(Some(m.get(rms)), 9, 4)
+                );
             }
             println!();
         }
     }
 
-    // the clean-up robot: half its mass again in debris over the run, the
-    // tuning certified over that range (the mass changes while it runs, so
-    // the range is one piece: any rate of change)
-    let cleanup = LabProtocol {
-        mass_growth: 0.5,
-        ..LabProtocol::paper()
-    };
-    let mut cleaners = LabProtocol::paper_candidates();
-    cleaners.push(Candidate::new(CERTIFIED_GROWN, grown.config));
-    let clean = cleanup
-        .run_all(&cleaners, &LabCase::ALL, &[1, 2, 3], 2)
-        .expect("valid configurations");
     println!("\nClean-up: the Section 5.1 protocol while the mass grows by half (7.7 → 11.55 kg)");
     println!(
         "{:<30} {:>26} {:>26} {:>26}",
@@ -205,27 +313,27 @@ fn main() {
         for c in LabCase::ALL {
             let m = clean.mean(i, c);
             print!(
-                " {:>8.4} / {:>6.4} / {:>6.4}",
-                m.get(Metric::Pmae),
-                m.get(Metric::VRms),
-                m.get(Metric::OmegaRms)
+                " {} / {} / {}",
+                cell(Some(m.get(Metric::Pmae)), 8, 4),
+                cell(Some(m.get(Metric::VRms)), 6, 4),
+                cell(Some(m.get(Metric::OmegaRms)), 6, 4)
             );
         }
         println!();
     }
 
     println!("\nSection 4.2 protocol: 150 kg skid drive, pure pursuit at 10 Hz on noisy poses, loops at 50 Hz");
-    println!("PMAE (m) as the mean distance to the path; paper values in brackets\n");
+    println!("PMAE (m) as the mean distance to the path; paper values in brackets (— where the paper has no such row)\n");
     println!(
         "{:<28} {:>18} {:>18} {:>18}",
         "", "Case 1 (0.7/0.7)", "Case 2 (0.7/0.08)", "Average"
     );
     for (i, name) in skid.names.iter().enumerate() {
-        let paper = paper_skid(name).map_or([f64::NAN; 3], |p| p);
+        let paper = paper_skid(name).map_or([None; 3], |p| p.map(Some));
         print!("{name:<28}");
         let cells = [skid.distance(i, 0), skid.distance(i, 1), skid.average(i)];
-        for (x, p) in cells.iter().zip(paper) {
-            print!(" {:>9.4} [{:>6.3}]", x, p);
+        for (x, p) in cells.into_iter().zip(paper) {
+            print!(" {} [{}]", cell(Some(x), 9, 4), cell(p, 6, 3));
         }
         println!();
     }

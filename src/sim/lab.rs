@@ -7,7 +7,7 @@ use std::string::String;
 use std::vec::Vec;
 
 use super::controllers::{Candidate, Controller, ControllerConfig};
-use super::ground::{Ground, ObstacleGround, UniformGround};
+use super::ground::{Ground, IndexedObstacles, ObstacleGround, Side, UniformGround};
 use super::log::RunLog;
 use super::metrics::{Metric, Metrics};
 use super::path::{rounded_l, ReferenceSchedule};
@@ -116,27 +116,38 @@ impl LabProtocol {
     /// The ground of `case`; the obstacles' places follow from `seed`.
     #[must_use]
     pub fn ground(&self, case: LabCase, seed: u64) -> Box<dyn Ground + Send + Sync> {
+        Box::new(self.lab_ground(case, seed))
+    }
+
+    /// [`ground`](Self::ground) as a concrete type, which the runs of
+    /// [`run_all`](Self::run_all) drive on so that the vehicle's ground
+    /// queries are direct calls.
+    fn lab_ground(&self, case: LabCase, seed: u64) -> LabGround {
         let half = self.vehicle.track_spacing / 2.0;
         match case {
-            LabCase::A => Box::new(UniformGround {
+            LabCase::A => LabGround::Floor(UniformGround {
                 friction: self.floor,
             }),
-            LabCase::B => Box::new(ObstacleGround::loose_one_side(
-                self.floor,
-                self.slippery,
-                &self.path,
-                half,
-                self.obstacles,
-                seed,
-            )),
-            LabCase::C => Box::new(ObstacleGround::fixed_both_sides(
-                self.floor,
-                self.bump,
-                &self.path,
-                half,
-                self.obstacles,
-                seed,
-            )),
+            LabCase::B => {
+                LabGround::Obstacles(IndexedObstacles::new(ObstacleGround::loose_one_side(
+                    self.floor,
+                    self.slippery,
+                    &self.path,
+                    half,
+                    self.obstacles,
+                    seed,
+                )))
+            }
+            LabCase::C => {
+                LabGround::Obstacles(IndexedObstacles::new(ObstacleGround::fixed_both_sides(
+                    self.floor,
+                    self.bump,
+                    &self.path,
+                    half,
+                    self.obstacles,
+                    seed,
+                )))
+            }
         }
     }
 
@@ -146,10 +157,10 @@ impl LabProtocol {
     ///
     /// # Errors
     /// The configuration's, from [`Controller::new`].
-    pub fn run(
+    pub fn run<G: Ground + ?Sized>(
         &self,
         controller: &ControllerConfig,
-        ground: &dyn Ground,
+        ground: &G,
         seed: u64,
     ) -> Result<(Metrics, RunLog), Error> {
         let mut controller = Controller::new(controller)?;
@@ -219,8 +230,8 @@ impl LabProtocol {
             .flat_map(|(case, seed)| (0..candidates.len()).map(move |i| (i, case, seed)))
             .collect();
         let runs = super::parallel(&jobs, threads, |&(candidate, case, seed)| {
-            let ground = self.ground(case, seed);
-            self.run(&candidates[candidate].controller, ground.as_ref(), seed)
+            let ground = self.lab_ground(case, seed);
+            self.run(&candidates[candidate].controller, &ground, seed)
                 .map(|(metrics, log)| LabRun {
                     candidate,
                     case,
@@ -234,6 +245,37 @@ impl LabProtocol {
             cases: cases.to_vec(),
             runs: runs.into_iter().collect::<Result<_, _>>()?,
         })
+    }
+}
+
+/// The grounds of the lab's cases.
+enum LabGround {
+    /// Case A.
+    Floor(UniformGround),
+    /// Cases B and C.
+    Obstacles(IndexedObstacles),
+}
+
+impl Ground for LabGround {
+    fn friction(&self, side: Side, x: f64, y: f64) -> f64 {
+        match self {
+            Self::Floor(g) => g.friction(side, x, y),
+            Self::Obstacles(g) => g.friction(side, x, y),
+        }
+    }
+
+    fn resistance(&self, side: Side, x: f64, y: f64) -> f64 {
+        match self {
+            Self::Floor(g) => g.resistance(side, x, y),
+            Self::Obstacles(g) => g.resistance(side, x, y),
+        }
+    }
+
+    fn sample(&self, side: Side, x: f64, y: f64) -> (f64, f64) {
+        match self {
+            Self::Floor(g) => g.sample(side, x, y),
+            Self::Obstacles(g) => g.sample(side, x, y),
+        }
     }
 }
 

@@ -74,22 +74,37 @@ pub use vehicle::{Reading, Sensors, TrackedVehicle, VehicleParams, VehicleState}
 
 use std::vec::Vec;
 
-/// `run` on every job, the jobs split into at most `threads` contiguous
-/// chunks run on their own threads; the results in the jobs' order. A
-/// panic in a job is resumed on the caller's thread.
+/// `run` on every job on at most `threads` threads; the results in the
+/// jobs' order. Each thread takes the next job not yet taken, so a slow
+/// job (a run on a costly ground, or one that goes to its horizon) does
+/// not leave the other threads idle behind a fixed share; every job is
+/// run alone from its own inputs, so which thread ran it changes nothing.
+/// A panic in a job is resumed on the caller's thread.
 fn parallel<J: Sync, R: Send>(jobs: &[J], threads: usize, run: impl Fn(&J) -> R + Sync) -> Vec<R> {
-    if jobs.is_empty() {
-        return Vec::new();
-    }
-    let size = jobs.len().div_ceil(threads.max(1));
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = jobs
-            .chunks(size)
-            .map(|chunk| scope.spawn(|| chunk.iter().map(&run).collect::<Vec<R>>()))
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
-    })
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let threads = threads.clamp(1, jobs.len().max(1));
+    let next = AtomicUsize::new(0);
+    let worker = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(job) = jobs.get(i) else {
+                return done;
+            };
+            done.push((i, run(job)));
+        }
+    };
+    let mut results: Vec<(usize, R)> = if threads == 1 {
+        worker()
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads).map(|_| scope.spawn(worker)).collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
+        })
+    };
+    results.sort_unstable_by_key(|r| r.0);
+    results.into_iter().map(|r| r.1).collect()
 }

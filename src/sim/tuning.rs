@@ -69,7 +69,11 @@ impl IdentificationProtocol {
 
     /// The skid robot of Section 4.2 on its even ground (friction 0.7) at
     /// 50 Hz, the loops built for the paper's 150 kg and 10 kg·m², 30 s per
-    /// run, 50 µs integration steps.
+    /// run, 100 µs integration steps (those of [`SkidProtocol::paper`],
+    /// where they are argued; halving them moves the identified mass by
+    /// 5·10⁻⁷ of itself).
+    ///
+    /// [`SkidProtocol::paper`]: crate::sim::SkidProtocol::paper
     #[must_use]
     pub fn skid() -> Self {
         Self {
@@ -78,7 +82,7 @@ impl IdentificationProtocol {
             period: 0.02,
             guess: (150.0, 10.0),
             duration: 30.0,
-            substeps: 400,
+            substeps: 200,
         }
     }
 

@@ -125,6 +125,23 @@ pub struct TrackedVehicle {
     accel: f64,
 }
 
+/// What every stage of one integration step shares: the mass is held
+/// over the step, and so are the motor torques.
+#[derive(Clone, Copy)]
+struct Held {
+    /// Yaw inertia at the current mass (kg·m²).
+    j: f64,
+    /// Half the track spacing (m).
+    half: f64,
+    /// Normal load on each track (N).
+    n: f64,
+    /// Each track's sprocket push `2τ/d` (N).
+    push: [f64; 2],
+    /// Where along the track the ground is sampled: rear, middle, front
+    /// (m from the middle).
+    along: [f64; 3],
+}
+
 /// Time derivative of the state, and the longitudinal acceleration.
 struct Rates {
     d: [f64; 8],
@@ -208,7 +225,10 @@ impl TrackedVehicle {
 
     /// Advances by `h` seconds with the track torques `[left, right]`
     /// (clipped to the motor limit) held.
-    pub fn step(&mut self, torques: [f64; 2], h: f64, ground: &dyn Ground) {
+    ///
+    /// Generic over the ground, so that a concrete ground's six queries per
+    /// stage are inlined; a `&dyn Ground` works as before.
+    pub fn step<G: Ground + ?Sized>(&mut self, torques: [f64; 2], h: f64, ground: &G) {
         let lim = self.params.torque_limit;
         let tau = torques.map(|t| {
             if t.is_finite() {
@@ -217,11 +237,23 @@ impl TrackedVehicle {
                 0.0
             }
         });
+        let p = &self.params;
+        let m = self.mass;
+        // what the four stages share, computed once a step: each is the
+        // expression a stage would evaluate, so where it is evaluated
+        // changes no number
+        let held = Held {
+            j: p.inertia * m / p.mass,
+            half: p.track_spacing / 2.0,
+            n: m * G / 2.0,
+            push: tau.map(|t| 2.0 * t / p.sprocket_diameter),
+            along: [-0.5, 0.0, 0.5].map(|a| a * p.contact_length),
+        };
         let s0 = self.pack();
-        let k1 = self.rates(&s0, tau, ground);
-        let k2 = self.rates(&add(&s0, &k1.d, h / 2.0), tau, ground);
-        let k3 = self.rates(&add(&s0, &k2.d, h / 2.0), tau, ground);
-        let k4 = self.rates(&add(&s0, &k3.d, h), tau, ground);
+        let k1 = self.rates(&s0, &held, ground);
+        let k2 = self.rates(&add(&s0, &k1.d, h / 2.0), &held, ground);
+        let k3 = self.rates(&add(&s0, &k2.d, h / 2.0), &held, ground);
+        let k4 = self.rates(&add(&s0, &k3.d, h), &held, ground);
         let s: [f64; 8] = core::array::from_fn(|i| {
             s0[i] + h / 6.0 * (k1.d[i] + 2.0 * k2.d[i] + 2.0 * k3.d[i] + k4.d[i])
         });
@@ -255,13 +287,17 @@ impl TrackedVehicle {
         };
     }
 
-    fn rates(&self, s: &[f64; 8], tau: [f64; 2], ground: &dyn Ground) -> Rates {
+    fn rates<G: Ground + ?Sized>(&self, s: &[f64; 8], held: &Held, ground: &G) -> Rates {
         let p = &self.params;
         let (x, y, th, v, vy, w) = (s[0], s[1], s[2], s[3], s[4], s[5]);
         let m = self.mass;
-        let j = p.inertia * m / p.mass;
-        let half = p.track_spacing / 2.0;
-        let n = m * G / 2.0;
+        let Held {
+            j,
+            half,
+            n,
+            push,
+            along,
+        } = *held;
         let (st, ct) = th.sin_cos();
         let mut force = [0.0; 2];
         let mut resist = [0.0; 2];
@@ -273,19 +309,17 @@ impl TrackedVehicle {
             // front, middle and rear
             let ground_speed = v - w * lateral;
             let (mut mu, mut extra) = (0.0, 0.0);
-            for along in [-0.5, 0.0, 0.5] {
-                let bx = along * p.contact_length;
+            for bx in along {
                 let (px, py) = (x + bx * ct - lateral * st, y + bx * st + lateral * ct);
-                mu += ground.friction(side, px, py) / 3.0;
-                extra += ground.resistance(side, px, py) / 3.0;
+                let (friction, resistance) = ground.sample(side, px, py);
+                mu += friction / 3.0;
+                extra += resistance / 3.0;
             }
             mu_mean += mu / 2.0;
             let track = s[6 + i];
             force[i] = self.traction(mu * n, track, ground_speed);
             resist[i] = (p.rolling + extra) * n * (ground_speed / p.slip_speed).tanh();
-            track_rate[i] =
-                (2.0 * tau[i] / p.sprocket_diameter - force[i] - p.track_damping * track)
-                    / p.track_mass;
+            track_rate[i] = (push[i] - force[i] - p.track_damping * track) / p.track_mass;
         }
         let lat_n = p.lateral_ratio * mu_mean * 2.0 * n;
         let f_lat = -lat_n * (vy / p.slip_speed).tanh();
