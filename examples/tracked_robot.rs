@@ -13,8 +13,8 @@
 use std::path::{Path, PathBuf};
 
 use adrc::sim::{
-    lab_loads, request, skid_loads, Candidate, Identification, IdentificationProtocol, LabCase,
-    LabProtocol, LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
+    lab_loads, request, skid_loads, Actuators, Candidate, Identification, IdentificationProtocol,
+    LabCase, LabProtocol, LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
 };
 use adrc::Tuning;
 use plotters::prelude::*;
@@ -56,6 +56,9 @@ struct LabStudy {
     grown: Tuning<f64>,
     lab: LabResults,
     clean: LabResults,
+    /// the same runs through real actuators: one period of delay and a
+    /// 15 ms motor lag, which no controller is told of
+    delayed: LabResults,
 }
 
 /// The lab robot's half: identified as a user would (an identification run
@@ -77,6 +80,12 @@ fn lab_study(threads: usize) -> LabStudy {
     let lab = LabProtocol::paper()
         .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], threads)
         .expect("valid configurations");
+    let delayed = LabProtocol {
+        actuators: Actuators::typical(),
+        ..LabProtocol::paper()
+    }
+    .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], threads)
+    .expect("valid configurations");
     // the clean-up robot: half its mass again in debris over the run, the
     // tuning certified over that range (the mass changes while it runs, so
     // the range is one piece: any rate of change)
@@ -95,6 +104,7 @@ fn lab_study(threads: usize) -> LabStudy {
         grown,
         lab,
         clean,
+        delayed,
     }
 }
 
@@ -195,6 +205,7 @@ fn main() {
         grown,
         lab,
         clean,
+        delayed,
     } = study;
 
     println!(
@@ -301,6 +312,28 @@ fn main() {
             }
             println!();
         }
+    }
+
+    println!(
+        "\nThe same runs through real actuators: one period (10 ms) of delay and a 15 ms motor \
+         lag, which no controller is told of"
+    );
+    println!(
+        "{:<30} {:>22} {:>22} {:>22}",
+        "PMAE (m) / RMS ω (rad/s)", "Case A", "Case B", "Case C"
+    );
+    for (i, name) in delayed.names.iter().enumerate() {
+        print!("{name:<30}");
+        for c in LabCase::ALL {
+            let (ideal, real) = (lab.mean(i, c), delayed.mean(i, c));
+            print!(
+                " {} / {} (ideal {})",
+                cell(Some(real.get(Metric::Pmae)), 7, 4),
+                cell(Some(real.get(Metric::OmegaRms)), 6, 3),
+                cell(Some(ideal.get(Metric::OmegaRms)), 6, 3)
+            );
+        }
+        println!();
     }
 
     println!("\nClean-up: the Section 5.1 protocol while the mass grows by half (7.7 → 11.55 kg)");

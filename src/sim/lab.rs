@@ -6,6 +6,7 @@ use std::boxed::Box;
 use std::string::String;
 use std::vec::Vec;
 
+use super::actuators::{ActuatorState, Actuators};
 use super::controllers::{Candidate, Controller, ControllerConfig};
 use super::ground::{Ground, IndexedObstacles, ObstacleGround, Side, UniformGround};
 use super::log::RunLog;
@@ -70,6 +71,9 @@ pub struct LabProtocol {
     /// Integration steps per controller period; the controller's output
     /// is held over them (eq. 27).
     pub substeps: u32,
+    /// Transport delay and motor lag between the controller and the tracks;
+    /// the paper's protocol has none ([`Actuators::default`]).
+    pub actuators: Actuators,
     /// Mass gained over the run as a fraction of the vehicle's mass: at
     /// time `t` the mass is `m·(1 + mass_growth·t/duration)`, the inertia
     /// following it. Zero in the paper's protocol; 0.5 for a robot that
@@ -95,6 +99,7 @@ impl LabProtocol {
             bump: 0.25,
             obstacles: 12,
             substeps: 100,
+            actuators: Actuators::default(),
             mass_growth: 0.0,
         }
     }
@@ -165,6 +170,7 @@ impl LabProtocol {
     ) -> Result<(Metrics, RunLog), Error> {
         let mut controller = Controller::new(controller)?;
         let mut robot = TrackedVehicle::new(self.vehicle);
+        let mut actuators = ActuatorState::new(self.actuators);
         let period = controller.period();
         let mut sensors = Sensors::paper(period, seed);
         let h = period / f64::from(self.substeps);
@@ -201,8 +207,9 @@ impl LabProtocol {
             log.mass.push(robot.mass());
             e_omega.push(w_ref - s.omega);
             e_v.push(v_ref - s.v);
+            let command = actuators.command([out.tracks.left, out.tracks.right]);
             for _ in 0..self.substeps {
-                robot.step([out.tracks.left, out.tracks.right], h, ground);
+                robot.step(actuators.torques(command, h), h, ground);
             }
         }
         Ok((Metrics::new(&log.reference, &log.path, &e_omega, &e_v), log))

@@ -46,6 +46,7 @@
 //! # Ok::<(), adrc::Error>(())
 //! ```
 
+mod actuators;
 mod controllers;
 mod ground;
 mod lab;
@@ -58,6 +59,7 @@ mod slip;
 mod tuning;
 mod vehicle;
 
+pub use actuators::Actuators;
 pub use controllers::{Candidate, Controller, ControllerConfig};
 pub use ground::{Ground, ObstacleGround, Patch, Side, SplitGround, UniformGround};
 pub use lab::{LabCase, LabProtocol, LabResults, LabRun};

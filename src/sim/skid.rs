@@ -5,6 +5,7 @@
 use std::string::String;
 use std::vec::Vec;
 
+use super::actuators::{ActuatorState, Actuators};
 use super::controllers::{Controller, ControllerConfig};
 use super::ground::SplitGround;
 use super::log::RunLog;
@@ -162,6 +163,9 @@ pub struct SkidProtocol {
     pub step: f64,
     /// Longest run (s).
     pub horizon: f64,
+    /// Transport delay and motor lag between the controller and the tracks;
+    /// the paper's protocol has none ([`Actuators::default`]).
+    pub actuators: Actuators,
 }
 
 impl SkidProtocol {
@@ -188,6 +192,7 @@ impl SkidProtocol {
             velocity_noise: 0.03,
             step: 1e-4,
             horizon: 60.0,
+            actuators: Actuators::default(),
         }
     }
 
@@ -215,6 +220,7 @@ impl SkidProtocol {
         let ground = case.ground();
         let mut follower = PurePursuit::new(self.path.clone(), self.lookahead, self.speed);
         let mut robot = TrackedVehicle::new(self.vehicle);
+        let mut actuators = ActuatorState::new(self.actuators);
         let mut rng = Rng::new(case.seed);
         let mut ekf = SlipEkf::new((0.0, 0.0, 0.0));
         let substeps = (period / self.step).round() as usize;
@@ -265,8 +271,9 @@ impl SkidProtocol {
             log.path.push((s.x, s.y));
             log.mass.push(robot.mass());
             distance.push(follower.distance(s.x, s.y));
+            let command = actuators.command([tracks.left, tracks.right]);
             for _ in 0..substeps {
-                robot.step([tracks.left, tracks.right], self.step, &ground);
+                robot.step(actuators.torques(command, self.step), self.step, &ground);
             }
         }
         Ok((
