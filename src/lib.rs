@@ -31,9 +31,10 @@ pub mod strategies;
 pub use nalgebra;
 
 pub use certify::{
-    spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, InertiaMargin, InertiaMargins,
-    InertiaRange, Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum,
-    TrackCompatibility,
+    spectrum, Bounds, ClosedLoop, Compatibility, DelayMargin, DiskMargin, DisturbanceClass,
+    GainMargin, InertiaMargin, InertiaMargins, InertiaRange, Load, Margins, NoiseGains,
+    PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, TrackCompatibility,
+    VelocityMargins,
 };
 pub use control::adrc::{Adrc, AdrcConfig};
 pub use control::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};

@@ -56,6 +56,7 @@ use modal::{cx, norms, sequence_norms, upper_block, Block, Loop, Norms, Time, M4
 
 mod compatibility;
 mod continuous;
+mod margins;
 mod mass;
 pub(crate) mod modal;
 mod noise;
@@ -66,6 +67,7 @@ mod tracks;
 use compatibility::compatibility;
 pub use compatibility::{Compatibility, SaturationQuery};
 pub use continuous::ClosedLoop;
+pub use margins::{DelayMargin, DiskMargin, GainMargin, Margins, PhaseMargin, VelocityMargins};
 pub use mass::{InertiaMargin, InertiaMargins};
 pub use noise::NoiseGains;
 pub(crate) use range::range_verdict;

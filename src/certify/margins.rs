@@ -1,0 +1,899 @@
+//! Robustness margins of one channel's loop as it runs: gain (up and down),
+//! phase, delay and disk margins, at the samples, worst over a range of
+//! true inertia.
+//!
+//! # The loop broken at the plant input
+//! At sample `k` the controller reads `yₖ`, forms `eₖ = r − yₖ`, the
+//! integral `Iₖ = Iₖ₋₁ + T eₖ` (which includes the current error) and
+//! `uₖ = −x̂₂ₖ + kP eₖ + kI Iₖ` (eqs. 18-21), then advances its observer
+//! with the input it applied, `x̂₁ₖ₊₁ = x̂₁ₖ + (T/b)(x̂₂ₖ + uₖ) + l₁(yₖ − x̂₁ₖ)`,
+//! `x̂₂ₖ₊₁ = x̂₂ₖ + l₂(yₖ − x̂₁ₖ)` (eq. 17 as discretized, forward Euler or
+//! zero-order hold: both are this recursion with their own `l₁, l₂`). The
+//! observer is fed the controller's own command, so an actuator delay or a
+//! gain error acts outside it. In `w = z − 1`, with `a = kP + kI T`,
+//! `c = kI T` and `g = l₂T/b`, the controller is `u = −K(z) y` with
+//!
+//! ```text
+//! K = [(a w + c)(w² + l₁w + g) + l₂w²] / (w²(w + l₁))
+//! ```
+//!
+//! and the plant `b_p ẏ = u` sampled with a held input is `T/(b_p w)`, so
+//! the loop is `L = κ L₀`, `κ = b/b_p`, with
+//!
+//! ```text
+//! L₀(z) = (T/b) [(a w + c)(w² + l₁w + g) + l₂w²] / (w³(w + l₁))
+//! ```
+//!
+//! (its characteristic polynomial `w³(w + l₁) + κ(T/b)[…]` is the one of
+//! [`AdrcConfig::inertia_margins`]). A PI channel has `L₀ = (T/b)(a w + c)/w²`.
+//! A range of true inertia `[lo, hi]` is the gain range `κ ∈ [b/hi, b/lo]`;
+//! each margin below is the worst over it, for an inertia that is constant
+//! during a run.
+//!
+//! # How the crossings are found
+//! On the unit circle `z = e^{jθ}`, `w = 2σ e^{jφ}` with `σ = sin(θ/2)` and
+//! `φ = (θ + π)/2`, so for polynomials `A`, `B` in `w` the real part of
+//! `A(w) B(w)*` is a polynomial in `σ`, and its imaginary part is `cos(θ/2)`
+//! times one (`cos mφ`, `sin mφ / sin φ` are Chebyshev polynomials in
+//! `cos φ = −σ`). Written in `w` and `σ`, the coefficients are sums of
+//! products of the gains without the cancellation that `cos θ` near 1 would
+//! bring (a slow loop's crossings are at `θ ≈ 10⁻³`). Every condition below
+//! is then a polynomial equation in `σ ∈ (0, 1]`, and its real roots are
+//! isolated between the roots of its derivative (found the same way,
+//! recursively), so in exact arithmetic none is missed:
+//!
+//! - gain margins: the phase crossovers `Im(L₀) = 0`; at each one with
+//!   `L₀ < 0`, the gain `−1/L₀` puts a pole on the circle. Given that the
+//!   loop is stable over the whole range (decided exactly first), the
+//!   nearest such gains above and below the range bound it;
+//! - phase and delay margins: the band of gain crossovers of the range,
+//!   `|L₀| ∈ [1/κ_hi, 1/κ_lo]`, is cut by the roots of `|D|² − κ²|N|²` at
+//!   both ends of the range and by the stationary points of the phase
+//!   (`Re(zN'N*)|D|² = Re(zD'D*)|N|²`), so the phase is monotone on each
+//!   piece. The phase margin is the least distance of the phase to −180°
+//!   over the band (at a piece's end). The delay margin is the least
+//!   `φₘ(θ)/θ` (samples; `φₘ` the phase lag that takes the loop to −180°):
+//!   where `φₘ` falls on a piece this is at its end, and where it rises a
+//!   branch and bound takes `φₘ(θ_a)/θ_b` as the bound on `[θ_a, θ_b]` and
+//!   bisects until the bound is within 1e-7 of the least value seen;
+//! - disk (modulus) margin, `min |1 + κL₀|` over `θ` and the range: either
+//!   at an end of the range (a stationary point of the rational function
+//!   `|D + κN|²/|D|²`, a polynomial equation) or inside it, where the best
+//!   `κ` leaves `|sin arg L₀|`, least at a stationary point of the phase.
+//!
+//! # What the delay margin in samples means
+//! `d` samples of extra delay multiply the loop by `z^{-d}`. One more sample
+//! is reached from `z^{-(d-1)}` through the all-pass `(1 − αz)/(z − α)`,
+//! `α` from −1 to 0: its lag at `θ` grows from 0 to `θ`, and its pole stays
+//! inside the circle. A pole can cross the circle on the way only at a gain
+//! crossover where the lag reaches `φₘ`, or (as `α` leaves −1) at `z = −1`
+//! where the loop gain is 1 or more. So when `κ|L₀(−1)| < 1` over the range,
+//! every delay of `d < min φₘ/θ` samples keeps the loop stable; when it is
+//! not, no delay margin is claimed (0).
+//!
+//! # Rounding
+//! Everything is computed in f64 from the configuration's values (an f32
+//! configuration's observer gains as its own recursion computes them), and
+//! every margin is moved inward by 1e-9 relative before it is rounded down
+//! into the caller's type. `tests/margins.rs` checks the margins against a
+//! dense sweep of the loop built from its state-space matrices, against the
+//! closed loop's eigenvalues, and against simulations of the running
+//! controller with delayed inputs.
+
+use nalgebra::{Complex, ComplexField, RealField};
+
+use super::{round_down, InertiaRange};
+use crate::control::adrc::AdrcConfig;
+use crate::control::eso::Eso;
+use crate::control::pi::{Pi, PiConfig};
+use crate::control::velocity::VelocityConfig;
+use crate::error::{positive, Error, ErrorKind};
+use crate::math::to_f64;
+
+/// A gain margin: the loop gain may be multiplied (up) or divided (down) by
+/// any factor below `factor` at every inertia of the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GainMargin<T> {
+    /// The factor (dimensionless, `> 1`), a lower bound.
+    pub factor: T,
+    /// The same in decibels (`20·log₁₀ factor`, dB), a lower bound.
+    pub db: T,
+    /// Where the loop's phase crosses −180° at that gain (rad/s).
+    pub frequency: T,
+}
+
+/// A phase margin: the least distance of the loop's phase to −180° at its
+/// gain crossovers, over the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PhaseMargin<T> {
+    /// The margin (degrees), a lower bound.
+    pub degrees: T,
+    /// The gain crossover where it is least (rad/s).
+    pub frequency: T,
+}
+
+/// A delay margin: extra input delay the loop withstands at every inertia
+/// of the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DelayMargin<T> {
+    /// `min φₘ/ω` over the gain crossovers (s), a lower bound: the loop's
+    /// frequency response at the samples times `e^{−jωτ}` stays off −1 for
+    /// every delay `τ` below it.
+    pub seconds: T,
+    /// The largest whole number of sample periods of extra input delay
+    /// (`z^{−d}` in the loop) for which the loop is certified stable, and
+    /// stable for every smaller delay (samples).
+    pub samples: u32,
+    /// The gain crossover where `φₘ/ω` is least (rad/s).
+    pub frequency: T,
+}
+
+/// The disk (modulus) margin: the least distance of the loop's frequency
+/// response to −1, `min |1 + L(e^{jωT})|`, over the range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DiskMargin<T> {
+    /// `min |1 + L|` (dimensionless, the inverse of the sensitivity's
+    /// peak), a lower bound.
+    pub distance: T,
+    /// Where it is least (rad/s).
+    pub frequency: T,
+}
+
+/// Robustness margins of one channel's loop as it runs, broken at the plant
+/// input, each the worst over a range of true inertia (module docs of
+/// `src/certify/margins.rs`). Every value is a lower bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Margins<T> {
+    /// How much the loop gain may grow; `None` when no gain above destabilizes
+    /// the loop.
+    pub gain_up: Option<GainMargin<T>>,
+    /// How much the loop gain may shrink; `None` when no gain below (down to
+    /// zero) destabilizes the loop.
+    pub gain_down: Option<GainMargin<T>>,
+    /// `None` when the loop gain is above 1 at every frequency (no gain
+    /// crossover).
+    pub phase: Option<PhaseMargin<T>>,
+    /// Extra input delay withstood.
+    pub delay: DelayMargin<T>,
+    /// Distance to −1.
+    pub disk: DiskMargin<T>,
+}
+
+impl<T: RealField + Copy> Margins<T> {
+    /// The smaller of the two gain margins (dB); `None` when neither is
+    /// bounded.
+    #[must_use]
+    pub fn gain_db(&self) -> Option<T> {
+        match (self.gain_up, self.gain_down) {
+            (Some(u), Some(d)) => Some(u.db.min(d.db)),
+            (Some(m), None) | (None, Some(m)) => Some(m.db),
+            (None, None) => None,
+        }
+    }
+}
+
+/// The margins of both channels of a velocity controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct VelocityMargins<T> {
+    /// The angular channel (yaw rate, rad/s).
+    pub angular: Margins<T>,
+    /// The linear channel (speed, m/s).
+    pub linear: Margins<T>,
+}
+
+/// Highest degree of the polynomials in `σ`.
+const DEG: usize = 16;
+
+/// A polynomial in `σ`, ascending coefficients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Poly {
+    c: [f64; DEG + 1],
+}
+
+impl Poly {
+    const ZERO: Self = Self { c: [0.0; DEG + 1] };
+
+    fn degree(&self) -> usize {
+        self.c.iter().rposition(|&x| x != 0.0).unwrap_or(0)
+    }
+
+    fn eval(&self, s: f64) -> f64 {
+        self.c[..=self.degree()]
+            .iter()
+            .rev()
+            .fold(0.0, |acc, &x| acc * s + x)
+    }
+
+    fn derivative(&self) -> Self {
+        let mut d = Self::ZERO;
+        for i in 1..=DEG {
+            d.c[i - 1] = i as f64 * self.c[i];
+        }
+        d
+    }
+
+    /// The product; terms past `DEG` cannot arise from the degrees used
+    /// here (at most 15), and would be dropped.
+    fn mul(&self, o: &Self) -> Self {
+        let mut p = Self::ZERO;
+        for (i, &a) in self.c.iter().enumerate() {
+            for (j, &b) in o.c.iter().enumerate().take(DEG + 1 - i) {
+                p.c[i + j] += a * b;
+            }
+        }
+        p
+    }
+
+    fn sub(&self, o: &Self) -> Self {
+        let mut p = *self;
+        for (x, y) in p.c.iter_mut().zip(o.c.iter()) {
+            *x -= y;
+        }
+        p
+    }
+
+    /// Scaled so its largest coefficient is 1 (same roots), keeping products
+    /// of high powers in range.
+    fn normalized(&self) -> Self {
+        let m = self.c.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let mut p = *self;
+        if m > 0.0 && m.is_finite() {
+            p.c.iter_mut().for_each(|x| *x /= m);
+        }
+        p
+    }
+
+    fn finite(&self) -> bool {
+        self.c.iter().all(|x| x.is_finite())
+    }
+}
+
+/// A polynomial in `w` (degree ≤ 4), ascending coefficients.
+type WPoly = [f64; 5];
+
+/// `Tₘ(−σ)` and `Uₘ(−σ)`, `m ≤ 4`, ascending coefficients in `σ`.
+const CHEB_T: [[f64; 5]; 5] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, -1.0, 0.0, 0.0, 0.0],
+    [-1.0, 0.0, 2.0, 0.0, 0.0],
+    [0.0, 3.0, 0.0, -4.0, 0.0],
+    [1.0, 0.0, -8.0, 0.0, 8.0],
+];
+const CHEB_U: [[f64; 5]; 4] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, -2.0, 0.0, 0.0, 0.0],
+    [-1.0, 0.0, 4.0, 0.0, 0.0],
+    [0.0, 4.0, 0.0, -8.0, 0.0],
+];
+
+/// `Re(A(w) B(w)*)` on the unit circle, as a polynomial in `σ`.
+fn re_conj(a: &WPoly, b: &WPoly) -> Poly {
+    let mut p = Poly::ZERO;
+    for (i, &ai) in a.iter().enumerate() {
+        for (k, &bk) in b.iter().enumerate() {
+            let coef = ai * bk * f64::from(1u32 << (i + k));
+            if coef == 0.0 {
+                continue;
+            }
+            let t = &CHEB_T[i.abs_diff(k)];
+            for (j, &tj) in t.iter().enumerate() {
+                p.c[i + k + j] += coef * tj;
+            }
+        }
+    }
+    p
+}
+
+/// `Im(A(w) B(w)*) / cos(θ/2)` on the unit circle, as a polynomial in `σ`.
+fn im_conj(a: &WPoly, b: &WPoly) -> Poly {
+    let mut p = Poly::ZERO;
+    for (i, &ai) in a.iter().enumerate() {
+        for (k, &bk) in b.iter().enumerate() {
+            if i == k {
+                continue;
+            }
+            let sign = if i > k { 1.0 } else { -1.0 };
+            let coef = sign * ai * bk * f64::from(1u32 << (i + k));
+            if coef == 0.0 {
+                continue;
+            }
+            let u = &CHEB_U[i.abs_diff(k) - 1];
+            for (j, &uj) in u.iter().enumerate() {
+                p.c[i + k + j] += coef * uj;
+            }
+        }
+    }
+    p
+}
+
+/// `(1 + w) A'(w)`: `z A'(z)` written in `w`.
+fn z_derivative(a: &WPoly) -> WPoly {
+    let mut d = [0.0; 5];
+    for i in 1..5 {
+        d[i - 1] = i as f64 * a[i];
+    }
+    let mut out = [0.0; 5];
+    for i in 0..5 {
+        out[i] += d[i];
+        if i > 0 {
+            out[i] += d[i - 1];
+        }
+    }
+    out
+}
+
+/// The real roots of `p` in `[lo, hi]`, ascending, each found between two
+/// consecutive roots of its derivative (where `p` is monotone).
+fn roots(p: &Poly, lo: f64, hi: f64, out: &mut [f64; DEG], n: &mut usize) {
+    *n = 0;
+    let deg = p.degree();
+    if deg == 0 {
+        return;
+    }
+    let mut knots = [0.0; DEG + 2];
+    knots[0] = lo;
+    let mut k = 1;
+    if deg >= 2 {
+        let mut crit = [0.0; DEG];
+        let mut nc = 0;
+        roots(&p.derivative(), lo, hi, &mut crit, &mut nc);
+        for &c in &crit[..nc] {
+            if c > knots[k - 1] && c < hi {
+                knots[k] = c;
+                k += 1;
+            }
+        }
+    }
+    knots[k] = hi;
+    k += 1;
+    let mut push = |x: f64, n: &mut usize| {
+        if *n < DEG && (*n == 0 || x > out[*n - 1]) {
+            out[*n] = x;
+            *n += 1;
+        }
+    };
+    for win in knots[..k].windows(2) {
+        let (a, b) = (win[0], win[1]);
+        let (fa, fb) = (p.eval(a), p.eval(b));
+        if fa == 0.0 {
+            push(a, n);
+        } else if fa * fb < 0.0 {
+            push(bisect(p, a, b, fa), n);
+        }
+    }
+    if p.eval(hi) == 0.0 {
+        push(hi, n);
+    }
+}
+
+/// The sign change of `p` in `[a, b]`, to the last bit.
+fn bisect(p: &Poly, mut a: f64, mut b: f64, fa: f64) -> f64 {
+    let positive = fa > 0.0;
+    for _ in 0..1100 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        let fm = p.eval(m);
+        if fm == 0.0 {
+            return m;
+        }
+        if (fm > 0.0) == positive {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// An open loop `L₀ = N(w)/D(w)` at period `T`.
+struct Open {
+    n: WPoly,
+    d: WPoly,
+    period: f64,
+}
+
+/// `θ` from `σ = sin(θ/2)`.
+fn theta(s: f64) -> f64 {
+    2.0 * ComplexField::asin(s.min(1.0))
+}
+
+fn horner(p: &WPoly, w: Complex<f64>) -> Complex<f64> {
+    p.iter().rev().fold(Complex::new(0.0, 0.0), |acc, &x| {
+        acc * w + Complex::new(x, 0.0)
+    })
+}
+
+impl Open {
+    /// `L₀` at `σ`.
+    fn at(&self, s: f64) -> Complex<f64> {
+        // w = e^{jθ} − 1 = −2σ² + j 2σ cos(θ/2), without cancellation
+        let cos_half = ComplexField::sqrt((1.0 - s * s).max(0.0));
+        let w = Complex::new(-2.0 * s * s, 2.0 * s * cos_half);
+        horner(&self.n, w) / horner(&self.d, w)
+    }
+
+    fn omega(&self, s: f64) -> f64 {
+        theta(s) / self.period
+    }
+}
+
+/// `|v|` without overflow (and without std).
+fn modulus(v: Complex<f64>) -> f64 {
+    ComplexField::hypot(v.re, v.im)
+}
+
+/// The phase lag from `L` to −180°, in `(0, 2π]`.
+fn lag(v: Complex<f64>) -> f64 {
+    RealField::atan2(v.im, v.re) + core::f64::consts::PI
+}
+
+/// The margins in f64: `(value, σ)` pairs.
+#[derive(Debug, Clone, Copy)]
+struct Raw {
+    up: Option<(f64, f64)>,
+    down: Option<(f64, f64)>,
+    phase: Option<(f64, f64)>,
+    /// samples (`φₘ/θ`), σ, and whether whole samples are certified
+    delay: (f64, f64, bool),
+    disk: (f64, f64),
+}
+
+fn unstable() -> Error {
+    Error::new(
+        "inertia",
+        ErrorKind::UnstableDiscretization {
+            spectral_radius: 1.0,
+        },
+    )
+}
+
+/// The margins of `κ L₀` over `κ ∈ [k_lo, k_hi]`, for a loop known to be
+/// stable over that range (module docs).
+fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
+    let non_finite = Error::new("gains", ErrorKind::NonFinite);
+    let (n, d) = (&open.n, &open.d);
+    let nn = re_conj(n, n);
+    let dd = re_conj(d, d);
+    if !(nn.finite() && dd.finite()) {
+        return Err(non_finite);
+    }
+    let mut buf = [0.0; DEG];
+    let mut count = 0;
+
+    // gain margins: where the phase is ±180°
+    let mut up: Option<(f64, f64)> = None;
+    let mut down: Option<(f64, f64)> = None;
+    let im = im_conj(n, d).normalized();
+    roots(&im, 0.0, 1.0, &mut buf, &mut count);
+    let mut crossings = [0.0; DEG + 1];
+    crossings[..count].copy_from_slice(&buf[..count]);
+    crossings[count] = 1.0;
+    for &s in &crossings[..=count] {
+        if s <= 0.0 {
+            continue;
+        }
+        let v = open.at(s);
+        if !(v.re.is_finite() && v.im.is_finite()) {
+            return Err(non_finite);
+        }
+        if v.re >= 0.0 {
+            continue;
+        }
+        let k = -1.0 / v.re;
+        if k > k_hi {
+            if up.is_none_or(|(u, _)| k / k_hi < u) {
+                up = Some((k / k_hi, s));
+            }
+        } else if k < k_lo {
+            if down.is_none_or(|(u, _)| k_lo / k < u) {
+                down = Some((k_lo / k, s));
+            }
+        } else {
+            return Err(unstable());
+        }
+    }
+
+    // the pieces of the gain-crossover band, the phase monotone on each
+    let e_lo = dd.sub(&scaled(&nn, k_lo * k_lo)).normalized();
+    let e_hi = dd.sub(&scaled(&nn, k_hi * k_hi)).normalized();
+    let zn = z_derivative(n);
+    let zd = z_derivative(d);
+    let stationary = re_conj(&zn, n).mul(&dd).sub(&re_conj(&zd, d).mul(&nn));
+    if !stationary.finite() {
+        return Err(non_finite);
+    }
+    let stationary = stationary.normalized();
+    let mut knots = [0.0; 3 * DEG + 2];
+    let mut nk = 0;
+    let mut band_points = [0.0; 2 * DEG];
+    let mut nb = 0;
+    for p in [&e_lo, &e_hi] {
+        roots(p, 0.0, 1.0, &mut buf, &mut count);
+        for &s in &buf[..count] {
+            if s > 0.0 {
+                knots[nk] = s;
+                nk += 1;
+                band_points[nb] = s;
+                nb += 1;
+            }
+        }
+    }
+    let mut phase_points = [0.0; DEG];
+    let mut np = 0;
+    roots(&stationary, 0.0, 1.0, &mut buf, &mut count);
+    for &s in &buf[..count] {
+        if s > 0.0 {
+            knots[nk] = s;
+            nk += 1;
+            phase_points[np] = s;
+            np += 1;
+        }
+    }
+    knots[nk] = 1.0;
+    nk += 1;
+    knots[..nk].sort_unstable_by(f64::total_cmp);
+    let in_band = |v: Complex<f64>| {
+        let m = modulus(v);
+        m * k_hi >= 1.0 && m * k_lo <= 1.0
+    };
+    // φₘ(σ)/θ (samples) and the phase distance, at one point of the band
+    let mut phase: Option<(f64, f64)> = None;
+    let mut delay: Option<(f64, f64)> = None;
+    let note = |s: f64, phase: &mut Option<(f64, f64)>, delay: &mut Option<(f64, f64)>| {
+        let v = open.at(s);
+        let l = lag(v);
+        let dist = l.min(2.0 * core::f64::consts::PI - l);
+        if phase.is_none_or(|(p, _)| dist < p) {
+            *phase = Some((dist, s));
+        }
+        let r = l / theta(s);
+        if delay.is_none_or(|(p, _)| r < p) {
+            *delay = Some((r, s));
+        }
+    };
+    for &s in &band_points[..nb] {
+        note(s, &mut phase, &mut delay);
+    }
+    // lower bounds left by the branch and bound where it stopped early
+    let mut floor = f64::INFINITY;
+    let mut prev = 0.0;
+    for &s in &knots[..nk] {
+        let (a, b) = (prev, s);
+        prev = s;
+        if b <= a || !in_band(open.at(0.5 * (a + b))) {
+            continue;
+        }
+        note(a, &mut phase, &mut delay);
+        note(b, &mut phase, &mut delay);
+        floor = floor.min(delay_bound(open, a, b, &mut delay));
+    }
+    let (delay_samples, delay_at) = match delay {
+        Some((r, s)) => (r.min(floor), s),
+        // no gain crossover: the loop gain is above 1 everywhere
+        None => (0.0, 1.0),
+    };
+    // whole samples are certified only while the gain at z = −1 is below 1
+    let nyquist = modulus(open.at(1.0)) * k_hi < 1.0 && delay.is_some();
+
+    // disk margin
+    let mut disk: Option<(f64, f64)> = None;
+    let mut keep = |value: f64, s: f64| {
+        if disk.is_none_or(|(m, _)| value < m) {
+            disk = Some((value, s));
+        }
+    };
+    for k in [k_lo, k_hi] {
+        let mut sum = [0.0; 5];
+        for i in 0..5 {
+            sum[i] = d[i] + k * n[i];
+        }
+        let p = re_conj(&sum, &sum);
+        let crit = p.derivative().mul(&dd).sub(&p.mul(&dd.derivative()));
+        if !crit.finite() {
+            return Err(non_finite);
+        }
+        roots(&crit.normalized(), 0.0, 1.0, &mut buf, &mut count);
+        for &s in buf[..count].iter().chain(core::iter::once(&1.0)) {
+            if s > 0.0 {
+                let v = open.at(s);
+                keep(modulus(Complex::new(1.0, 0.0) + v * k), s);
+            }
+        }
+    }
+    for &s in &phase_points[..np] {
+        let v = open.at(s);
+        let m2 = v.norm_sqr();
+        let best = -v.re / m2;
+        if v.re < 0.0 && best > k_lo && best < k_hi {
+            keep(v.im.abs() / modulus(v), s);
+        }
+    }
+    let disk = disk.ok_or(non_finite)?;
+    Ok(Raw {
+        up,
+        down,
+        phase,
+        delay: (delay_samples, delay_at, nyquist),
+        disk,
+    })
+}
+
+fn scaled(p: &Poly, k: f64) -> Poly {
+    let mut q = *p;
+    q.c.iter_mut().for_each(|x| *x *= k);
+    q
+}
+
+/// Certified least `φₘ(θ)/θ` on a piece `[σ_a, σ_b]` of the band where the
+/// phase is monotone: updates the least value seen and returns a lower
+/// bound for what was not refined to 1e-7 of it.
+fn delay_bound(open: &Open, a: f64, b: f64, best: &mut Option<(f64, f64)>) -> f64 {
+    let f = |s: f64| (lag(open.at(s)), theta(s));
+    let (la, ta) = f(a);
+    let (lb, tb) = f(b);
+    let mut seen = best.map_or(f64::INFINITY, |x| x.0);
+    let mut at = best.map_or(b, |x| x.1);
+    // a falling lag over a rising θ: the least ratio is at the end, seen
+    if lb <= la {
+        return f64::INFINITY;
+    }
+    const TOL: f64 = 1e-7;
+    let mut stack = [(0.0, 0.0, 0.0, 0.0); 64];
+    stack[0] = (a, b, la, tb.max(ta));
+    let mut top = 1;
+    let mut floor = f64::INFINITY;
+    let mut budget = 20_000;
+    while top > 0 {
+        top -= 1;
+        let (sa, sb, l_at_a, t_at_b) = stack[top];
+        let lower = l_at_a / t_at_b;
+        if lower >= seen * (1.0 - TOL) {
+            floor = floor.min(lower.min(seen * (1.0 - TOL)));
+            continue;
+        }
+        if budget == 0 || top + 2 > stack.len() || sb - sa <= f64::EPSILON * sb {
+            floor = floor.min(lower);
+            continue;
+        }
+        budget -= 1;
+        let m = 0.5 * (sa + sb);
+        let (lm, tm) = f(m);
+        if lm / tm < seen {
+            seen = lm / tm;
+            at = m;
+        }
+        stack[top] = (m, sb, lm, t_at_b);
+        stack[top + 1] = (sa, m, l_at_a, tm);
+        top += 2;
+    }
+    *best = Some((seen, at));
+    floor
+}
+
+/// 1e-9 relative inward: a margin claims everything inside holds, so its
+/// rounding errs inside.
+fn inward(x: f64) -> f64 {
+    x * (1.0 - 1e-9)
+}
+
+/// The raw margins in the caller's type.
+fn finish<T: RealField + Copy>(open: &Open, raw: &Raw) -> Result<Margins<T>, Error> {
+    let rd = round_down::<T>;
+    let gain = |g: Option<(f64, f64)>| -> Result<Option<GainMargin<T>>, Error> {
+        g.map(|(f, s)| {
+            let f = inward(f).max(1.0);
+            Ok(GainMargin {
+                factor: rd(f)?,
+                db: rd(inward(20.0 * ComplexField::log10(f)))?,
+                frequency: rd(open.omega(s))?,
+            })
+        })
+        .transpose()
+    };
+    let phase = raw
+        .phase
+        .map(|(p, s)| -> Result<PhaseMargin<T>, Error> {
+            Ok(PhaseMargin {
+                degrees: rd(inward(p.to_degrees()))?,
+                frequency: rd(open.omega(s))?,
+            })
+        })
+        .transpose()?;
+    let (samples, at, whole) = raw.delay;
+    let samples = inward(samples);
+    // the largest whole d strictly below the margin
+    let whole_samples = if whole && samples > 0.0 {
+        (ComplexField::ceil(samples) - 1.0).clamp(0.0, f64::from(u32::MAX)) as u32
+    } else {
+        0
+    };
+    Ok(Margins {
+        gain_up: gain(raw.up)?,
+        gain_down: gain(raw.down)?,
+        phase,
+        delay: DelayMargin {
+            seconds: rd(samples * open.period)?,
+            samples: whole_samples,
+            frequency: rd(open.omega(at))?,
+        },
+        disk: DiskMargin {
+            distance: rd(inward(raw.disk.0))?,
+            frequency: rd(open.omega(raw.disk.1))?,
+        },
+    })
+}
+
+/// A validated range `[lo, hi]` in f64.
+fn range<T: RealField + Copy>(lo: T, hi: T) -> Result<(f64, f64), Error> {
+    let lo = to_f64(positive("lo", lo)?);
+    let hi = to_f64(positive("hi", hi)?);
+    if lo > hi {
+        return Err(Error::new("lo", ErrorKind::Mismatch));
+    }
+    Ok((lo, hi))
+}
+
+/// The range is not inside the stable interval `(min, max)` of inertia.
+fn outside(lo: f64, hi: f64, min: f64, max: Option<f64>) -> Error {
+    let (parameter, value) = if lo <= min { ("lo", lo) } else { ("hi", hi) };
+    Error::new(
+        parameter,
+        ErrorKind::OutOfRange {
+            value,
+            min,
+            max: max.unwrap_or(f64::MAX),
+        },
+    )
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// Robustness margins of this channel's loop as it runs at `period`
+    /// (s), broken at the plant input, each the worst over every constant
+    /// true inertia in `[lo, hi]` (kg or kg·m²) while the controller keeps
+    /// its own [`inertia`](Self::inertia): gain margins up and down, phase,
+    /// delay (in seconds and whole samples) and disk margin, with the
+    /// frequencies where they occur. Exact up to the f64 rounding of the
+    /// roots (module docs of `src/certify/margins.rs`), and rounded inward.
+    ///
+    /// # Example
+    /// ```
+    /// use adrc::VelocityConfig;
+    ///
+    /// let config = VelocityConfig::<f64>::paper_experiment();
+    /// let j = config.angular.inertia;
+    /// let m = config.angular.margins(config.period, j, 1.5 * j)?;
+    /// // the paper's gains withstand several samples of actuator delay
+    /// assert!(m.delay.samples >= 2);
+    /// assert!(m.phase.unwrap().degrees > 45.0);
+    /// # Ok::<(), adrc::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// Those of the configuration at `period` (as [`Eso::new`] and the
+    /// gains' resolution), an interval that is not positive, finite and
+    /// ordered, and a loop that is not stable at every inertia of it
+    /// ([`ErrorKind::OutOfRange`] with the stable interval of inertia, from
+    /// [`inertia_margins`](Self::inertia_margins)).
+    pub fn margins(&self, period: T, lo: T, hi: T) -> Result<Margins<T>, Error> {
+        let (lo, hi) = range(lo, hi)?;
+        let eso = Eso::new(&self.eso(), period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let stable = self.inertia_margins(period)?.sampled;
+        let (min, max) = (to_f64(stable.min), stable.max.map(to_f64));
+        if !(lo > min && max.is_none_or(|m| hi < m)) {
+            return Err(outside(lo, hi, min, max));
+        }
+        let (l1, l2) = eso.discrete_gains();
+        let [b, t, kp, ki, l1, l2] = [self.inertia, period, kp, ki, l1, l2].map(to_f64);
+        let beta = t / b;
+        let (a, c, g) = (kp + ki * t, ki * t, l2 * t / b);
+        let open = Open {
+            n: [
+                beta * c * g,
+                beta * (a * g + c * l1),
+                beta * (a * l1 + c + l2),
+                beta * a,
+                0.0,
+            ],
+            d: [0.0, 0.0, 0.0, l1, 1.0],
+            period: t,
+        };
+        let raw = analyse(&open, b / hi, b / lo)?;
+        finish(&open, &raw)
+    }
+}
+
+impl<T: RealField + Copy> PiConfig<T> {
+    /// Robustness margins of a PI channel's loop as it runs at `period`
+    /// (s), as [`AdrcConfig::margins`]: `L₀ = (T/b)(a w + c)/w²` with
+    /// `a = kP + kI T`, `c = kI T`, `w = z − 1`.
+    ///
+    /// # Errors
+    /// Those of the configuration at `period` (as [`Pi::new`]), an interval
+    /// that is not positive, finite and ordered, and a loop that is not
+    /// stable at every inertia of it: the sampled PI loop is stable exactly
+    /// for true inertias above `T(2kP + kI T)/4` (Jury's test on its
+    /// quadratic), reported as [`ErrorKind::OutOfRange`].
+    pub fn margins(&self, period: T, lo: T, hi: T) -> Result<Margins<T>, Error> {
+        let (lo, hi) = range(lo, hi)?;
+        Pi::new(self, period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let [b, t, kp, ki] = [self.inertia, period, kp, ki].map(to_f64);
+        let min = t * (2.0 * kp + ki * t) / 4.0;
+        if lo <= min * (1.0 + 1e-10) {
+            return Err(outside(lo, hi, min, None));
+        }
+        let beta = t / b;
+        let open = Open {
+            n: [beta * ki * t, beta * (kp + ki * t), 0.0, 0.0, 0.0],
+            d: [0.0, 0.0, 1.0, 0.0, 0.0],
+            period: t,
+        };
+        let raw = analyse(&open, b / hi, b / lo)?;
+        finish(&open, &raw)
+    }
+}
+
+/// A channel's range, validated; its pieces play no part here.
+fn ends<T: RealField + Copy>(r: &InertiaRange<T>) -> (T, T) {
+    (r.min, r.max)
+}
+
+impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
+    /// Both channels' margins ([`AdrcConfig::margins`]) over their inertia
+    /// ranges (the ranges' pieces play no part: margins are exact over the
+    /// whole range for a constant inertia).
+    ///
+    /// # Errors
+    /// Those of [`AdrcConfig::margins`], with the channel named.
+    pub fn margins(
+        &self,
+        angular: &InertiaRange<T>,
+        linear: &InertiaRange<T>,
+    ) -> Result<VelocityMargins<T>, Error> {
+        let (a, l) = (ends(angular), ends(linear));
+        Ok(VelocityMargins {
+            angular: self
+                .angular
+                .margins(self.period, a.0, a.1)
+                .map_err(|e| e.in_channel("angular"))?,
+            linear: self
+                .linear
+                .margins(self.period, l.0, l.1)
+                .map_err(|e| e.in_channel("linear"))?,
+        })
+    }
+}
+
+impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
+    /// Both PI channels' margins ([`PiConfig::margins`]) over their inertia
+    /// ranges.
+    ///
+    /// # Errors
+    /// Those of [`PiConfig::margins`], with the channel named.
+    pub fn margins(
+        &self,
+        angular: &InertiaRange<T>,
+        linear: &InertiaRange<T>,
+    ) -> Result<VelocityMargins<T>, Error> {
+        let (a, l) = (ends(angular), ends(linear));
+        Ok(VelocityMargins {
+            angular: self
+                .angular
+                .margins(self.period, a.0, a.1)
+                .map_err(|e| e.in_channel("angular"))?,
+            linear: self
+                .linear
+                .margins(self.period, l.0, l.1)
+                .map_err(|e| e.in_channel("linear"))?,
+        })
+    }
+}

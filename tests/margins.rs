@@ -1,0 +1,539 @@
+//! Robustness margins of one channel's loop as it runs, checked against
+//! methods that share no code with the crate's: the open loop built here
+//! from the controller's recursion as state-space matrices, a dense sweep of
+//! its frequency response, the closed loop's eigenvalues with the plant's
+//! gain scaled or its input delayed, and simulations of the running `Adrc`
+//! with its commands applied late.
+
+use adrc::nalgebra::{Complex, DMatrix, Matrix4, Vector4};
+use adrc::{
+    Adrc, AdrcConfig, Channel, Discretization, Eso, Margins, ObserverGains, PiConfig, PiGains,
+    Plausibility, VelocityConfig,
+};
+
+/// The controller's parameters as it runs, in f64: `(b, kP, kI, l₁, l₂)`.
+/// A PI channel has no observer (`None`).
+#[derive(Clone, Copy, Debug)]
+struct Law {
+    b: f64,
+    kp: f64,
+    ki: f64,
+    observer: Option<(f64, f64)>,
+    period: f64,
+}
+
+fn adrc_law<T: adrc::nalgebra::RealField + Copy + Into<f64>>(
+    cfg: &AdrcConfig<T>,
+    period: T,
+) -> Law {
+    let eso = Eso::new(&cfg.eso(), period).unwrap();
+    let (kp, ki) = cfg.controller.resolve(cfg.inertia).unwrap();
+    let (l1, l2) = eso.discrete_gains();
+    Law {
+        b: cfg.inertia.into(),
+        kp: kp.into(),
+        ki: ki.into(),
+        observer: Some((l1.into(), l2.into())),
+        period: period.into(),
+    }
+}
+
+fn pi_law(cfg: &PiConfig<f64>, period: f64) -> Law {
+    let (kp, ki) = cfg.controller.resolve(cfg.inertia).unwrap();
+    Law {
+        b: cfg.inertia,
+        kp,
+        ki,
+        observer: None,
+        period,
+    }
+}
+
+/// The open loop from the plant's input to the controller's command, with
+/// state `[y, x̂₁, x̂₂, I]`: `x⁺ = A x + B u_in`, `u = C x`, for a plant of
+/// true inertia `b_true`. The loop gain is `L = −C (zI − A)⁻¹ B`.
+fn open_loop(law: &Law, b_true: f64) -> (Matrix4<f64>, Vector4<f64>, Vector4<f64>) {
+    let t = law.period;
+    let tb = t / law.b;
+    // u = −x̂₂ + kP(−y) + kI(I − T y)
+    let (c_y, c_x2) = (
+        -law.kp - law.ki * t,
+        if law.observer.is_some() { -1.0 } else { 0.0 },
+    );
+    let c = Vector4::new(c_y, 0.0, c_x2, law.ki);
+    let (l1, l2) = law.observer.unwrap_or((0.0, 0.0));
+    let mut a = Matrix4::zeros();
+    a[(0, 0)] = 1.0;
+    // x̂₁⁺ = x̂₁ + (T/b)(x̂₂ + u) + l₁(y − x̂₁)
+    a[(1, 0)] = l1 + tb * c[0];
+    a[(1, 1)] = 1.0 - l1 + tb * c[1];
+    a[(1, 2)] = tb + tb * c[2];
+    a[(1, 3)] = tb * c[3];
+    // x̂₂⁺ = x̂₂ + l₂(y − x̂₁)
+    a[(2, 0)] = l2;
+    a[(2, 1)] = -l2;
+    a[(2, 2)] = 1.0;
+    // I⁺ = I + T(0 − y)
+    a[(3, 0)] = -t;
+    a[(3, 3)] = 1.0;
+    if law.observer.is_none() {
+        for j in 0..4 {
+            a[(1, j)] = 0.0;
+            a[(2, j)] = 0.0;
+        }
+    }
+    let b = Vector4::new(t / b_true, 0.0, 0.0, 0.0);
+    (a, b, c)
+}
+
+/// `L(e^{jθ})` from the matrices.
+fn response(a: &Matrix4<f64>, b: &Vector4<f64>, c: &Vector4<f64>, theta: f64) -> Complex<f64> {
+    let z = Complex::new(theta.cos(), theta.sin());
+    let m = Matrix4::<Complex<f64>>::identity() * z - a.map(|x| Complex::new(x, 0.0));
+    let x = m
+        .lu()
+        .solve(&b.map(|x| Complex::new(x, 0.0)))
+        .expect("z off the open loop's poles");
+    -(c.map(|x| Complex::new(x, 0.0)).transpose() * x)[(0, 0)]
+}
+
+/// The closed loop with the plant's input `delay` samples late, as one
+/// matrix over `[y, x̂₁, x̂₂, I, u_{k−1}, …, u_{k−d}]`.
+fn closed_loop(law: &Law, b_true: f64, delay: usize) -> DMatrix<f64> {
+    let (a, b, c) = open_loop(law, b_true);
+    let n = 4 + delay;
+    let mut m = DMatrix::zeros(n, n);
+    for i in 0..4 {
+        for j in 0..4 {
+            m[(i, j)] = a[(i, j)];
+        }
+    }
+    if delay == 0 {
+        for j in 0..4 {
+            m[(0, j)] += b[0] * c[j];
+        }
+    } else {
+        m[(0, n - 1)] = b[0];
+        for j in 0..4 {
+            m[(4, j)] = c[j];
+        }
+        for i in 5..n {
+            m[(i, i - 1)] = 1.0;
+        }
+    }
+    m
+}
+
+fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The sweep's figures at one true inertia: `(gain up, gain down, phase°,
+/// delay in samples, disk)`, from crossings located between grid points by
+/// linear interpolation of the response on a grid of `n` points in `θ`.
+#[derive(Debug, Clone, Copy)]
+struct Swept {
+    up: f64,
+    down: f64,
+    phase: f64,
+    delay: f64,
+    disk: f64,
+}
+
+fn sweep(law: &Law, b_true: f64, n: usize) -> Swept {
+    let (a, b, c) = open_loop(law, b_true);
+    // geometric from 1e-6 rad a sample to π: dense where slow loops cross
+    let grid = |i: usize| 1e-6 * (std::f64::consts::PI / 1e-6).powf(i as f64 / (n - 1) as f64);
+    let mut out = Swept {
+        up: f64::INFINITY,
+        down: 0.0,
+        phase: f64::INFINITY,
+        delay: f64::INFINITY,
+        disk: f64::INFINITY,
+    };
+    let mut prev: Option<(f64, Complex<f64>)> = None;
+    let pi = std::f64::consts::PI;
+    for i in 0..n {
+        let th = grid(i).min(pi);
+        let v = response(&a, &b, &c, th);
+        out.disk = out.disk.min((v + 1.0).norm());
+        if let Some((t0, v0)) = prev {
+            // phase crossover: Im L changes sign on the negative real side
+            if v0.im * v.im <= 0.0 && (v0.re < 0.0 || v.re < 0.0) {
+                let f = v0.im / (v0.im - v.im);
+                let re = v0.re + f * (v.re - v0.re);
+                if re < 0.0 {
+                    let k = -1.0 / re;
+                    if k > 1.0 {
+                        out.up = out.up.min(k);
+                    } else {
+                        out.down = out.down.max(k);
+                    }
+                }
+            }
+            // gain crossover
+            let (m0, m1) = (v0.norm() - 1.0, v.norm() - 1.0);
+            if m0 * m1 <= 0.0 && m0 != m1 {
+                let f = m0 / (m0 - m1);
+                let th_c = t0 + f * (th - t0);
+                let w = v0 + (v - v0) * f;
+                let lag = w.im.atan2(w.re) + pi;
+                out.phase = out.phase.min(lag.min(2.0 * pi - lag).to_degrees());
+                out.delay = out.delay.min(lag / th_c);
+            }
+        }
+        prev = Some((th, v));
+    }
+    // at θ = π the response is real: a crossing when it is negative
+    let v = response(&a, &b, &c, pi);
+    if v.re < 0.0 {
+        let k = -1.0 / v.re;
+        if k > 1.0 {
+            out.up = out.up.min(k);
+        } else {
+            out.down = out.down.max(k);
+        }
+    }
+    out
+}
+
+/// The worst of the sweep over `inertias`.
+fn sweep_range(law: &Law, inertias: &[f64], n: usize) -> Swept {
+    let mut w = sweep(law, inertias[0], n);
+    for &bt in &inertias[1..] {
+        let s = sweep(law, bt, n);
+        w.up = w.up.min(s.up);
+        w.phase = w.phase.min(s.phase);
+        w.delay = w.delay.min(s.delay);
+        w.disk = w.disk.min(s.disk);
+        w.down = w.down.max(s.down);
+    }
+    w
+}
+
+fn geometric(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1).max(1) as f64))
+        .collect()
+}
+
+/// The loops the tests run on, with their inertia ranges: the paper's gains
+/// (forward Euler, Section 5), the README's hand tuning (ω_c 3, ω_o 15 at
+/// 50 Hz), and the tuning the tuner gave for the paper's robot +50 %
+/// before it required margins (ω_c 36, ω_o 72 angular at 100 Hz).
+fn cases() -> Vec<(&'static str, AdrcConfig<f64>, f64, f64, f64)> {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let bw = |b: f64, wc: f64, wo: f64| AdrcConfig {
+        inertia: b,
+        controller: PiGains::Bandwidth { omega_c: wc },
+        observer: ObserverGains::Bandwidth { omega_o: wo },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
+        plausibility: Plausibility::default(),
+    };
+    let (j, m) = (paper.angular.inertia, paper.linear.inertia);
+    vec![
+        ("paper angular", paper.angular, 0.01, j, j),
+        ("paper angular +50 %", paper.angular, 0.01, j, 1.5 * j),
+        ("paper linear", paper.linear, 0.01, m, m),
+        ("paper linear +50 %", paper.linear, 0.01, m, 1.5 * m),
+        ("README angular", bw(2.5, 3.0, 15.0), 0.02, 2.5, 2.5),
+        ("README linear", bw(45.0, 3.0, 15.0), 0.02, 45.0, 45.0),
+        ("old tuner angular", bw(0.24, 36.0, 72.0), 0.01, j, 1.5 * j),
+        ("slow", bw(1.0, 0.05, 0.3), 0.01, 0.8, 1.25),
+    ]
+}
+
+fn show(name: &str, m: &Margins<f64>) {
+    let g = |x: Option<adrc::GainMargin<f64>>| {
+        x.map_or("none".to_owned(), |g| {
+            format!(
+                "{:.3} ({:.2} dB) at {:.2} rad/s",
+                g.factor, g.db, g.frequency
+            )
+        })
+    };
+    eprintln!(
+        "{name}: gain up {}, down {}; phase {}; delay {:.4} s = {} samples at {:.2} rad/s; disk {:.4} at {:.2} rad/s",
+        g(m.gain_up),
+        g(m.gain_down),
+        m.phase.map_or("none".to_owned(), |p| format!(
+            "{:.2}° at {:.2} rad/s",
+            p.degrees, p.frequency
+        )),
+        m.delay.seconds,
+        m.delay.samples,
+        m.delay.frequency,
+        m.disk.distance,
+        m.disk.frequency,
+    );
+}
+
+/// Never above the sweep's worst (within 1e-4 relative, the sweep's own
+/// interpolation error), and within 1e-3 of it at a single inertia, 2 %
+/// over a range swept at 9 inertias.
+#[test]
+fn margins_agree_with_a_dense_sweep_of_the_matrices() {
+    for (name, cfg, period, lo, hi) in cases() {
+        let m = cfg.margins(period, lo, hi).unwrap();
+        show(name, &m);
+        let law = adrc_law(&cfg, period);
+        let single = lo == hi;
+        let inertias = geometric(lo, hi, if single { 1 } else { 9 });
+        let s = sweep_range(&law, &inertias, 400_000);
+        eprintln!("  sweep: {s:?}");
+        let close = if single { 1e-3 } else { 2e-2 };
+        let check = |what: &str, mine: f64, swept: f64, worst_is_low: bool| {
+            let (above, below) = if worst_is_low {
+                (mine <= swept * (1.0 + 1e-4), mine >= swept * (1.0 - close))
+            } else {
+                (mine >= swept * (1.0 - 1e-4), mine <= swept * (1.0 + close))
+            };
+            assert!(above, "{name}: {what} {mine} beyond the sweep's {swept}");
+            assert!(below, "{name}: {what} {mine} far from the sweep's {swept}");
+        };
+        // gain up as a factor on the lightest robot (the range's worst)
+        match m.gain_up {
+            Some(g) => check("gain up", g.factor, s.up, true),
+            None => assert!(s.up.is_infinite(), "{name}: the sweep finds a gain limit"),
+        }
+        let down = m.gain_down.unwrap().factor;
+        // the sweep's `down` is the lowest destabilising gain on the heaviest
+        // robot's loop, relative to the lightest's: the factor is its inverse
+        let swept_down = sweep(&law, hi, 400_000).down;
+        check("gain down", down, 1.0 / swept_down, true);
+        check("phase", m.phase.unwrap().degrees, s.phase, true);
+        check("delay", m.delay.seconds / period, s.delay, true);
+        check("disk", m.disk.distance, s.disk, true);
+        // the whole samples are the largest integer below the delay margin
+        let samples = f64::from(m.delay.samples);
+        assert!(samples < m.delay.seconds / period + 1e-12);
+        assert!(samples + 1.0 >= m.delay.seconds / period);
+    }
+}
+
+/// The PI baseline of the paper, over its nominal inertia and +50 %.
+#[test]
+fn pi_margins_agree_with_a_dense_sweep() {
+    let pi = VelocityConfig::<f64, PiConfig<f64>>::paper_pi_baseline();
+    for (name, cfg, k) in [
+        ("PI angular", pi.angular, 1.0),
+        ("PI linear", pi.linear, 1.5),
+    ] {
+        let (lo, hi) = (cfg.inertia, k * cfg.inertia);
+        let m = cfg.margins(pi.period, lo, hi).unwrap();
+        show(name, &m);
+        let law = pi_law(&cfg, pi.period);
+        let s = sweep_range(&law, &geometric(lo, hi, 9), 200_000);
+        eprintln!("  sweep: {s:?}");
+        let up = m.gain_up.unwrap().factor;
+        assert!(up <= s.up * (1.0 + 1e-4) && up >= s.up * (1.0 - 1e-3));
+        assert!(
+            m.gain_down.is_none(),
+            "a PI loop is stable at any lower gain"
+        );
+        let p = m.phase.unwrap().degrees;
+        assert!(p <= s.phase * (1.0 + 1e-4) && p >= s.phase * 0.98);
+        let d = m.delay.seconds / pi.period;
+        assert!(d <= s.delay * (1.0 + 1e-4) && d >= s.delay * 0.98);
+        assert!(m.disk.distance <= s.disk * (1.0 + 1e-4) && m.disk.distance >= s.disk * 0.98);
+    }
+}
+
+/// Scaling the plant gain just inside the margins keeps every eigenvalue of
+/// the closed loop inside the unit circle, just outside puts one out; in
+/// f64 and in f32 (the f32 configuration's own observer gains).
+#[test]
+fn gain_margins_bound_the_closed_loop_eigenvalues() {
+    fn check(name: &str, law: &Law, m: &Margins<f64>, lo: f64, hi: f64) {
+        for eps in [1e-3, 1e-6] {
+            if let Some(g) = m.gain_up {
+                // the gain times f on the lightest robot: inertia lo/f
+                let inside = spectral_radius(&closed_loop(law, lo / (g.factor * (1.0 - eps)), 0));
+                let outside = spectral_radius(&closed_loop(law, lo / (g.factor * (1.0 + eps)), 0));
+                assert!(inside < 1.0, "{name}: {inside} inside the gain margin");
+                assert!(outside > 1.0, "{name}: {outside} outside the gain margin");
+            }
+            if let Some(g) = m.gain_down {
+                let inside = spectral_radius(&closed_loop(law, hi * g.factor * (1.0 - eps), 0));
+                let outside = spectral_radius(&closed_loop(law, hi * g.factor * (1.0 + eps), 0));
+                assert!(inside < 1.0, "{name}: {inside} inside the gain margin down");
+                assert!(
+                    outside > 1.0,
+                    "{name}: {outside} outside the gain margin down"
+                );
+            }
+        }
+    }
+    for (name, cfg, period, lo, hi) in cases() {
+        let m = cfg.margins(period, lo, hi).unwrap();
+        check(name, &adrc_law(&cfg, period), &m, lo, hi);
+        // the same configuration in f32
+        let c32 = AdrcConfig::<f32> {
+            inertia: cfg.inertia as f32,
+            controller: match cfg.controller {
+                PiGains::Bandwidth { omega_c } => PiGains::Bandwidth {
+                    omega_c: omega_c as f32,
+                },
+                PiGains::Explicit { kp, ki } => PiGains::Explicit {
+                    kp: kp as f32,
+                    ki: ki as f32,
+                },
+            },
+            observer: match cfg.observer {
+                ObserverGains::Bandwidth { omega_o } => ObserverGains::Bandwidth {
+                    omega_o: omega_o as f32,
+                },
+                ObserverGains::Explicit { l, eta } => ObserverGains::Explicit {
+                    l: l as f32,
+                    eta: eta as f32,
+                },
+            },
+            discretization: cfg.discretization,
+            output_limit: None,
+            plausibility: Plausibility::default(),
+        };
+        let (p32, lo32, hi32) = (period as f32, lo as f32, hi as f32);
+        let m32 = c32.margins(p32, lo32, hi32).unwrap();
+        let to64 = |g: Option<adrc::GainMargin<f32>>| {
+            g.map(|g| adrc::GainMargin {
+                factor: f64::from(g.factor),
+                db: f64::from(g.db),
+                frequency: f64::from(g.frequency),
+            })
+        };
+        let m64 = Margins {
+            gain_up: to64(m32.gain_up),
+            gain_down: to64(m32.gain_down),
+            ..m
+        };
+        check(
+            name,
+            &adrc_law(&c32, p32),
+            &m64,
+            f64::from(lo32),
+            f64::from(hi32),
+        );
+    }
+}
+
+/// The running controller on an integrator plant whose input arrives
+/// `delay` samples late, from rest to a 0.5 step: whether it settles, that
+/// is its largest error over the last quarter of `seconds` is below 1e-6 or
+/// below that over the second quarter (a loop near its margin
+/// decays slowly, one past it grows).
+fn settles(cfg: &AdrcConfig<f64>, period: f64, b_true: f64, delay: usize, seconds: f64) -> bool {
+    let mut ctl = Adrc::new(cfg, period).unwrap();
+    let mut queue = std::collections::VecDeque::from(vec![0.0; delay]);
+    let (mut y, r) = (0.0_f64, 0.5);
+    let n = (seconds / period) as usize;
+    let (mut mid, mut late) = (0.0_f64, 0.0_f64);
+    for k in 0..n {
+        let mut out = ctl.propose(r, y);
+        let u = out.output;
+        ctl.commit(&mut out, u);
+        queue.push_back(u);
+        let applied = queue.pop_front().unwrap();
+        y += period / b_true * applied;
+        if !y.is_finite() || y.abs() > 1e6 {
+            return false;
+        }
+        if k >= 3 * n / 4 {
+            late = late.max((r - y).abs());
+        } else if k >= n / 4 && k < n / 2 {
+            mid = mid.max((r - y).abs());
+        }
+    }
+    late < 1e-6 || late < mid
+}
+
+/// `d` samples of delay up to the margin settle, at both ends of the range;
+/// within two samples past it the loop does not (the first unstable delay
+/// is at most two past the certified one, and the eigenvalues agree).
+#[test]
+fn delay_margin_in_samples_holds_in_closed_loop_simulation() {
+    for (name, cfg, period, lo, hi) in cases() {
+        let m = cfg.margins(period, lo, hi).unwrap();
+        let d = m.delay.samples as usize;
+        // long enough for the slowest loop's transient to decay
+        let seconds = if name == "slow" { 4000.0 } else { 120.0 };
+        let law = adrc_law(&cfg, period);
+        for bt in [lo, hi] {
+            for k in 0..=d {
+                assert!(
+                    spectral_radius(&closed_loop(&law, bt, k)) < 1.0,
+                    "{name}: {k}"
+                );
+            }
+            if d <= 60 {
+                assert!(settles(&cfg, period, bt, d, seconds), "{name} at {bt}: {d}");
+            }
+        }
+        let past = |k: usize| {
+            [lo, hi]
+                .iter()
+                .any(|&bt| spectral_radius(&closed_loop(&law, bt, k)) > 1.0)
+        };
+        assert!(
+            past(d + 1) || past(d + 2),
+            "{name}: still stable two samples past {d}"
+        );
+        if d + 2 <= 60 {
+            let bad = [lo, hi].iter().any(|&bt| {
+                !settles(&cfg, period, bt, d + 1, seconds)
+                    || !settles(&cfg, period, bt, d + 2, seconds)
+            });
+            assert!(bad, "{name}: the simulation settles past the margin");
+        }
+    }
+}
+
+/// The tuner's choice before margins were required (the paper's robot
+/// +50 %, 100 Hz: ω_c 36, ω_o 72 on the angular channel) oscillates with one
+/// sample of actuator delay: its margin is below one sample.
+#[test]
+fn the_old_tuning_has_less_than_one_sample_of_delay_margin() {
+    let (_, cfg, period, lo, hi) = cases()
+        .into_iter()
+        .find(|c| c.0 == "old tuner angular")
+        .unwrap();
+    let m = cfg.margins(period, lo, hi).unwrap();
+    assert_eq!(m.delay.samples, 0);
+    assert!(m.delay.seconds < period);
+    assert!(!settles(&cfg, period, lo, 1, 40.0));
+    assert!(settles(&cfg, period, lo, 0, 40.0));
+}
+
+/// Refusals: an unstable range, bad numbers, and the margins of the
+/// velocity controller name the channel.
+#[test]
+fn bad_input_is_refused_with_typed_errors() {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let a = paper.angular;
+    assert!(a.margins(0.01, f64::NAN, 0.2).is_err());
+    assert!(a.margins(0.01, 0.3, 0.2).is_err());
+    assert!(a.margins(0.01, -1.0, 0.2).is_err());
+    assert!(a.margins(f64::INFINITY, 0.2, 0.2).is_err());
+    let m = a.inertia_margins(0.01).unwrap().sampled;
+    let e = a.margins(0.01, 0.5 * m.min, 0.2).unwrap_err();
+    assert!(matches!(e.kind, adrc::ErrorKind::OutOfRange { .. }), "{e}");
+    let bad = VelocityConfig {
+        angular: AdrcConfig {
+            inertia: f64::NAN,
+            ..paper.angular
+        },
+        ..paper
+    };
+    let r = adrc::InertiaRange::nominal(0.2);
+    let e = bad
+        .margins(&r, &adrc::InertiaRange::nominal(7.7))
+        .unwrap_err();
+    assert_eq!(e.channel, Some("angular"));
+    let both = paper
+        .margins(&r, &adrc::InertiaRange::nominal(7.7))
+        .unwrap();
+    assert_eq!(both.angular, a.margins(0.01, 0.2, 0.2).unwrap());
+}
