@@ -7,8 +7,8 @@
 //! `cargo bench --bench tune`
 
 use adrc::{
-    ChannelRequest, Discretization, DisturbanceClass, Goal, InertiaRange, Load, TuningRequest,
-    VelocityConfig,
+    ChannelRequest, Discretization, DisturbanceClass, Goal, InertiaRange, Load, MarginRequirements,
+    TuningRequest, VelocityConfig,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -46,6 +46,7 @@ fn request(pieces: usize) -> TuningRequest<f64> {
         },
         noise_share: 0.1,
         goal: Goal::SmallestError,
+        margins: MarginRequirements::default(),
     }
 }
 

@@ -1,6 +1,6 @@
 //! Tune your own robot: its mass, yaw inertia, track geometry, motor limit
-//! and loop rate in; a certified configuration out, as TOML, with what the
-//! certificate guarantees in words.
+//! and loop rate in; a certified configuration out, as TOML, with its
+//! robustness margins and what the certificate guarantees in words.
 //!
 //! `cargo run --example tune_robot --features serde`
 //!
@@ -9,7 +9,8 @@
 
 use adrc::{
     ChannelRequest, ConditioningConfig, Discretization, DisturbanceClass, Goal, InertiaRange, Load,
-    MixerConfig, SaturationPolicy, TuningRequest, VelocityConfig, VelocityController,
+    MarginRequirements, Margins, MixerConfig, SaturationPolicy, TuningRequest, VelocityConfig,
+    VelocityController,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -40,7 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 disturbance_bound: Some(15.0),
                 initial_error: 0.2, // rad/s
                 initial_estimation_error: [0.0, 0.0],
-                measurement_noise: 0.01, // rad/s, the gyro
+                // a bound on the gyro's error (rad/s), not its RMS: take
+                // three or four times the RMS of a datasheet
+                measurement_noise: 0.01,
                 inertia: None,
             },
         },
@@ -56,12 +59,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 disturbance_bound: Some(60.0),
                 initial_error: 0.2, // m/s
                 initial_estimation_error: [0.0, 0.0],
-                measurement_noise: 0.02, // m/s, encoders
+                // a bound on the encoders' speed error (m/s), not its RMS
+                measurement_noise: 0.02,
                 inertia: None,
             },
         },
         noise_share: 0.1,
         goal: Goal::SmallestError,
+        // the defaults: one sample of delay plus 10 ms of motor lag, 45°,
+        // 6 dB each way, at every mass and inertia of the ranges
+        margins: MarginRequirements::default(),
     };
     let tuning = request.tune()?;
     let c = &tuning.certificate;
@@ -96,5 +103,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * tuning.noise_share
     );
     println!("The tightest constraint: {:?}.", tuning.binding);
+    println!("Robustness margins, the worst over the ranges (loop broken at the motors):");
+    print_margins("angular", &tuning.margins.angular);
+    print_margins("linear", &tuning.margins.linear);
     Ok(())
+}
+
+fn print_margins(channel: &str, m: &Margins<f64>) {
+    let gain = |g: Option<adrc::GainMargin<f64>>| {
+        g.map_or("unlimited".to_owned(), |g| {
+            format!("{:.1} dB (at {:.1} rad/s)", g.db, g.frequency)
+        })
+    };
+    println!(
+        "  - {channel}: gain up {}, down {}; phase {}; delay {:.1} ms ({} samples); \
+         disk {:.2}",
+        gain(m.gain_up),
+        gain(m.gain_down),
+        m.phase.map_or("unlimited".to_owned(), |p| format!(
+            "{:.1}° (at {:.1} rad/s)",
+            p.degrees, p.frequency
+        )),
+        1000.0 * m.delay.seconds,
+        m.delay.samples,
+        m.disk.distance,
+    );
 }

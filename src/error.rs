@@ -63,16 +63,24 @@ pub enum ErrorKind {
         loop_gain: f64,
     },
     /// No tuning on the tuner's grid meets every constraint: the one that
-    /// fails, and the best figure the others allow. For `Motors` and
-    /// `Noise`, the smallest share of the motor limit any tuning takes;
-    /// for `ErrorTarget`, the smallest certified `|e|` of the channel named
-    /// (rad/s or m/s); for `InertiaRange`, the range's ratio `max/min`,
-    /// over which no tuning of the grid is certified.
+    /// fails, the best figure the others allow and what was required, in the
+    /// constraint's unit ([`Constraint::unit`]). For `Motors` and `Noise`,
+    /// the smallest share of the motor limit any tuning takes (required:
+    /// below 1, and at most the request's `noise_share`); for
+    /// `ErrorTarget`, the smallest certified `|e|` of the channel named
+    /// (rad/s or m/s) against its target; for `InertiaRange`, the range's
+    /// ratio `max/min`, over which no tuning of the grid is certified (and
+    /// `required` the same ratio); for `DelayMargin`, `PhaseMargin` and
+    /// `GainMargin`, the largest margin any tuning of the channel named has
+    /// over its whole inertia range (s, degrees, dB) against the request's
+    /// requirement.
     Infeasible {
         /// The constraint no tuning meets.
         constraint: Constraint,
         /// The best that can be had.
         best: f64,
+        /// What the request requires, in the same unit.
+        required: f64,
     },
     /// A logged run does not excite the channel enough to identify it
     /// ([`Identifier`](crate::Identifier)): the parameter names what is
@@ -166,11 +174,11 @@ impl fmt::Display for Error {
                 "`{p}`: a piece of the inertia range is too wide to certify (small-gain loop \
                  gain {loop_gain} is not below 1); split the range into more pieces"
             ),
-            ErrorKind::Infeasible { constraint, best } => write!(
-                f,
-                "`{p}` cannot be met: no tuning satisfies the {constraint:?} constraint \
-                 (the best the others allow: {best})"
-            ),
+            ErrorKind::Infeasible {
+                constraint,
+                best,
+                required,
+            } => infeasible(f, p, constraint, best, required),
             ErrorKind::NotExcited { reason } => {
                 write!(f, "the data do not identify the channel (`{p}`): {reason}")
             }
@@ -179,6 +187,51 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+/// What no tuning meets, in words with units.
+fn infeasible(
+    f: &mut fmt::Formatter<'_>,
+    p: &str,
+    constraint: Constraint,
+    best: f64,
+    required: f64,
+) -> fmt::Result {
+    let unit = constraint.unit();
+    write!(f, "`{p}` cannot be met: ")?;
+    match constraint {
+        Constraint::Motors => write!(
+            f,
+            "every tuning asks the motors for more than they have (the least share of the \
+             motor limit: {best:.4}, which must stay below {required})"
+        ),
+        Constraint::Noise => write!(
+            f,
+            "every tuning lets the noise take more of the motors than allowed (the least \
+             share: {best:.4}; allowed: {required})"
+        ),
+        Constraint::InertiaRange => write!(
+            f,
+            "no tuning is certified over an inertia range of ratio {best:.4} max/min; \
+             narrow the range"
+        ),
+        Constraint::Period => write!(
+            f,
+            "the bandwidths are at the end of what the period allows ({best} against {required})"
+        ),
+        Constraint::ErrorTarget => write!(
+            f,
+            "the least certified error is {best:.6}, the target {required} (rad/s for the \
+             angular channel, m/s for the linear one)"
+        ),
+        Constraint::DelayMargin | Constraint::PhaseMargin | Constraint::GainMargin => write!(
+            f,
+            "no tuning has the {constraint:?} required over the whole inertia range: the \
+             largest is {best:.4} {unit}, {required:.4} {unit} required (short by {:.4} \
+             {unit}); lower the requirement, narrow the inertia range or raise the loop rate",
+            required - best
+        ),
+    }
+}
 
 /// `x > 0` rounded down to four significant digits, for a bound a user
 /// reads: every value below the printed number is below `x`.
@@ -274,6 +327,29 @@ pub enum Constraint {
     InertiaRange,
     /// The error targets of [`Goal::MeetError`](crate::Goal::MeetError).
     ErrorTarget,
+    /// The delay margin required of every channel over its inertia range
+    /// ([`MarginRequirements`](crate::MarginRequirements)): a faster tuning
+    /// withstands less delay.
+    DelayMargin,
+    /// The phase margin required over the inertia range.
+    PhaseMargin,
+    /// The gain margin (up and down) required over the inertia range.
+    GainMargin,
+}
+
+impl Constraint {
+    /// The unit of the figures an [`ErrorKind::Infeasible`] reports for
+    /// this constraint (`""` for dimensionless shares and ratios).
+    #[must_use]
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Constraint::DelayMargin => "s",
+            Constraint::PhaseMargin => "°",
+            Constraint::GainMargin => "dB",
+            Constraint::Period => "rad/s",
+            _ => "",
+        }
+    }
 }
 
 /// The inertia of a channel: finite, within `[10⁻¹², 10¹²]` (kg or

@@ -45,7 +45,9 @@ pub use control::mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use control::pi::{Pi, PiConfig, PiGains};
 pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
-pub use design::tune::{Bandwidths, ChannelRequest, Goal, Tuning, TuningRequest};
+pub use design::tune::{
+    Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,
+};
 pub use error::{Constraint, Error, ErrorKind};
 pub use model::disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,

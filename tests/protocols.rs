@@ -235,7 +235,7 @@ fn the_skid_robot_is_certified_for_case_1_only() {
     assert!(tuned.certificate.compatible);
     let e = request(&ident, ranges, case2).tune().unwrap_err();
     assert!(
-        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best } if best > 1.0),
+        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best, .. } if best > 1.0),
         "{e:?}"
     );
 }

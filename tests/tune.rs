@@ -5,8 +5,8 @@
 
 use adrc::{
     ChannelRequest, Constraint, Discretization, DisturbanceClass, ErrorKind, Goal, InertiaRange,
-    Load, PlantConfig, Plausibility, SaturatedScalarPlant, TuningRequest, Velocities,
-    VelocityConfig, VelocityController,
+    Load, MarginRequirements, Margins, PlantConfig, Plausibility, SaturatedScalarPlant,
+    TuningRequest, Velocities, VelocityConfig, VelocityController,
 };
 
 fn load(class: DisturbanceClass<f64>, bound: f64, initial: f64, noise: f64) -> Load<f64> {
@@ -50,6 +50,7 @@ fn request(goal: Goal<f64>) -> TuningRequest<f64> {
         },
         noise_share: 0.1,
         goal,
+        margins: MarginRequirements::default(),
     }
 }
 
@@ -137,6 +138,12 @@ fn the_tuning_is_certified_again_and_holds_on_the_robot() {
         "track-speed error ≤ {:.4} m/s, motor share {:.3}, noise share {:.4}",
         tuning.track_speed_error, tuning.motor_share, tuning.noise_share
     );
+    // its margins are those of its configuration, and meet the request
+    let (j, m) = (req.angular.inertia, req.linear.inertia);
+    assert_eq!(tuning.margins, cfg.margins(&j, &m).unwrap());
+    for margins in [tuning.margins.angular, tuning.margins.linear] {
+        meets(&margins, &req.margins, cfg.period);
+    }
     // certified again through the public certificates
     let with = |ch: &ChannelRequest<f64>| Load {
         inertia: Some(ch.inertia),
@@ -147,7 +154,6 @@ fn the_tuning_is_certified_again_and_holds_on_the_robot() {
         .unwrap();
     assert_eq!(again, tuning.certificate);
     assert!(again.compatible);
-    let (j, m) = (req.angular.inertia, req.linear.inertia);
     assert!(cfg.angular.stable_over(cfg.period, j.min, j.max).unwrap());
     assert!(cfg.linear.stable_over(cfg.period, m.min, m.max).unwrap());
     assert!(tuning.noise_share <= 0.1 && tuning.motor_share < 1.0);
@@ -179,6 +185,163 @@ fn the_tuning_is_certified_again_and_holds_on_the_robot() {
         assert!(u[1] <= again.linear.worst_input.unwrap());
         assert!(track <= again.worst_track_torque.unwrap());
     }
+}
+
+/// Every requirement met by the margins over the whole range.
+fn meets(m: &Margins<f64>, r: &MarginRequirements<f64>, period: f64) {
+    assert!(m.delay.samples >= r.delay_samples, "{m:?}");
+    assert!(
+        m.delay.seconds >= f64::from(r.delay_samples) * period + r.actuator_lag,
+        "{m:?}"
+    );
+    assert!(
+        m.phase.is_none_or(|p| p.degrees >= r.phase_degrees),
+        "{m:?}"
+    );
+    assert!(m.gain_db().is_none_or(|g| g >= r.gain_db), "{m:?}");
+}
+
+/// The robot of `tests/tune.rs` driven by `config` from rest to 0.5 m/s and
+/// 0.5 rad/s for 40 s, its force and torque applied `delay` samples late
+/// and then through a first-order lag of time constant `lag` (s, 0 for
+/// none): the largest errors `(|e_ω|, |e_v|)` over the last quarter.
+fn late_errors(config: &VelocityConfig<f64>, j: f64, m: f64, delay: usize, lag: f64) -> [f64; 2] {
+    let mut controller = VelocityController::new(config).unwrap();
+    let (mut yaw, mut surge) = (plant(j), plant(m));
+    let t = config.period;
+    let mut queue = std::collections::VecDeque::from(vec![(0.0, 0.0); delay]);
+    // the lag's exact discretization over one period
+    let keep = if lag > 0.0 { (-t / lag).exp() } else { 0.0 };
+    let (mut tau, mut force) = (0.0, 0.0);
+    let reference = Velocities {
+        linear: 0.5,
+        angular: 0.5,
+    };
+    let n = (40.0 / t) as usize;
+    let mut late = [0.0_f64; 2];
+    for k in 0..n {
+        let out = controller.step(
+            reference,
+            Velocities {
+                linear: surge.output(),
+                angular: yaw.output(),
+            },
+        );
+        queue.push_back((out.tracks.torque, out.tracks.force));
+        let (tq, f) = queue.pop_front().unwrap();
+        tau = keep * tau + (1.0 - keep) * tq;
+        force = keep * force + (1.0 - keep) * f;
+        let time = t * k as f64;
+        yaw.advance(tau, time, t, |_| 0.0);
+        surge.advance(force, time, t, |_| 0.0);
+        if k >= 3 * n / 4 {
+            late[0] = late[0].max((reference.angular - yaw.output()).abs());
+            late[1] = late[1].max((reference.linear - surge.output()).abs());
+        }
+    }
+    late
+}
+
+/// The tuner's choice settles with one sample of delay, and with one sample
+/// plus a 10 ms motor lag, at both ends of the ranges: what its margins
+/// claim. The tuning chosen without margin requirements (the tuner as it
+/// was) has less than one sample of delay margin on the angular channel,
+/// and the same simulation shows its limit cycle.
+#[test]
+fn the_tuning_survives_a_sample_of_delay_and_the_old_one_did_not() {
+    let req = request(Goal::SmallestError);
+    let tuning = req.tune().unwrap();
+    let cfg = tuning.config;
+    eprintln!(
+        "with margins: {:?} {:?}\n{:?}",
+        tuning.angular, tuning.linear, tuning.margins
+    );
+    let (j, m) = (req.angular.inertia, req.linear.inertia);
+    for (jt, mt) in [(j.min, m.min), (j.max, m.max)] {
+        for (delay, lag) in [(0, 0.0), (1, 0.0), (1, 0.01)] {
+            let late = late_errors(&cfg, jt, mt, delay, lag);
+            assert!(
+                late[0] < 1e-3 && late[1] < 1e-3,
+                "{delay} samples, lag {lag}: {late:?}"
+            );
+        }
+    }
+    let old = TuningRequest {
+        margins: MarginRequirements::none(),
+        ..req
+    }
+    .tune()
+    .unwrap();
+    eprintln!(
+        "without: {:?} {:?}\n{:?}",
+        old.angular, old.linear, old.margins
+    );
+    assert_eq!(old.margins.angular.delay.samples, 0);
+    assert!(old.margins.angular.delay.seconds < req.period);
+    let late = late_errors(&old.config, j.min, m.min, 1, 0.0);
+    assert!(late[0] > 0.1, "{late:?}");
+    // the old tuning settles without delay: the delay is what breaks it
+    let late = late_errors(&old.config, j.min, m.min, 0, 0.0);
+    assert!(late[0] < 1e-3, "{late:?}");
+}
+
+/// Margins no tuning can have: the channel, the requirement, what is
+/// required and the best there is, in the requirement's unit.
+#[test]
+fn unreachable_margins_say_what_to_change() {
+    let mut r = request(Goal::SmallestError);
+    r.margins.phase_degrees = 89.0;
+    let e = r.tune().unwrap_err();
+    eprintln!("{e}");
+    match e.kind {
+        ErrorKind::Infeasible {
+            constraint: Constraint::PhaseMargin,
+            best,
+            required,
+        } => assert!(best < required && required == 89.0, "{e}"),
+        k => panic!("{k:?}"),
+    }
+    assert!(e.channel.is_some());
+    assert!(e.to_string().contains('°'), "{e}");
+    // a delay of 10 s at 100 Hz
+    let mut r = request(Goal::SmallestError);
+    r.margins.delay_samples = 1000;
+    let e = r.tune().unwrap_err();
+    eprintln!("{e}");
+    match e.kind {
+        ErrorKind::Infeasible {
+            constraint: Constraint::DelayMargin,
+            best,
+            required,
+        } => assert!(best < required && (required - 10.01).abs() < 1e-9, "{e}"),
+        k => panic!("{k:?}"),
+    }
+    assert!(e.to_string().contains(" s"), "{e}");
+    // a range of ratio 10 leaves no tuning 12 dB each way (nor 45°: the
+    // phase is not asked for here)
+    let mut r = request(Goal::SmallestError);
+    r.angular.inertia = InertiaRange::frozen(0.2, 2.0);
+    r.margins.phase_degrees = 0.0;
+    r.margins.gain_db = 12.0;
+    let e = r.tune().unwrap_err();
+    eprintln!("{e}");
+    match e.kind {
+        ErrorKind::Infeasible {
+            constraint: Constraint::GainMargin,
+            best,
+            required,
+        } => assert!(best < required && required == 12.0, "{e}"),
+        k => panic!("{k:?}"),
+    }
+    assert_eq!(e.channel, Some("angular"));
+    assert!(e.to_string().contains("dB"), "{e}");
+    // bad requirements are refused as such
+    let mut r = request(Goal::SmallestError);
+    r.margins.phase_degrees = f64::NAN;
+    assert_eq!(r.tune().unwrap_err().parameter, "phase_degrees");
+    let mut r = request(Goal::SmallestError);
+    r.margins.actuator_lag = -0.01;
+    assert_eq!(r.tune().unwrap_err().parameter, "actuator_lag");
 }
 
 /// The paper's experimental tuning on the same request, certified the same
@@ -226,7 +389,7 @@ fn infeasible_requests_name_their_constraint() {
     r.linear.load.disturbance_bound = Some(90.0);
     let e = kind(r);
     assert!(
-        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best } if best >= 1.0),
+        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best, required } if best >= required),
         "{e:?}"
     );
     // a load that names its own range: which one is meant?
@@ -266,7 +429,11 @@ fn infeasible_requests_name_their_constraint() {
         ErrorKind::Infeasible {
             constraint: Constraint::ErrorTarget,
             best: b,
-        } => assert!(b > 0.5 * best.certificate.linear.peak_error, "{b}"),
+            required,
+        } => {
+            assert!(b > 0.5 * best.certificate.linear.peak_error, "{b}");
+            assert_eq!(required, 0.5 * best.certificate.linear.peak_error);
+        }
         k => panic!("{k:?}"),
     }
 }
@@ -310,6 +477,7 @@ fn tuning_is_deterministic_and_works_in_f32() {
         linear: ch32(r.linear),
         noise_share: 0.1,
         goal: Goal::SmallestError,
+        margins: MarginRequirements::default(),
     };
     let t32 = r32.tune().unwrap();
     assert!(t32.certificate.compatible);
@@ -319,5 +487,26 @@ fn tuning_is_deterministic_and_works_in_f32() {
         "f32 {} vs f64 {}",
         t32.track_speed_error,
         a.track_speed_error
+    );
+}
+
+/// A request without margins reads as one with the defaults, and one that
+/// sets only some of them keeps the defaults for the rest.
+#[cfg(feature = "serde")]
+#[test]
+fn margin_requirements_default_when_left_out() {
+    let req = request(Goal::SmallestError);
+    let mut json = serde_json::to_value(req).unwrap();
+    json.as_object_mut().unwrap().remove("margins");
+    let back: TuningRequest<f64> = serde_json::from_value(json.clone()).unwrap();
+    assert_eq!(back, req);
+    json["margins"] = serde_json::json!({ "phase_degrees": 60.0 });
+    let back: TuningRequest<f64> = serde_json::from_value(json).unwrap();
+    assert_eq!(
+        back.margins,
+        MarginRequirements {
+            phase_degrees: 60.0,
+            ..MarginRequirements::default()
+        }
     );
 }

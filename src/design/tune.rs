@@ -1,6 +1,21 @@
 //! Certified tuning: bandwidth gains for both channels that make every
 //! certificate hold over the robot's whole inertia range, chosen for the
-//! smallest certified error or the least motor effort.
+//! smallest certified error or the least motor effort among those with the
+//! robustness margins the request requires.
+//!
+//! # Margins first
+//! A tuning's first duty is to stay stable, with margin, on a robot whose
+//! loop has delays and motor dynamics the model leaves out. Every grid
+//! point is first held to [`MarginRequirements`] (by default one sample of
+//! extra delay plus 10 ms of actuator lag counted as delay, 45° of phase
+//! margin and 6 dB of gain margin each way) at every inertia of its
+//! channel's range ([`AdrcConfig::margins`]); the points that miss them are
+//! left out before anything is optimised, and a point whose margin
+//! certificate refuses it with an error is left out and counted
+//! ([`Tuning::refused`]). The tuning handed back carries its margins. When
+//! no point of a channel has them, [`ErrorKind::Infeasible`] names the
+//! channel, the requirement, the best margin there is and what was
+//! required.
 //!
 //! # The search
 //! Each channel is tuned in bandwidth form (`ω_c`, `ω_o`, the peers'
@@ -30,7 +45,9 @@
 use nalgebra::{convert, RealField};
 
 use crate::certify::modal::cx;
-use crate::certify::{range_verdict, InertiaRange, Load, TrackCompatibility};
+use crate::certify::{
+    range_verdict, InertiaRange, Load, Margins, TrackCompatibility, VelocityMargins,
+};
 use crate::control::adrc::AdrcConfig;
 use crate::control::channel::Plausibility;
 use crate::control::conditioning::ConditioningConfig;
@@ -86,6 +103,78 @@ pub enum Goal<T> {
     },
 }
 
+/// The robustness margins every tuning must have, at every inertia of each
+/// channel's range ([`AdrcConfig::margins`]), before anything else is
+/// optimised. The defaults hold on a robot nobody has characterised: one
+/// sample of delay (measure, compute, send) plus 10 ms of first-order
+/// actuator lag (the motor driver's current loop), 45° of phase margin and
+/// 6 dB of gain margin each way.
+///
+/// The actuator lag is counted as that much extra pure delay: a first-order
+/// lag of time constant `τ` takes less phase than a delay of `τ` at every
+/// frequency (`atan ωτ < ωτ`), so this is a conservative stand-in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct MarginRequirements<T> {
+    /// Whole samples of extra input delay the loop must withstand (samples).
+    pub delay_samples: u32,
+    /// Further delay, on top of `delay_samples` periods, standing in for the
+    /// actuator's first-order lag (s): the delay margin in seconds must be
+    /// at least `delay_samples·T + actuator_lag`.
+    pub actuator_lag: T,
+    /// Least phase margin (degrees).
+    pub phase_degrees: T,
+    /// Least gain margin, up and down (dB).
+    pub gain_db: T,
+}
+
+impl<T: RealField + Copy> Default for MarginRequirements<T> {
+    fn default() -> Self {
+        Self {
+            delay_samples: 1,
+            actuator_lag: convert(0.01),
+            phase_degrees: convert(45.0),
+            gain_db: convert(6.0),
+        }
+    }
+}
+
+impl<T: RealField + Copy> MarginRequirements<T> {
+    /// No requirement: every tuning stable over its ranges is a candidate
+    /// (the tuner as it was before it required margins). Its margins are
+    /// still reported.
+    #[must_use]
+    pub fn none() -> Self {
+        Self {
+            delay_samples: 0,
+            actuator_lag: T::zero(),
+            phase_degrees: T::zero(),
+            gain_db: T::zero(),
+        }
+    }
+
+    /// `(delay s, phase °, gain dB)` in f64 after validation, for `period`.
+    fn check(&self, period: f64) -> Result<[f64; 3], Error> {
+        let lag = to_f64(non_negative("actuator_lag", self.actuator_lag)?);
+        let phase = to_f64(crate::error::within(
+            "phase_degrees",
+            self.phase_degrees,
+            0.0,
+            180.0,
+        )?);
+        let gain = to_f64(non_negative("gain_db", self.gain_db)?);
+        Ok([f64::from(self.delay_samples) * period + lag, phase, gain])
+    }
+
+    fn is_none(&self) -> bool {
+        self.delay_samples == 0
+            && self.actuator_lag == T::zero()
+            && self.phase_degrees == T::zero()
+            && self.gain_db == T::zero()
+    }
+}
+
 /// A tuning request: the robot, its loop rate, and what it must withstand.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -93,7 +182,9 @@ pub enum Goal<T> {
     feature = "serde",
     serde(
         deny_unknown_fields,
-        bound(deserialize = "T: serde::Deserialize<'de> + Default")
+        bound(
+            deserialize = "T: serde::Deserialize<'de> + Default, MarginRequirements<T>: Default"
+        )
     )
 )]
 pub struct TuningRequest<T> {
@@ -114,6 +205,10 @@ pub struct TuningRequest<T> {
     pub noise_share: T,
     /// What to optimise.
     pub goal: Goal<T>,
+    /// The margins every channel must have over its inertia range; the
+    /// default when left out ([`MarginRequirements::default`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub margins: MarginRequirements<T>,
 }
 
 /// The bandwidths of one tuned channel.
@@ -149,6 +244,12 @@ pub struct Tuning<T> {
     pub noise_share: T,
     /// The constraint with the least slack.
     pub binding: Constraint,
+    /// The robustness margins of `config` over both inertia ranges: gains
+    /// are never handed back without them.
+    pub margins: VelocityMargins<T>,
+    /// Grid points whose margin certificate refused them with an error
+    /// (they are skipped, not chosen).
+    pub refused: usize,
 }
 
 /// A channel's certified figures for one grid point, in f64.
@@ -189,6 +290,33 @@ struct Side<'a, T> {
     d: f64,
     initial: [f64; 3],
     front: Front,
+    /// why a grid point (`step·ratios + ratio`) was left out by its margins
+    excluded: [Option<Constraint>; CANDIDATES],
+    /// grid points whose margin certificate refused them
+    refused: usize,
+}
+
+/// The margins of one grid point against the requirements: `None` when it
+/// meets them, else the requirement it misses most (as a share of what is
+/// required) with its value.
+fn shortfall(m: &Margins<f64>, required: &[f64; 3]) -> Option<(f64, Constraint, f64)> {
+    let delay = m.delay.seconds;
+    let phase = m.phase.map_or(f64::INFINITY, |p| p.degrees);
+    let gain = m.gain_db().unwrap_or(f64::INFINITY);
+    let mut worst: Option<(f64, Constraint, f64)> = None;
+    for (c, v, r) in [
+        (Constraint::DelayMargin, delay, required[0]),
+        (Constraint::PhaseMargin, phase, required[1]),
+        (Constraint::GainMargin, gain, required[2]),
+    ] {
+        if v < r {
+            let share = v / r;
+            if worst.is_none_or(|(s, _, _)| share < s) {
+                worst = Some((share, c, v));
+            }
+        }
+    }
+    worst
 }
 
 impl<T: RealField + Copy> TuningRequest<T> {
@@ -222,6 +350,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 return Err(Error::new("load.inertia", ErrorKind::Mismatch).in_channel(ch));
             }
         }
+        self.margins.check(to_f64(period))?;
         let mixer = TrackMixer::new(&self.mixer)?;
         let (f_max, t_max) = (to_f64(mixer.force_limit()), to_f64(mixer.torque_limit()));
         let half_spacing = 0.5 * to_f64(self.mixer.track_spacing);
@@ -291,8 +420,16 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 best = Some((score, i, j));
             }
         }
-        let infeasible =
-            |constraint, best: f64| Error::new("goal", ErrorKind::Infeasible { constraint, best });
+        let infeasible = |constraint, best: f64, required: f64| {
+            Error::new(
+                "goal",
+                ErrorKind::Infeasible {
+                    constraint,
+                    best,
+                    required,
+                },
+            )
+        };
         let Some((_, i, j)) = best else {
             // what can be had: every grid point certified over its range
             let mut all = [[None; CANDIDATES]; 2];
@@ -305,7 +442,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 if all[out][..side.front.len].iter().all(Option::is_none) {
                     let r = &side.request.inertia;
                     let ratio = to_f64(r.max) / to_f64(r.min);
-                    return Err(infeasible(Constraint::InertiaRange, ratio).in_channel(ch));
+                    return Err(infeasible(Constraint::InertiaRange, ratio, ratio).in_channel(ch));
                 }
             }
             let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
@@ -324,17 +461,17 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 }
             }
             if least_share >= 1.0 {
-                return Err(infeasible(Constraint::Motors, least_share));
+                return Err(infeasible(Constraint::Motors, least_share, 1.0));
             }
             if least_noise > share_max {
-                return Err(infeasible(Constraint::Noise, least_noise));
+                return Err(infeasible(Constraint::Noise, least_noise, share_max));
             }
-            let (ch, best) = if least_error[0] > target[0] {
-                ("angular", least_error[0])
+            let (ch, best, required) = if least_error[0] > target[0] {
+                ("angular", least_error[0], target[0])
             } else {
-                ("linear", least_error[1])
+                ("linear", least_error[1], target[1])
             };
-            return Err(infeasible(Constraint::ErrorTarget, best).in_channel(ch));
+            return Err(infeasible(Constraint::ErrorTarget, best, required).in_channel(ch));
         };
         let (a, l) = (ang.front.list[i], lin.front.list[j]);
         // the chosen pair was certified over its ranges in the search
@@ -385,21 +522,37 @@ impl<T: RealField + Copy> TuningRequest<T> {
             .iter()
             .min_by(|x, y| x.1.total_cmp(&y.1))
             .map_or(Constraint::Motors, |s| s.0);
-        // a faster controller failed over the range, and nothing else is
-        // close to binding
-        let stops = |side: &mut Side<'_, T>, c: &Candidate| -> Result<bool, Error> {
+        // a faster controller failed over the range or missed its margins,
+        // and nothing else is close to binding
+        let stops = |side: &mut Side<'_, T>, c: &Candidate| -> Result<Option<Constraint>, Error> {
             let (k, r) = c.at;
+            if k + 1 >= OMEGA_STEPS {
+                return Ok(None);
+            }
+            if let Some(why) = side.excluded[(k + 1) * RATIOS.len() + r] {
+                return Ok(Some(why));
+            }
             match side.front.list[..side.front.len]
                 .iter()
                 .position(|x| x.at == (k + 1, r))
             {
-                Some(n) => Ok(self.certify(side, n)?.is_none()),
-                None => Ok(false),
+                Some(n) => Ok(self
+                    .certify(side, n)?
+                    .is_none()
+                    .then_some(Constraint::InertiaRange)),
+                None => Ok(None),
             }
         };
-        if (stops(&mut ang, &a)? || stops(&mut lin, &l)?) && slacks.iter().all(|s| s.1 > 0.05) {
-            binding = Constraint::InertiaRange;
+        let stop = match stops(&mut ang, &a)? {
+            Some(c) => Some(c),
+            None => stops(&mut lin, &l)?,
+        };
+        if let Some(c) = stop {
+            if slacks.iter().all(|s| s.1 > 0.05) {
+                binding = c;
+            }
         }
+        let margins = config.margins(&self.angular.inertia, &self.linear.inertia)?;
         Ok(Tuning {
             config,
             angular: Bandwidths {
@@ -415,6 +568,8 @@ impl<T: RealField + Copy> TuningRequest<T> {
             motor_share: crate::certify::round_up(motor_share)?,
             noise_share: crate::certify::round_up(fa.noise + fl.noise)?,
             binding,
+            margins,
+            refused: ang.refused + lin.refused,
         })
     }
 
@@ -479,7 +634,23 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 list: [Candidate::default(); CANDIDATES],
                 len: 0,
             },
+            excluded: [None; CANDIDATES],
+            refused: 0,
         };
+        let (lo, hi) = (
+            positive("min", ch.inertia.min)?,
+            positive("max", ch.inertia.max)?,
+        );
+        if lo > hi {
+            return Err(Error::new("min", ErrorKind::Mismatch));
+        }
+        let required = self.margins.check(t)?;
+        let screen = !self.margins.is_none();
+        // the best each requirement allows over the grid, and the grid point
+        // nearest to meeting them all: what an infeasible request reports
+        let mut best = [0.0_f64; 3];
+        let mut nearest: Option<(f64, Constraint, f64)> = None;
+        let mut screened = 0;
         for k in 0..OMEGA_STEPS {
             // ω_c T from 0.002 to 0.8, geometric
             let wct = 0.002 * cx::exp(cx::ln(400.0) * k as f64 / (OMEGA_STEPS - 1) as f64);
@@ -491,6 +662,28 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 let cfg = self.channel(ch, omega_c, omega_o);
                 let nominal = InertiaRange::nominal(cfg.inertia);
                 if let Some(nominal) = self.figures(&side, &cfg, &nominal)? {
+                    if screen {
+                        let m = match cfg.margins(self.period, lo, hi) {
+                            Ok(m) => to_f64_margins(&m),
+                            // unstable somewhere in the range: not a candidate
+                            Err(e) if matches!(e.kind, ErrorKind::OutOfRange { .. }) => continue,
+                            Err(_) => {
+                                side.refused += 1;
+                                continue;
+                            }
+                        };
+                        screened += 1;
+                        best[0] = best[0].max(m.delay.seconds);
+                        best[1] = best[1].max(m.phase.map_or(f64::INFINITY, |p| p.degrees));
+                        best[2] = best[2].max(m.gain_db().unwrap_or(f64::INFINITY));
+                        if let Some(miss) = shortfall(&m, &required) {
+                            if nearest.is_none_or(|(s, _, _)| miss.0 > s) {
+                                nearest = Some(miss);
+                            }
+                            side.excluded[k * RATIOS.len() + r] = Some(miss.1);
+                            continue;
+                        }
+                    }
                     side.front.list[side.front.len] = Candidate {
                         omega_c,
                         omega_o,
@@ -501,6 +694,34 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     side.front.len += 1;
                 }
             }
+        }
+        if side.front.len == 0 && screened > 0 {
+            // what fails: a requirement no grid point reaches, or else the
+            // one the nearest grid point misses
+            let (constraint, value, req) = [
+                (Constraint::DelayMargin, best[0], required[0]),
+                (Constraint::PhaseMargin, best[1], required[1]),
+                (Constraint::GainMargin, best[2], required[2]),
+            ]
+            .into_iter()
+            .find(|(_, b, r)| b < r)
+            .or_else(|| {
+                nearest.map(|(_, c, v)| {
+                    let i = match c {
+                        Constraint::DelayMargin => 0,
+                        Constraint::PhaseMargin => 1,
+                        _ => 2,
+                    };
+                    (c, v, required[i])
+                })
+            })
+            .unwrap_or((Constraint::DelayMargin, best[0], required[0]));
+            let kind = ErrorKind::Infeasible {
+                constraint,
+                best: value,
+                required: req,
+            };
+            return Err(Error::new("margins", kind));
         }
         Ok(side)
     }
@@ -546,5 +767,34 @@ impl<T: RealField + Copy> TuningRequest<T> {
             share: c.worst_input.unwrap_or(f64::INFINITY) / side.limit,
             noise: noise / side.limit,
         }))
+    }
+}
+
+/// A channel's margins in f64, for comparing with the requirements.
+fn to_f64_margins<T: RealField + Copy>(m: &Margins<T>) -> Margins<f64> {
+    use crate::certify::{DelayMargin, DiskMargin, GainMargin, PhaseMargin};
+    let g = |g: Option<GainMargin<T>>| {
+        g.map(|g| GainMargin {
+            factor: to_f64(g.factor),
+            db: to_f64(g.db),
+            frequency: to_f64(g.frequency),
+        })
+    };
+    Margins {
+        gain_up: g(m.gain_up),
+        gain_down: g(m.gain_down),
+        phase: m.phase.map(|p| PhaseMargin {
+            degrees: to_f64(p.degrees),
+            frequency: to_f64(p.frequency),
+        }),
+        delay: DelayMargin {
+            seconds: to_f64(m.delay.seconds),
+            samples: m.delay.samples,
+            frequency: to_f64(m.delay.frequency),
+        },
+        disk: DiskMargin {
+            distance: to_f64(m.disk.distance),
+            frequency: to_f64(m.disk.frequency),
+        },
     }
 }

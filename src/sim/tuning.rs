@@ -265,7 +265,8 @@ pub fn skid_loads() -> [(Load<f64>, Load<f64>); 2] {
 /// The tuning request for a robot of `protocol`'s identification with the
 /// given loads `(angular, linear)` and inertia ranges `(yaw, mass)`: at
 /// its period, zero-order-hold observers, noise at most 10 % of the
-/// motors, the smallest certified error.
+/// motors, the smallest certified error among the tunings with the default
+/// robustness margins ([`MarginRequirements`](crate::MarginRequirements)).
 #[must_use]
 pub fn request(
     protocol: &IdentificationProtocol,
@@ -287,5 +288,6 @@ pub fn request(
         },
         noise_share: 0.1,
         goal: Goal::SmallestError,
+        margins: crate::MarginRequirements::default(),
     }
 }
