@@ -510,3 +510,129 @@ fn margin_requirements_default_when_left_out() {
         }
     );
 }
+
+/// The running channel on an integrator plant of inertia `b` whose input
+/// arrives `delay` samples late, from rest to a 0.5 step for `seconds`:
+/// whether its error over the last quarter is below 1e-6 or below that
+/// over the second quarter (decaying).
+fn channel_settles(
+    cfg: &adrc::AdrcConfig<f64>,
+    period: f64,
+    b: f64,
+    delay: usize,
+    seconds: f64,
+) -> bool {
+    use adrc::Channel;
+    let mut ctl = adrc::Adrc::new(cfg, period).unwrap();
+    let mut queue = std::collections::VecDeque::from(vec![0.0; delay]);
+    let (mut y, r) = (0.0_f64, 0.5);
+    let n = (seconds / period) as usize;
+    let (mut mid, mut late) = (0.0_f64, 0.0_f64);
+    for k in 0..n {
+        let mut out = ctl.propose(r, y);
+        let u = out.output;
+        ctl.commit(&mut out, u);
+        queue.push_back(u);
+        y += period / b * queue.pop_front().unwrap();
+        if !y.is_finite() {
+            return false;
+        }
+        if k >= 3 * n / 4 {
+            late = late.max((r - y).abs());
+        } else if k >= n / 4 && k < n / 2 {
+            mid = mid.max((r - y).abs());
+        }
+    }
+    late < 1e-6 || late < mid
+}
+
+/// Robots drawn at random (5-200 kg, 50 or 100 Hz, ranges of ±10 to ±40 %,
+/// loads of 2 to 27 % of their motors, noise bounds of 0.001-0.02): every tuning the tuner returns meets the
+/// margin requirements, and each channel settles with as many samples of
+/// unannounced input delay as its margin states, at both ends of its range.
+#[test]
+fn random_robots_hold_their_stated_delay_margins() {
+    let mut s = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut tuned = 0;
+    for _ in 0..6 {
+        let mass = 5.0 * 40f64.powf(uniform());
+        let yaw = mass * (0.02 + 0.1 * uniform());
+        let period = if uniform() < 0.5 { 0.01 } else { 0.02 };
+        let (f_max, t_max) = (20.0 * mass, 4.0 * yaw * 20.0);
+        let mixer = adrc::MixerConfig::from_limits(f_max, t_max, 0.1);
+        let mut load = |limit: f64| {
+            let share = 0.02 + 0.25 * uniform();
+            Load {
+                class: DisturbanceClass::RateAndJumps {
+                    rate: 0.2 * share * limit,
+                    jump: 0.5 * share * limit,
+                    dwell: 1.0,
+                },
+                disturbance_bound: Some(share * limit),
+                initial_error: 0.05,
+                initial_estimation_error: [0.0, 0.0],
+                measurement_noise: 0.001 + 0.019 * uniform(),
+                inertia: None,
+            }
+        };
+        let (angular, linear) = (load(t_max), load(f_max));
+        let w = 0.1 + 0.3 * uniform();
+        let req = TuningRequest {
+            period,
+            discretization: Discretization::ZeroOrderHold,
+            mixer,
+            conditioning: Default::default(),
+            angular: ChannelRequest {
+                inertia: InertiaRange::frozen((1.0 - w) * yaw, (1.0 + w) * yaw),
+                load: angular,
+            },
+            linear: ChannelRequest {
+                inertia: InertiaRange::frozen((1.0 - w) * mass, (1.0 + w) * mass),
+                load: linear,
+            },
+            noise_share: 0.1,
+            goal: Goal::SmallestError,
+            margins: MarginRequirements::default(),
+        };
+        let tuning = match req.tune() {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("{mass:.1} kg, {yaw:.2} kg·m² at {period} s: {e}");
+                continue;
+            }
+        };
+        tuned += 1;
+        for (cfg, m, range) in [
+            (
+                tuning.config.angular,
+                tuning.margins.angular,
+                req.angular.inertia,
+            ),
+            (
+                tuning.config.linear,
+                tuning.margins.linear,
+                req.linear.inertia,
+            ),
+        ] {
+            meets(&m, &req.margins, period);
+            eprintln!(
+                "{mass:.1} kg at {period} s: delay margin {:.4} s = {} samples",
+                m.delay.seconds, m.delay.samples
+            );
+            for b in [range.min, range.max] {
+                let d = m.delay.samples as usize;
+                assert!(
+                    channel_settles(&cfg, period, b, d, 120.0),
+                    "{cfg:?} at {b}, {d}"
+                );
+            }
+        }
+    }
+    assert!(tuned >= 4, "only {tuned} of 6 tuned");
+}

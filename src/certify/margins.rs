@@ -372,11 +372,26 @@ fn roots(p: &Poly, lo: f64, hi: f64, out: &mut [f64; DEG], n: &mut usize) {
     }
 }
 
-/// The sign change of `p` in `[a, b]`, to the last bit.
+/// The sign change of `p` in `[a, b]`, to a few ulps: regula falsi with the
+/// Illinois step (the stale end's value halved), which keeps the bracket
+/// and converges superlinearly, with a bisection whenever a step gains
+/// less than half the bracket twice running.
 fn bisect(p: &Poly, mut a: f64, mut b: f64, fa: f64) -> f64 {
-    let positive = fa > 0.0;
-    for _ in 0..1100 {
-        let m = 0.5 * (a + b);
+    let (mut fa, mut fb) = (fa, p.eval(b));
+    let mut side = 0i8;
+    let mut slow = 0;
+    for _ in 0..400 {
+        let width = b - a;
+        if width <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
+            break;
+        }
+        let falsi = (a * fb - b * fa) / (fb - fa);
+        let m = if slow >= 2 || !(falsi > a && falsi < b) {
+            slow = 0;
+            0.5 * (a + b)
+        } else {
+            falsi
+        };
         if m <= a || m >= b {
             break;
         }
@@ -384,10 +399,25 @@ fn bisect(p: &Poly, mut a: f64, mut b: f64, fa: f64) -> f64 {
         if fm == 0.0 {
             return m;
         }
-        if (fm > 0.0) == positive {
+        if (fm > 0.0) == (fa > 0.0) {
             a = m;
+            fa = fm;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
         } else {
             b = m;
+            fb = fm;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+        if b - a > 0.5 * width {
+            slow += 1;
+        } else {
+            slow = 0;
         }
     }
     0.5 * (a + b)
@@ -786,11 +816,6 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         let (lo, hi) = range(lo, hi)?;
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
-        let stable = self.inertia_margins(period)?.sampled;
-        let (min, max) = (to_f64(stable.min), stable.max.map(to_f64));
-        if !(lo > min && max.is_none_or(|m| hi < m)) {
-            return Err(outside(lo, hi, min, max));
-        }
         let (l1, l2) = eso.discrete_gains();
         let [b, t, kp, ki, l1, l2] = [self.inertia, period, kp, ki, l1, l2].map(to_f64);
         let beta = t / b;
@@ -806,9 +831,54 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             d: [0.0, 0.0, 0.0, l1, 1.0],
             period: t,
         };
-        let raw = analyse(&open, b / hi, b / lo)?;
-        finish(&open, &raw)
+        // stable at the lightest robot, and no pole crosses the circle over
+        // the range (the analysis refuses a crossing inside it)
+        let raw = if hurwitz_at(&open, b / lo) {
+            analyse(&open, b / hi, b / lo)
+        } else {
+            Err(unstable())
+        };
+        match raw {
+            Ok(raw) => finish(&open, &raw),
+            Err(e) if matches!(e.kind, ErrorKind::UnstableDiscretization { .. }) => {
+                // the slower exact interval, for a refusal that says which
+                // inertias are stable
+                let stable = self.inertia_margins(period)?.sampled;
+                let (min, max) = (to_f64(stable.min), stable.max.map(to_f64));
+                if !(lo > min && max.is_none_or(|m| hi < m)) {
+                    Err(outside(lo, hi, min, max))
+                } else {
+                    Err(e)
+                }
+            }
+            Err(e) => Err(e),
+        }
     }
+}
+
+/// Whether `D + κN` (degree 4 in `w`) has every root inside the unit circle
+/// of `z = 1 + w`: `w = 2x/(1 − x)` takes the circle's inside to the left
+/// half plane, and the Hurwitz conditions of `(1 − x)⁴ p(2x/(1 − x))` decide
+/// it (the method of [`AdrcConfig::inertia_margins`], at one gain).
+fn hurwitz_at(open: &Open, k: f64) -> bool {
+    let p: [f64; 5] = core::array::from_fn(|i| open.d[i] + k * open.n[i]);
+    const BINOM: [[f64; 5]; 5] = [
+        [1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0, 2.0, 1.0, 0.0, 0.0],
+        [1.0, 3.0, 3.0, 1.0, 0.0],
+        [1.0, 4.0, 6.0, 4.0, 1.0],
+    ];
+    let mut r = [0.0; 5];
+    for (j, rj) in r.iter_mut().enumerate() {
+        for (i, &pi) in p.iter().enumerate().take(j + 1) {
+            let sign = if (j - i) % 2 == 0 { 1.0 } else { -1.0 };
+            *rj += pi * f64::from(1u32 << i) * BINOM[4 - i][j - i] * sign;
+        }
+    }
+    let d2 = r[3] * r[2] - r[4] * r[1];
+    let d3 = r[1] * d2 - r[3] * r[3] * r[0];
+    r.iter().all(|&x| x > 0.0) && d2 > 0.0 && d3 > 0.0
 }
 
 impl<T: RealField + Copy> PiConfig<T> {
