@@ -537,3 +537,73 @@ fn bad_input_is_refused_with_typed_errors() {
         .unwrap();
     assert_eq!(both.angular, a.margins(0.01, 0.2, 0.2).unwrap());
 }
+
+/// Channels drawn at random (both discretizations, bandwidth and explicit
+/// gains, ranges up to a ratio of 3): the margins are refused or hold. No
+/// panic; where they are given, the gain margins bracket the eigenvalues'
+/// verdict and every delay up to the stated whole samples keeps the closed
+/// loop's eigenvalues inside the circle at both ends of the range.
+#[test]
+fn random_channels_are_refused_or_hold() {
+    let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut uniform = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut given, mut refused) = (0, 0);
+    for _ in 0..300 {
+        let period = 0.001 * 50f64.powf(uniform());
+        let b = 0.05 * 4000f64.powf(uniform());
+        let wc = 0.001 / period * 1000f64.powf(uniform());
+        let wo = wc * (1.0 + 15.0 * uniform());
+        let explicit = uniform() < 0.3;
+        let cfg = AdrcConfig {
+            inertia: b,
+            controller: if explicit {
+                PiGains::Explicit {
+                    kp: 2.0 * b * wc * (0.3 + uniform()),
+                    ki: b * wc * wc * (0.3 + uniform()),
+                }
+            } else {
+                PiGains::Bandwidth { omega_c: wc }
+            },
+            observer: ObserverGains::Bandwidth { omega_o: wo },
+            discretization: if uniform() < 0.5 {
+                Discretization::ForwardEuler
+            } else {
+                Discretization::ZeroOrderHold
+            },
+            output_limit: None,
+            plausibility: Plausibility::default(),
+        };
+        let (lo, hi) = (b * (0.6 + 0.4 * uniform()), b * (1.0 + 0.8 * uniform()));
+        let Ok(m) = cfg.margins(period, lo, hi) else {
+            refused += 1;
+            continue;
+        };
+        given += 1;
+        let law = adrc_law(&cfg, period);
+        for bt in [lo, hi] {
+            assert!(spectral_radius(&closed_loop(&law, bt, 0)) < 1.0, "{cfg:?}");
+        }
+        if let Some(g) = m.gain_up {
+            let r = spectral_radius(&closed_loop(&law, lo / (g.factor * (1.0 - 1e-4)), 0));
+            assert!(r < 1.0, "{cfg:?}: {m:?}");
+        }
+        if let Some(g) = m.gain_down {
+            let r = spectral_radius(&closed_loop(&law, hi * g.factor * (1.0 - 1e-4), 0));
+            assert!(r < 1.0, "{cfg:?}: {m:?}");
+        }
+        for d in 1..=(m.delay.samples as usize).min(30) {
+            for bt in [lo, hi] {
+                let r = spectral_radius(&closed_loop(&law, bt, d));
+                assert!(r < 1.0, "{cfg:?} at {bt} with {d}: {r} ({m:?})");
+            }
+        }
+        assert!(m.disk.distance > 0.0, "{m:?}");
+    }
+    eprintln!("{given} given, {refused} refused");
+    assert!(given >= 100, "{given} given, {refused} refused");
+}
