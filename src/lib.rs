@@ -33,7 +33,7 @@ pub use nalgebra;
 pub use certify::{
     spectrum, Bounds, ClosedLoop, Compatibility, DelayMargin, DiskMargin, DisturbanceClass,
     GainMargin, InertiaMargin, InertiaMargins, InertiaRange, Load, Margins, NoiseGains,
-    PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, TrackCompatibility,
+    PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, Stochastic, TrackCompatibility,
     VelocityMargins,
 };
 pub use control::adrc::{Adrc, AdrcConfig};

@@ -62,6 +62,7 @@ pub(crate) mod modal;
 mod noise;
 mod range;
 mod sampled;
+mod stochastic;
 mod tracks;
 
 use compatibility::compatibility;
@@ -73,6 +74,7 @@ pub use noise::NoiseGains;
 pub(crate) use range::range_verdict;
 pub use range::InertiaRange;
 pub use sampled::SampledLoop;
+pub use stochastic::Stochastic;
 pub use tracks::{Load, TrackCompatibility};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
