@@ -636,3 +636,56 @@ fn random_robots_hold_their_stated_delay_margins() {
     }
     assert!(tuned >= 4, "only {tuned} of 6 tuned");
 }
+
+/// The RMS goal: its tuning has the margins and a compatible certificate,
+/// and its expected track-speed error is no more than that of the tuning
+/// chosen for the smallest worst case, measured the same way (the worst of
+/// each channel's RMS at its range's ends and its own inertia).
+#[test]
+fn the_rms_goal_minimises_the_expected_error() {
+    use adrc::Stochastic;
+    // noisy sensors and slowly wandering loads: the expected error wants
+    // slower loops than the worst case does
+    let angular = Stochastic {
+        disturbance_rate: 0.05,
+        noise_rms: 0.02,
+    };
+    let linear = Stochastic {
+        disturbance_rate: 0.25,
+        noise_rms: 0.02,
+    };
+    let rms = request(Goal::SmallestRms { angular, linear })
+        .tune()
+        .unwrap();
+    let worst = request(Goal::SmallestError).tune().unwrap();
+    assert!(rms.certificate.compatible);
+    let req = request(Goal::SmallestError);
+    for m in [rms.margins.angular, rms.margins.linear] {
+        meets(&m, &req.margins, req.period);
+    }
+    let expected = |t: &adrc::Tuning<f64>| {
+        let ch = |cfg: &adrc::AdrcConfig<f64>, r: InertiaRange<f64>, s: &Stochastic<f64>| {
+            [r.min, cfg.inertia, r.max]
+                .iter()
+                .map(|&b| cfg.rms_error(req.period, b, s).unwrap())
+                .fold(0.0, f64::max)
+        };
+        ch(&t.config.linear, req.linear.inertia, &linear)
+            + 0.5 * req.mixer.track_spacing * ch(&t.config.angular, req.angular.inertia, &angular)
+    };
+    let (mine, theirs) = (expected(&rms), expected(&worst));
+    eprintln!(
+        "RMS goal: {:?} {:?}, expected {mine:.5} m/s (certified worst {:.4}); \
+         worst-case goal: expected {theirs:.5} m/s (certified worst {:.4})",
+        rms.angular, rms.linear, rms.track_speed_error, worst.track_speed_error
+    );
+    assert!(mine <= theirs * (1.0 + 1e-12));
+    let stated = rms.rms_track_speed_error.unwrap();
+    assert!(
+        stated >= mine && stated <= mine * (1.0 + 1e-9),
+        "{stated} vs {mine}"
+    );
+    assert!(worst.rms_track_speed_error.is_none());
+    // and the worst case is the worst-case goal's to win
+    assert!(worst.track_speed_error <= rms.track_speed_error);
+}

@@ -38,7 +38,11 @@
 //! certified worst track-speed error `|e_v| + (D/2)|e_ω|` (m/s, `D` the
 //! track spacing) and [`Goal::MeetError`] the least motor share
 //! `W_F/F_max + W_τ/τ̄max` with each channel's certified `|e|` within its
-//! target. The chosen pair is certified again through
+//! target. [`Goal::SmallestRms`] takes the smallest expected track-speed
+//! error `RMS(e_v) + (D/2)·RMS(e_ω)` under random disturbances and noise
+//! ([`AdrcConfig::rms_error`], a discrete Lyapunov equation), each channel's
+//! RMS the worst at its range's ends and its own inertia. The chosen pair is
+//! certified again through
 //! [`VelocityConfig::track_compatibility`], and the constraint with the
 //! least slack there is reported as binding.
 
@@ -46,7 +50,7 @@ use nalgebra::{convert, RealField};
 
 use crate::certify::modal::cx;
 use crate::certify::{
-    range_verdict, InertiaRange, Load, Margins, TrackCompatibility, VelocityMargins,
+    range_verdict, InertiaRange, Load, Margins, Stochastic, TrackCompatibility, VelocityMargins,
 };
 use crate::control::adrc::AdrcConfig;
 use crate::control::channel::Plausibility;
@@ -100,6 +104,18 @@ pub enum Goal<T> {
         angular: T,
         /// Target for `|e_v|` (m/s).
         linear: T,
+    },
+    /// The smallest expected track-speed error `RMS(e_v) + (D/2)·RMS(e_ω)`
+    /// under random disturbances and noise
+    /// ([`AdrcConfig::rms_error`]), the worst of each channel's RMS at the
+    /// ends of its inertia range and at the controller's own inertia. The
+    /// worst-case certificate still constrains the choice (the motors, the
+    /// noise share) and is reported alongside.
+    SmallestRms {
+        /// The angular channel's random inputs.
+        angular: Stochastic<T>,
+        /// The linear channel's random inputs.
+        linear: Stochastic<T>,
     },
 }
 
@@ -242,6 +258,9 @@ pub struct Tuning<T> {
     pub motor_share: T,
     /// The noise's part of the motor share.
     pub noise_share: T,
+    /// For [`Goal::SmallestRms`], the expected track-speed error
+    /// `RMS(e_v) + (D/2)·RMS(e_ω)` (m/s) it minimised; `None` otherwise.
+    pub rms_track_speed_error: Option<T>,
     /// The constraint with the least slack.
     pub binding: Constraint,
     /// The robustness margins of `config` over both inertia ranges: gains
@@ -261,6 +280,8 @@ struct Figures {
     share: f64,
     /// the noise's part of it
     noise: f64,
+    /// the RMS error under the goal's random inputs (0 for other goals)
+    rms: f64,
 }
 
 /// One grid point of a channel: its bandwidths, its figures at the
@@ -294,6 +315,8 @@ struct Side<'a, T> {
     excluded: [Option<Constraint>; CANDIDATES],
     /// grid points whose margin certificate refused them
     refused: usize,
+    /// the goal's random inputs for this channel, if it has them
+    stochastic: Option<Stochastic<T>>,
 }
 
 /// The margins of one grid point against the requirements: `None` when it
@@ -351,6 +374,13 @@ impl<T: RealField + Copy> TuningRequest<T> {
             }
         }
         self.margins.check(to_f64(period))?;
+        if let Goal::SmallestRms { angular, linear } = self.goal {
+            for (ch, st) in [("angular", angular), ("linear", linear)] {
+                let named = |e: Error| e.in_channel(ch);
+                non_negative("disturbance_rate", st.disturbance_rate).map_err(named)?;
+                non_negative("noise_rms", st.noise_rms).map_err(named)?;
+            }
+        }
         let mixer = TrackMixer::new(&self.mixer)?;
         let (f_max, t_max) = (to_f64(mixer.force_limit()), to_f64(mixer.torque_limit()));
         let half_spacing = 0.5 * to_f64(self.mixer.track_spacing);
@@ -358,7 +388,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
         let mut ang = self.side(&self.angular, t_max).map_err(named("angular"))?;
         let mut lin = self.side(&self.linear, f_max).map_err(named("linear"))?;
         let target = match self.goal {
-            Goal::SmallestError => [f64::INFINITY; 2],
+            Goal::SmallestError | Goal::SmallestRms { .. } => [f64::INFINITY; 2],
             Goal::MeetError { angular, linear } => [
                 to_f64(positive("angular", angular)?),
                 to_f64(positive("linear", linear)?),
@@ -374,6 +404,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
             let score = match self.goal {
                 Goal::SmallestError => l.error + half_spacing * a.error,
                 Goal::MeetError { .. } => share,
+                Goal::SmallestRms { .. } => l.rms + half_spacing * a.rms,
             };
             (score, feasible)
         };
@@ -399,6 +430,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                         error: f.error * slack,
                         share: f.share * slack,
                         noise: f.noise * slack,
+                        rms: f.rms * slack,
                     };
                     let (score, feasible) = judge(&lower(&a.nominal), &lower(&l.nominal));
                     if feasible && next.is_none_or(|(s, _, _)| score < s) {
@@ -567,6 +599,12 @@ impl<T: RealField + Copy> TuningRequest<T> {
             track_speed_error: crate::certify::round_up(track_speed_error)?,
             motor_share: crate::certify::round_up(motor_share)?,
             noise_share: crate::certify::round_up(fa.noise + fl.noise)?,
+            rms_track_speed_error: match self.goal {
+                Goal::SmallestRms { .. } => {
+                    Some(crate::certify::round_up(fl.rms + half_spacing * fa.rms)?)
+                }
+                _ => None,
+            },
             binding,
             margins,
             refused: ang.refused + lin.refused,
@@ -636,6 +674,17 @@ impl<T: RealField + Copy> TuningRequest<T> {
             },
             excluded: [None; CANDIDATES],
             refused: 0,
+            // the request's own channel, told apart by address
+            stochastic: match self.goal {
+                Goal::SmallestRms { angular, linear } => {
+                    Some(if core::ptr::eq(ch, &self.angular) {
+                        angular
+                    } else {
+                        linear
+                    })
+                }
+                _ => None,
+            },
         };
         let (lo, hi) = (
             positive("min", ch.inertia.min)?,
@@ -762,10 +811,23 @@ impl<T: RealField + Copy> TuningRequest<T> {
         };
         let c = range_verdict::<f64>(&pieces, side.limit, Some(side.d), side.initial)?;
         let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
+        // the expected error: the worst of the range's ends and the
+        // controller's own inertia (so the nominal figure bounds the
+        // range's from below, as the search needs)
+        let mut rms = 0.0_f64;
+        if let Some(inputs) = side.stochastic {
+            for b in [range.min, cfg.inertia, range.max] {
+                match cfg.rms_error(self.period, b, &inputs) {
+                    Ok(r) => rms = rms.max(to_f64(r)),
+                    Err(_) => return Ok(None),
+                }
+            }
+        }
         Ok(Some(Figures {
             error: c.peak_error,
             share: c.worst_input.unwrap_or(f64::INFINITY) / side.limit,
             noise: noise / side.limit,
+            rms,
         }))
     }
 }
