@@ -31,9 +31,10 @@ pub mod strategies;
 pub use nalgebra;
 
 pub use certify::{
-    spectrum, Bounds, ClosedLoop, Compatibility, DisturbanceClass, InertiaMargin, InertiaMargins,
-    InertiaRange, Load, NoiseGains, Quantity, SampledLoop, SaturationQuery, Spectrum,
-    TrackCompatibility,
+    spectrum, Bounds, ClosedLoop, Compatibility, DelayMargin, DiskMargin, DisturbanceClass,
+    GainMargin, InertiaMargin, InertiaMargins, InertiaRange, Load, Margins, NoiseGains,
+    PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, Stochastic, TrackCompatibility,
+    VelocityMargins,
 };
 pub use control::adrc::{Adrc, AdrcConfig};
 pub use control::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
@@ -44,7 +45,9 @@ pub use control::mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use control::pi::{Pi, PiConfig, PiGains};
 pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
-pub use design::tune::{Bandwidths, ChannelRequest, Goal, Tuning, TuningRequest};
+pub use design::tune::{
+    Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,
+};
 pub use error::{Constraint, Error, ErrorKind};
 pub use model::disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,

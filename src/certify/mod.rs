@@ -56,21 +56,25 @@ use modal::{cx, norms, sequence_norms, upper_block, Block, Loop, Norms, Time, M4
 
 mod compatibility;
 mod continuous;
+mod margins;
 mod mass;
 pub(crate) mod modal;
 mod noise;
 mod range;
 mod sampled;
+mod stochastic;
 mod tracks;
 
 use compatibility::compatibility;
 pub use compatibility::{Compatibility, SaturationQuery};
 pub use continuous::ClosedLoop;
+pub use margins::{DelayMargin, DiskMargin, GainMargin, Margins, PhaseMargin, VelocityMargins};
 pub use mass::{InertiaMargin, InertiaMargins};
 pub use noise::NoiseGains;
 pub(crate) use range::range_verdict;
 pub use range::InertiaRange;
 pub use sampled::SampledLoop;
+pub use stochastic::Stochastic;
 pub use tracks::{Load, TrackCompatibility};
 
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.

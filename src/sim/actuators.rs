@@ -77,8 +77,8 @@ impl ActuatorState {
         let half = -(-0.5 * h / self.model.lag).exp_m1();
         let full = -(-h / self.model.lag).exp_m1();
         let mid = core::array::from_fn(|i| self.acting[i] + (target[i] - self.acting[i]) * half);
-        for i in 0..2 {
-            self.acting[i] += (target[i] - self.acting[i]) * full;
+        for (acting, target) in self.acting.iter_mut().zip(target) {
+            *acting += (target - *acting) * full;
         }
         mid
     }
