@@ -58,6 +58,13 @@ pub enum ErrorKind {
         /// The sample period (s).
         period: f64,
     },
+    /// The configuration declares something the certificates do not model
+    /// (an actuator delay or lag): they refuse rather than certify another
+    /// loop than the one that runs.
+    Unmodelled {
+        /// What is not modelled, in words.
+        reason: &'static str,
+    },
     /// A sample period longer than the 1 s a velocity loop allows, most
     /// likely a rate in Hz or a period in milliseconds: the message gives
     /// both readings in seconds.
@@ -191,6 +198,9 @@ impl fmt::Display for Error {
                  at this period it must be below {}",
                 round_down(max)
             ),
+            ErrorKind::Unmodelled { reason } => {
+                write!(f, "`{p}` cannot be certified: {reason}")
+            }
             ErrorKind::NotSeconds { value } => write!(
                 f,
                 "`{p}` = {value} is longer than the 1 s a velocity loop allows: the period is \

@@ -36,6 +36,7 @@ pub use certify::{
     PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, Stochastic, TrackCompatibility,
     VelocityMargins,
 };
+pub use control::actuator::{Actuator, MAX_DELAY};
 pub use control::adrc::{Adrc, AdrcConfig};
 pub use control::channel::{Channel, ChannelConfig, ChannelOutput, Faults, Plausibility};
 pub use control::conditioning::{Conditioned, ConditioningConfig, ReferenceLimits};

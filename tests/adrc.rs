@@ -103,6 +103,7 @@ fn saturating_config() -> AdrcConfig<f64> {
         discretization: Discretization::ZeroOrderHold,
         output_limit: Some(1.0),
         plausibility: Default::default(),
+        actuator: Default::default(),
     }
 }
 

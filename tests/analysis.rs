@@ -454,6 +454,7 @@ fn phi_matches_the_running_controller() {
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     let lp = cfg.closed_loop().unwrap();
     let phi = lp.phi();
@@ -611,6 +612,7 @@ fn sampled_bounds_converge_to_continuous_ones() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         };
         (
             cfg.closed_loop().unwrap().ultimate_bounds(&class).unwrap(),

@@ -123,6 +123,7 @@ fn channels() -> [(AdrcConfig<f64>, f64); 2] {
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     [(robot, 0.01), (tuned, 0.005)]
 }

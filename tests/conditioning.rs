@@ -26,6 +26,7 @@ fn config<T: RealField + Copy>(conditioning: ConditioningConfig<T>) -> VelocityC
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     VelocityConfig {
         period: c(PERIOD),

@@ -393,6 +393,7 @@ fn a_channel_alone_takes_its_period() {
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     let channel = adrc::Adrc::new(&cfg, 0.005).unwrap();
     assert_eq!(channel.period(), 0.005);
@@ -420,6 +421,7 @@ fn inverse_inertias_are_refused_as_implausible() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         },
         linear: AdrcConfig {
             inertia: m,
@@ -428,6 +430,7 @@ fn inverse_inertias_are_refused_as_implausible() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         },
         mixer: MixerConfig {
             sprocket_diameter: 0.12,
@@ -489,6 +492,7 @@ fn a_heavy_robots_inverse_yaw_inertia_is_refused() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         },
         linear: AdrcConfig {
             inertia: 120.0,
@@ -497,6 +501,7 @@ fn a_heavy_robots_inverse_yaw_inertia_is_refused() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         },
         mixer: MixerConfig {
             sprocket_diameter: 0.18,

@@ -233,6 +233,7 @@ fn cases() -> Vec<(&'static str, AdrcConfig<f64>, f64, f64, f64)> {
         discretization: Discretization::ZeroOrderHold,
         output_limit: None,
         plausibility: Plausibility::default(),
+        actuator: Default::default(),
     };
     let (j, m) = (paper.angular.inertia, paper.linear.inertia);
     vec![
@@ -395,6 +396,7 @@ fn gain_margins_bound_the_closed_loop_eigenvalues() {
             discretization: cfg.discretization,
             output_limit: None,
             plausibility: Plausibility::default(),
+            actuator: Default::default(),
         };
         let (p32, lo32, hi32) = (period as f32, lo as f32, hi as f32);
         let m32 = c32.margins(p32, lo32, hi32).unwrap();
@@ -577,6 +579,7 @@ fn random_channels_are_refused_or_hold() {
             },
             output_limit: None,
             plausibility: Plausibility::default(),
+            actuator: Default::default(),
         };
         let (lo, hi) = (b * (0.6 + 0.4 * uniform()), b * (1.0 + 0.8 * uniform()));
         let Ok(m) = cfg.margins(period, lo, hi) else {

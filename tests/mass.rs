@@ -78,6 +78,7 @@ fn configs() -> Vec<(AdrcConfig<f64>, f64)> {
         discretization: d,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     let mut zoh = paper.linear;
     zoh.discretization = Discretization::ZeroOrderHold;
@@ -172,6 +173,7 @@ fn the_running_controller_turns_at_the_margin() {
             max_step: Some(f64::MAX),
             max_abs: None,
         },
+        actuator: Default::default(),
     };
     let t = 0.02;
     let m = cfg.inertia_margins(t).unwrap();

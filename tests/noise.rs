@@ -56,6 +56,7 @@ fn configs() -> Vec<(AdrcConfig<f64>, f64)> {
         discretization: d,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     vec![
         (paper.angular, 0.01),

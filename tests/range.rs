@@ -77,6 +77,7 @@ fn bandwidth(b: f64, wc: f64, wo: f64, d: Discretization) -> AdrcConfig<f64> {
         discretization: d,
         output_limit: None,
         plausibility: Plausibility::default(),
+        actuator: Default::default(),
     }
 }
 

@@ -283,6 +283,7 @@ fn adrc_config(period: f64, b: f64, (wc, wo, euler): (f64, f64, bool)) -> AdrcCo
         },
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     }
 }
 
@@ -440,6 +441,7 @@ fn adrc_config32(period: f64, b: f64, ch: (f64, f64, bool)) -> AdrcConfig<f32> {
         discretization: cfg.discretization,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     }
 }
 
@@ -497,6 +499,7 @@ fn resets_beyond_the_limits_are_refused() {
             discretization: Discretization::ZeroOrderHold,
             output_limit: Some(5.0),
             plausibility: Default::default(),
+            actuator: Default::default(),
         },
         0.01,
     )

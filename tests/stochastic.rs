@@ -17,6 +17,7 @@ fn bandwidth(b: f64, wc: f64, wo: f64, discretization: Discretization) -> AdrcCo
             max_step: Some(f64::MAX),
             max_abs: None,
         },
+        actuator: Default::default(),
     }
 }
 

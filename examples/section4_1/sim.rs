@@ -104,6 +104,7 @@ impl Setup {
                 max_step: Some(f64::MAX),
                 max_abs: None,
             },
+            actuator: Default::default(),
         }
     }
 }

@@ -407,6 +407,7 @@ pub fn adrc_config<T: Num>(bytes: &mut Bytes) -> VelocityConfig<T> {
             discretization: Discretization::ZeroOrderHold,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         })
     };
     mutate(&mut config, bytes);

@@ -331,6 +331,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// # Errors
     /// Those of the gains' resolution and of [`ClosedLoop::new`].
     pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
+        self.modelled()?;
         let (l, eta) = self.eso().resolved_gains()?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         ClosedLoop::new(self.inertia, kp, ki, l, eta)

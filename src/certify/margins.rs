@@ -813,6 +813,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// ([`ErrorKind::OutOfRange`] with the stable interval of inertia, from
     /// [`inertia_margins`](Self::inertia_margins)).
     pub fn margins(&self, period: T, lo: T, hi: T) -> Result<Margins<T>, Error> {
+        self.modelled()?;
         let (lo, hi) = range(lo, hi)?;
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;

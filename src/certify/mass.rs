@@ -98,6 +98,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// not stable ([`ErrorKind::NotHurwitz`] or
     /// [`ErrorKind::UnstableDiscretization`]).
     pub fn inertia_margins(&self, period: T) -> Result<InertiaMargins<T>, Error> {
+        self.modelled()?;
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l, eta) = (eso.l(), eso.eta());
@@ -127,6 +128,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// As [`inertia_margins`](Self::inertia_margins), and an interval that
     /// is not positive, finite and ordered.
     pub fn stable_over(&self, period: T, lo: T, hi: T) -> Result<bool, Error> {
+        self.modelled()?;
         let lo = positive("lo", lo)?;
         let hi = positive("hi", hi)?;
         if lo > hi {

@@ -77,6 +77,26 @@ pub use sampled::SampledLoop;
 pub use stochastic::Stochastic;
 pub use tracks::{Load, TrackCompatibility};
 
+impl<T: RealField + Copy> crate::control::adrc::AdrcConfig<T> {
+    /// The loop the certificates model: a declared actuator delay or lag
+    /// makes a loop of higher order, which they refuse rather than certify
+    /// the ideal loop in its place.
+    pub(crate) fn modelled(&self) -> Result<(), Error> {
+        if self.actuator.is_ideal() {
+            Ok(())
+        } else {
+            Err(Error::new(
+                "actuator",
+                ErrorKind::Unmodelled {
+                    reason: "the certificates model the loop without actuator delay or lag; \
+                             certify the configuration with the ideal actuator and the delay \
+                             margin (`margins`) for the delay",
+                },
+            ))
+        }
+    }
+}
+
 /// Eigenvalues of a square matrix and how fast its slowest mode decays.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spectrum<T: RealField, const N: usize> {

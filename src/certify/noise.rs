@@ -57,6 +57,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// Those of [`sampled_loop`](Self::sampled_loop), and a loop that is
     /// not stable at `period` ([`ErrorKind::UnstableDiscretization`]).
     pub fn noise_gains(&self, period: T) -> Result<NoiseGains<T>, Error> {
+        self.modelled()?;
         let sampled = self.sampled_loop(period)?;
         let rho = sampled.spectral_radius();
         if rho >= T::one() || !rho.is_finite() {

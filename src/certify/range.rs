@@ -211,6 +211,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         noise: T,
         range: &InertiaRange<T>,
     ) -> Result<Compatibility<T>, Error> {
+        self.modelled()?;
         let limit = to_f64(positive("input_limit", query.input_limit)?);
         let [x1, x2] = query.initial_estimation_error;
         let initial = [

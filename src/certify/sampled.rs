@@ -258,6 +258,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// Those of [`Eso::new`] (an unstable observer recursion is refused
     /// there) and of the gains' resolution.
     pub fn sampled_loop(&self, period: T) -> Result<SampledLoop<T>, Error> {
+        self.modelled()?;
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l1, l2) = eso.discrete_gains();

@@ -67,6 +67,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// inertia ([`ErrorKind::UnstableDiscretization`]), and a solution that
     /// overflows.
     pub fn rms_error(&self, period: T, inertia: T, inputs: &Stochastic<T>) -> Result<T, Error> {
+        self.modelled()?;
         let bp = to_f64(positive("inertia", inertia)?);
         let q = to_f64(non_negative("disturbance_rate", inputs.disturbance_rate)?);
         let sigma = to_f64(non_negative("noise_rms", inputs.noise_rms)?);

@@ -2,6 +2,7 @@
 
 use nalgebra::{convert, RealField};
 
+use crate::control::actuator::{Actuator, DelayLine};
 use crate::control::channel::{Channel, ChannelConfig, ChannelOutput, Plausibility};
 use crate::control::eso::{Discretization, Eso, EsoConfig, ObserverGains};
 use crate::control::pi::{Pi, PiConfig, PiGains};
@@ -39,6 +40,12 @@ pub struct AdrcConfig<T> {
     /// [`Plausibility`]).
     #[cfg_attr(feature = "serde", serde(default))]
     pub plausibility: Plausibility<T>,
+    /// The delay and lag between the channel's command and the robot, when
+    /// known: the observer is then fed the input acting on the plant, not
+    /// the one just computed. Default: the ideal actuator of the paper's
+    /// model. The certificates model only that one, and refuse another.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub actuator: Actuator<T>,
 }
 
 impl<T: RealField + Copy> AdrcConfig<T> {
@@ -95,6 +102,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 ///     discretization: Discretization::ForwardEuler,
 ///     output_limit: Some(24.17), // N·m
 ///     plausibility: Default::default(),
+///     actuator: Default::default(),
 /// };
 /// let mut channel = Adrc::new(&config, 0.01)?;
 /// let out = channel.step(0.5, 0.0);
@@ -108,6 +116,8 @@ pub struct Adrc<T> {
     /// bound on `|x̂₂|`: `4·limit`
     disturbance_max: T,
     observer: ObserverGains<T>,
+    /// the actuator path the observer is told of
+    line: DelayLine<T>,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -129,6 +139,8 @@ impl<T: RealField + Copy> Adrc<T> {
             eso: Eso::new(&config.eso(), period)?,
             disturbance_max: if bound.is_finite() { bound } else { huge },
             observer: config.observer,
+            line: DelayLine::new(&config.actuator, period)
+                .map_err(|e| Error::new(e.parameter, e.kind))?,
         })
     }
 
@@ -152,12 +164,21 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         self.pi.propose_with(reference, measurement, -d, d)
     }
 
-    #[inline]
+    // always inlined: the composed controller's step is one function, and
+    // the delay line's branch must not push this out of it
+    #[inline(always)]
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T) {
         if let Some(applied) = self.pi.commit_with(proposal, applied) {
+            // with a declared delay or lag, the input that acts on the
+            // plant over the coming period is an earlier one
+            let acting = if self.line.ideal() {
+                applied
+            } else {
+                self.line.acting(applied)
+            };
             // both arguments are finite here; an update refused for
             // overflow keeps the previous estimate, which is what we want
-            let _ = self.eso.advance(proposal.measurement, applied);
+            let _ = self.eso.advance(proposal.measurement, acting);
             self.eso.bound_disturbance(self.disturbance_max);
         }
     }
@@ -198,6 +219,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         self.pi.check_reset(measurement, applied)?;
         self.eso.reset(measurement, -applied);
         self.pi.reset_to(T::zero(), applied, measurement);
+        self.line.fill(applied);
         Ok(())
     }
 }

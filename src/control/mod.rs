@@ -4,7 +4,8 @@
 //!
 //! - [`eso`]: the extended state observer of one channel (eqs. 16-17);
 //! - [`pi`]: the PI law, also the paper's baseline controller;
-//! - [`adrc`]: one ADRC channel, the observer and the PI law composed;
+//! - [`adrc`]: one ADRC channel, the observer and the PI law composed, and
+//!   [`actuator`], the delay and lag its observer can be told of;
 //! - [`channel`]: what one scalar velocity loop looks like to the composed
 //!   controller, and the plausibility checks on its measurement;
 //! - [`mixer`]: channel inputs to track torques and back (eqs. 10-11);
@@ -14,6 +15,7 @@
 //! - [`velocity`]: the two channels, the mixer, the conditioning and the
 //!   watchdog composed.
 
+pub(crate) mod actuator;
 pub(crate) mod adrc;
 pub(crate) mod channel;
 pub(crate) mod conditioning;

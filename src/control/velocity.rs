@@ -87,6 +87,7 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
             discretization: Discretization::ForwardEuler,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         };
         Self {
             period: convert(0.01),

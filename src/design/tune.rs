@@ -635,6 +635,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
             discretization: self.discretization,
             output_limit: None,
             plausibility: Plausibility::default(),
+            actuator: Default::default(),
         }
     }
 

@@ -124,6 +124,7 @@ pub fn section4_2_adrc() -> VelocityConfig<f64, AdrcConfig<f64>> {
         discretization: Discretization::ForwardEuler,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     };
     VelocityConfig {
         period: 0.02,
