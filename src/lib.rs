@@ -20,6 +20,22 @@ mod certify;
 
 mod design;
 
+/// Long-form documentation, rendered with the API: the configuration, the
+/// method, the certificates, the validation and the paper's results
+/// reproduced. The sources are the markdown files in `docs/`.
+pub mod guide {
+    #[doc = include_str!("../docs/configuration.md")]
+    pub mod configuration {}
+    #[doc = include_str!("../docs/method.md")]
+    pub mod method {}
+    #[doc = include_str!("../docs/certificates.md")]
+    pub mod certificates {}
+    #[doc = include_str!("../docs/validation.md")]
+    pub mod validation {}
+    #[doc = include_str!("../docs/reproduction.md")]
+    pub mod reproduction {}
+}
+
 #[cfg(feature = "sim")]
 pub mod sim;
 #[cfg(feature = "proptest")]

@@ -2,7 +2,7 @@
 //! the inertia named for what it is, unknown fields refused (JSON and TOML),
 //! one name for the sprocket, one period, channel limits from the mixer,
 //! errors in the user's words, faulted samples that cannot pass for real
-//! ones, and a README that renders as crate docs.
+//! ones, and a README and guides that render as crate docs.
 
 use adrc::{
     AdrcConfig, Channel, Discretization, ErrorKind, MixerConfig, ObserverGains, Pi, PiConfig,
@@ -343,26 +343,50 @@ fn a_faulted_sample_reports_what_arrived() {
     assert!(out.linear.command.is_nan());
 }
 
-/// Trap 7: the README is the crate's documentation, so it must render
-/// there: no relative image or link paths (docs.rs has no repository files),
-/// every feature listed, no bare timing claims.
+/// Trap 7: the README and the guides in `docs/` are the crate's
+/// documentation, so they must render there: no relative image or link
+/// paths (docs.rs has no repository files), every guide included as a
+/// module, every feature listed, and the test command CI runs.
 #[test]
-fn the_readme_renders_as_crate_docs() {
-    let readme = include_str!("../README.md");
-    for (i, line) in readme.lines().enumerate() {
-        let mut rest = line;
-        while let Some(at) = rest.find("](") {
-            let target = &rest[at + 2..];
-            assert!(
-                target.starts_with("http")
-                    || target.starts_with('#')
-                    || target.starts_with("crate::"),
-                "README line {}: relative link {line}",
-                i + 1
-            );
-            rest = target;
+fn the_readme_and_the_guides_render_as_crate_docs() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let lib = include_str!("../src/lib.rs");
+    let mut pages = vec![(
+        "README.md".to_string(),
+        include_str!("../README.md").to_string(),
+    )];
+    let mut guides: Vec<_> = std::fs::read_dir(format!("{root}/docs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".md"))
+        .collect();
+    guides.sort();
+    assert!(!guides.is_empty());
+    for name in guides {
+        assert!(
+            lib.contains(&format!("include_str!(\"../docs/{name}\")")),
+            "docs/{name} is not included in src/lib.rs: docs.rs would not show it"
+        );
+        let text = std::fs::read_to_string(format!("{root}/docs/{name}")).unwrap();
+        pages.push((format!("docs/{name}"), text));
+    }
+    for (page, text) in &pages {
+        for (i, line) in text.lines().enumerate() {
+            let mut rest = line;
+            while let Some(at) = rest.find("](") {
+                let target = &rest[at + 2..];
+                assert!(
+                    target.starts_with("http")
+                        || target.starts_with('#')
+                        || target.starts_with("crate::"),
+                    "{page} line {}: relative link {line}",
+                    i + 1
+                );
+                rest = target;
+            }
         }
     }
+    let readme = &pages[0].1;
     let cargo = include_str!("../Cargo.toml");
     let features = cargo
         .split("[features]")
@@ -380,6 +404,16 @@ fn the_readme_renders_as_crate_docs() {
             "feature {feature} is not in the README"
         );
     }
+    // `.ci/run` runs the README's test command: keep it, alone on a line of
+    // a code block
+    assert!(
+        readme
+            .split("```")
+            .skip(1)
+            .step_by(2)
+            .any(|block| block.lines().any(|l| l == "cargo test --all-features")),
+        "the README has no code block with the line `cargo test --all-features`"
+    );
 }
 
 /// The channel-level configurations used alone: the period is given to

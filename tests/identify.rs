@@ -509,9 +509,9 @@ fn robot_through_its_sensors_is_identified_within_one_and_a_half_percent() {
 }
 
 /// The interval's claim on the simulated robot: the 3σ interval covers
-/// the true inertia in every case and seed. It does not: see the crate's
-/// README ("Identifying your robot"). The linear channel's estimate through
-/// the Kalman-filtered velocity is biased by a few tenths of a percent (the
+/// the true inertia in every case and seed. It does not: see
+/// `docs/validation.md` (identification on the simulated robot). The
+/// linear channel's estimate through the Kalman-filtered velocity is biased by a few tenths of a percent (the
 /// filter fuses encoders that see track speed, slip included), more than
 /// the jackknife's spread, and the interval misses in some seeds. Kept, and
 /// ignored, so that the finding can be rerun:

@@ -203,8 +203,8 @@ fn the_running_controller_turns_at_the_margin() {
     assert!(outside.is_nan() || outside >= 1.0, "outside: {outside}");
 }
 
-/// The paper's experimental tuning on its robot: the figures the README
-/// gives, and the 50 % heavier robot.
+/// The paper's experimental tuning on its robot: the figures
+/// `docs/certificates.md` gives, and the 50 % heavier robot.
 #[test]
 fn the_papers_robot() {
     let config = VelocityConfig::<f64>::paper_experiment();

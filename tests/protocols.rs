@@ -1,5 +1,6 @@
 //! The paper's protocols through the public `sim` API: the numbers the
-//! `tracked_robot` example prints, the orderings the README states, and
+//! `tracked_robot` example prints, the orderings `docs/reproduction.md`
+//! states, and
 //! the protocol on a robot and controller of the user's own.
 #![cfg(feature = "sim")]
 
@@ -33,7 +34,8 @@ fn lab_case_a_reproduces_the_example_table() {
     assert_abs_diff_eq!(p.v_mean, 0.0052, epsilon = PRINTED);
     assert_abs_diff_eq!(a.v_mean, 0.0217, epsilon = PRINTED);
     assert_abs_diff_eq!(a.omega_rms, 0.1165, epsilon = PRINTED);
-    // the README's finding: in simulation the paper's PI beats its ADRC
+    // the finding of `docs/reproduction.md`: in simulation the paper's PI
+    // beats its ADRC
     for metric in [Metric::Pmae, Metric::OmegaRms, Metric::VRms] {
         assert!(
             p.get(metric) < a.get(metric),
@@ -168,8 +170,8 @@ fn a_cell_not_run_is_nan() {
 /// through the sensors: the identified inertias are the body's plus the
 /// tracks' (within 1.5 %, never the body's 7.7 kg and 0.2 kg·m²), the
 /// tuning is certified over the ranges, and on case A its path error and
-/// yaw-rate error are below PI's while its speed error is above, as the
-/// README reports.
+/// yaw-rate error are below PI's while its speed error is above, as
+/// `docs/reproduction.md` reports.
 #[test]
 fn the_certified_row_from_an_identification_run() {
     use adrc::sim::{lab_loads, request, IdentificationProtocol, VehicleParams};
@@ -223,7 +225,7 @@ fn the_certified_row_from_an_identification_run() {
 
 /// The skid robot: its case-1 loads can be certified, its case-2 loads
 /// (the paper ADRC's own estimates there) cannot, and the tuner says the
-/// motors are why, as the README reports.
+/// motors are why, as `docs/reproduction.md` reports.
 #[test]
 fn the_skid_robot_is_certified_for_case_1_only() {
     use adrc::sim::{request, skid_loads, IdentificationProtocol};

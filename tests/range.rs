@@ -498,7 +498,7 @@ mod property {
 
 /// The paper's experimental tuning (Section 5) on the robot carrying 50 %
 /// more mass and yaw inertia, with its sensors' noise (four times the RMS)
-/// and the loads of the README: the figures the README quotes.
+/// and the loads of `docs/certificates.md`: the figures it quotes.
 #[test]
 fn the_papers_robot_carrying_half_again() {
     use adrc::Load;

@@ -161,7 +161,7 @@ fn finite_spikes_cost_nothing() {
 /// The largest spike the plausibility check lets through (just under the
 /// default step, 4·F_max·T/m = 0.43 m/s and 4·τ̄max·T/J = 4.8 rad/s for the
 /// paper's robot) perturbs the loop; how long that lasts is the loop's own
-/// transient, measured here and stated in the README.
+/// transient, measured here and stated in `docs/validation.md`.
 #[test]
 fn spikes_below_the_check_are_the_loops_own_transient() {
     let config = paper_adrc::<f64>();

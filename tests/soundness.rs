@@ -247,7 +247,7 @@ fn near_coincident_rings() {
 }
 
 /// Controller and observer ringing together for hundreds of periods
-/// (`ζ ≈ 0.02` and `0.014`, `ω ≈ 1.74` both; found by a helper's probe of
+/// (`ζ ≈ 0.02` and `0.014`, `ω ≈ 1.74` both; found by a scan of
 /// coupled loops): the walk spends its whole budget, and the rest is
 /// bounded from the signals' jets at its end (the two modes' beat in closed
 /// form: `src/certify/modal/beat.rs`). Against propagation: never below, within
@@ -1400,7 +1400,7 @@ fn hidden_extremum_pairs_found_by_a_probe() {
 }
 
 /// Windows of one sample (`N = 1`, a dwell between `T` and `2T`: each
-/// window the two samples `w − 1` and `w`), found by a helper's probes up
+/// window the two samples `w − 1` and `w`), found by scans of loops up
 /// to 28 % below the truth (the walk's window sums, 2 %; then a bound whose
 /// variation missed what sample-by-sample runs saw while windows were
 /// open, 28 %; `N = 2` and `3` were above). The 2 % had a cause, found

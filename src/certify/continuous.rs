@@ -239,8 +239,9 @@ impl ClosedLoop<f64> {
     /// sampled loop whose `Φ_d − I` is (sampled): the norms of `cᵢ e^{Φt} s₀ᵢ`
     /// (or `cᵢ Φ_dᵏ s₀ᵢ`) for each pair, dwell windows for the first `n` when
     /// `dwell = Some((τ, n))` (τ in samples for a sampled loop). The entry point
-    /// for loops that are not of eq. 22's shape (see the crate README): bring
-    /// a general `Φ` to this form by an orthogonal similarity first.
+    /// for loops that are not of eq. 22's shape (the method is in
+    /// `docs/certificates.md`): bring a general `Φ` to this form by an
+    /// orthogonal similarity first.
     #[doc(hidden)]
     #[must_use]
     pub fn block_norms<const K: usize>(
