@@ -18,11 +18,12 @@
 //! is `|h₀| + Σ|c Φ_dᵐ (B₀ + Φ_d B₁)|`, computed by the certificates'
 //! machinery (an upper bound, in f64, rounded up).
 
-use nalgebra::{Matrix4, RealField, RowVector4, Vector4};
+use nalgebra::RealField;
 
-use crate::certify::{round_up, ClosedLoop};
+use crate::certify::modal::{M4, R4, V4};
+use crate::certify::round_up;
 use crate::control::adrc::AdrcConfig;
-use crate::error::{Error, ErrorKind};
+use crate::error::Error;
 use crate::math::to_f64;
 
 /// Peak-to-peak gains from measurement noise, for the loop as it runs:
@@ -39,7 +40,11 @@ pub struct NoiseGains<T> {
 
 impl<T: RealField + Copy> AdrcConfig<T> {
     /// The noise gains of this channel sampled at `period` (see
-    /// [`NoiseGains`]).
+    /// [`NoiseGains`]): upper bounds for the loop with the gains this
+    /// configuration gives in `T` (`kP`, `kI`, the observer's `l₁`, `l₂`),
+    /// its inertia and `period`, each taken exactly into f64. Everything
+    /// after that, `Φ_d − I` included, is computed in f64, and the gains
+    /// are rounded up into `T`.
     ///
     /// # Example
     /// ```
@@ -55,43 +60,31 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     ///
     /// # Errors
     /// Those of [`sampled_loop`](Self::sampled_loop), and a loop that is
-    /// not stable at `period` ([`ErrorKind::UnstableDiscretization`]).
+    /// not stable at `period`
+    /// ([`ErrorKind::UnstableDiscretization`](crate::ErrorKind::UnstableDiscretization)).
     pub fn noise_gains(&self, period: T) -> Result<NoiseGains<T>, Error> {
         let sampled = self.sampled_loop(period)?;
-        let rho = sampled.spectral_radius();
-        if rho >= T::one() || !rho.is_finite() {
-            let kind = ErrorKind::UnstableDiscretization {
-                spectral_radius: to_f64(rho),
-            };
-            return Err(Error::new("gains", kind));
-        }
+        let lp = sampled.lp()?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let f = to_f64::<T>;
         let (kp, ki, t, b) = (f(kp), f(ki), f(period), f(self.inertia));
-        let phi: Matrix4<f64> = sampled.matrix().map(f);
+        // Φ_d from Φ_d − I, which is formed in f64 from the parameters: Φ_d
+        // rounded to `T` first would lose the digits of a slow loop's decay
+        let phi = sampled.delta() + M4::identity();
         let eso = crate::control::eso::Eso::new(&self.eso(), period)?;
         let (l1, l2) = eso.discrete_gains();
-        let b0 = Vector4::new(t * t * kp / b, t * kp / b, -f(l1), -f(l2));
-        let b1 = Vector4::new(-t, 0.0, 0.0, 0.0);
+        let b0 = V4::new(t * t * kp / b, t * kp / b, -f(l1), -f(l2));
+        let b1 = V4::new(-t, 0.0, 0.0, 0.0);
         let start = b0 + phi * b1;
-        let c_u = RowVector4::new(ki, kp, 0.0, 1.0);
-        let c_e = RowVector4::new(0.0, 1.0, 0.0, 0.0);
-        let delta = phi - Matrix4::identity();
-        let block = |i, j| delta.fixed_view::<2, 2>(i, j).into_owned();
-        let refuse = || Error::new("gains", ErrorKind::NonFinite);
-        let [u, e] = ClosedLoop::block_norms(
-            [block(0, 0), block(0, 2), block(2, 2)],
-            true,
-            &[(c_u, start), (c_e, start)],
-            None,
-        )
-        .ok_or_else(refuse)?;
+        let c_u = R4::new(ki, kp, 0.0, 1.0);
+        let c_e = R4::new(0.0, 1.0, 0.0, 0.0);
+        let [u, e] = sampled.sequence(&lp, &[(c_u, start), (c_e, start)], None, 2)?;
         // h₀ = c B₁ + D: −T kI − kP for the input, 0 for the error
         let direct = (t * ki + kp).abs();
         let up = |x: f64| x * (1.0 + 1e-12);
         Ok(NoiseGains {
-            input: round_up(up(direct + u[0]))?,
-            error: round_up(up(e[0]))?,
+            input: round_up(up(direct + u.l1))?,
+            error: round_up(up(e.l1))?,
         })
     }
 }

@@ -109,9 +109,14 @@ impl<T: RealField + Copy> SampledLoop<T> {
         convert(self.radius())
     }
 
+    /// `Φ_d − I` in f64, formed from the parameters as `T` holds them.
+    pub(super) fn delta(&self) -> M4 {
+        self.delta
+    }
+
     /// The loop in f64, or the refusal: unstable, too close to the unit
     /// circle for f64 to index its horizon, or not finite.
-    fn lp(&self) -> Result<Loop, Error> {
+    pub(super) fn lp(&self) -> Result<Loop, Error> {
         let rho = self.radius();
         let unstable = Error::new(
             "gains",
@@ -135,7 +140,7 @@ impl<T: RealField + Copy> SampledLoop<T> {
 
     /// Norms of the signals, refused when a coefficient overflows or the
     /// horizon does not fit.
-    fn sequence<const K: usize>(
+    pub(super) fn sequence<const K: usize>(
         &self,
         lp: &Loop,
         pairs: &[(R4, V4); K],
