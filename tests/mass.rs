@@ -253,3 +253,200 @@ fn the_papers_linear_margins_match_a_high_precision_reference() {
         "{m:?}"
     );
 }
+
+/// Exact arithmetic for the f32 margins' reference: every f32 (and every
+/// f64) is a dyadic rational, so the loop matrix of f32 parameters, its
+/// characteristic polynomial and the stability tests below are computed
+/// without rounding, and decide stability exactly.
+mod exact {
+    use num_bigint::BigInt;
+    use num_rational::BigRational as Q;
+    use num_traits::{Signed, Zero};
+
+    pub fn q(x: f64) -> Q {
+        Q::from_float(x).expect("finite")
+    }
+
+    type M = [[Q; 4]; 4];
+
+    fn mul(a: &M, b: &M) -> M {
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| (0..4).map(|k| &a[i][k] * &b[k][j]).sum())
+        })
+    }
+
+    /// `det(zI − A)`, lowest degree first, by Faddeev–LeVerrier.
+    fn charpoly(a: &M) -> [Q; 5] {
+        let mut c: [Q; 5] = core::array::from_fn(|_| Q::zero());
+        c[4] = Q::from_integer(BigInt::from(1));
+        let mut m: M = core::array::from_fn(|_| core::array::from_fn(|_| Q::zero()));
+        for k in 1..=4 {
+            // M_k = A M_{k−1} + c_{4−k+1} I, c_{4−k} = −tr(A M_k)/k
+            let mut next = mul(a, &m);
+            for (i, row) in next.iter_mut().enumerate() {
+                row[i] += &c[5 - k];
+            }
+            m = next;
+            let am = mul(a, &m);
+            let trace: Q = (0..4).map(|i| am[i][i].clone()).sum();
+            c[4 - k] = -trace / Q::from_integer(BigInt::from(k));
+        }
+        c
+    }
+
+    /// All roots strictly inside the unit circle (the Schur–Cohn
+    /// recursion: `|a₀| < |aₙ|`, then `(aₙ p − a₀ p*)/z` of degree n − 1 has
+    /// the same roots inside, one fewer).
+    pub fn schur_stable(a: &M) -> bool {
+        let mut p: Vec<Q> = charpoly(a).to_vec();
+        while p.len() > 1 {
+            let n = p.len() - 1;
+            if p[0].abs() >= p[n].abs() {
+                return false;
+            }
+            p = (0..n)
+                .map(|k| &p[n] * &p[k + 1] - &p[0] * &p[n - k - 1])
+                .collect();
+        }
+        true
+    }
+
+    /// All roots in the open left half-plane (the Hurwitz conditions of a
+    /// quartic).
+    pub fn hurwitz(a: &M) -> bool {
+        let c = charpoly(a);
+        let positive = c.iter().all(Signed::is_positive);
+        let d2 = &c[3] * &c[2] - &c[4] * &c[1];
+        let d3 = &c[1] * &d2 - &c[3] * &c[3] * &c[0];
+        positive && d2.is_positive() && d3.is_positive()
+    }
+
+    /// [`super::sampled`] in exact arithmetic.
+    pub fn sampled(p: [f64; 6], bp: f64) -> M {
+        let [b, kp, ki, t, l1, l2] = p.map(q);
+        let bp = q(bp);
+        let step = |s: &[Q; 4]| -> [Q; 4] {
+            let (i_prev, e, x1_minus_y, x2) = (&s[0], &s[1], &s[2], &s[3]);
+            let y = -e.clone();
+            let x1 = x1_minus_y + &y;
+            let i = i_prev + &t * e;
+            let u = -x2 + &kp * e + &ki * &i;
+            let y_next = &y + &t / &bp * &u;
+            let x1_next = &x1 + &t / &b * (x2 + &u) + &l1 * (&y - &x1);
+            let x2_next = x2 + &l2 * (&y - &x1);
+            [i, -y_next.clone(), x1_next - &y_next, x2_next]
+        };
+        columns(step)
+    }
+
+    /// [`super::continuous`] in exact arithmetic.
+    pub fn continuous(p: [f64; 5], bp: f64) -> M {
+        let [b, kp, ki, l, eta] = p.map(q);
+        let bp = q(bp);
+        let u = [ki, kp, Q::zero(), Q::from_integer(BigInt::from(1))];
+        let mut m: M = core::array::from_fn(|_| core::array::from_fn(|_| Q::zero()));
+        m[0][1] = Q::from_integer(BigInt::from(1));
+        for j in 0..4 {
+            m[1][j] = -&u[j] / &bp;
+            m[2][j] = &u[j] / &bp - &u[j] / &b;
+        }
+        m[2][3] += Q::from_integer(BigInt::from(1)) / &b;
+        m[2][2] -= &l;
+        m[3][2] = -eta;
+        m
+    }
+
+    fn columns(step: impl Fn(&[Q; 4]) -> [Q; 4]) -> M {
+        let mut m: M = core::array::from_fn(|_| core::array::from_fn(|_| Q::zero()));
+        for j in 0..4 {
+            let mut s: [Q; 4] = core::array::from_fn(|_| Q::zero());
+            s[j] = Q::from_integer(BigInt::from(1));
+            let col = step(&s);
+            for (i, v) in col.into_iter().enumerate() {
+                m[i][j] = v;
+            }
+        }
+        m
+    }
+}
+
+/// The ends of an f32 channel's margins, decided exactly for the loop the
+/// f32 controller runs (its f32 gains taken exactly into f64): each finite
+/// end, as the f32 number returned, is a stable inertia, so the returned
+/// interval lies inside the true one. The continuous lower end 0 and an
+/// absent upper end are the crate's claims of no limit, checked on the
+/// grid by `margins_agree_with_eigenvalues`.
+fn f32_ends_inside(cfg: &AdrcConfig<f32>, t: f32) -> Result<(), String> {
+    let m = cfg.inertia_margins(t).map_err(|e| e.to_string())?;
+    let adrc = Adrc::new(cfg, t).map_err(|e| e.to_string())?;
+    let f = f64::from;
+    let (kp, ki) = (f(adrc.pi().kp()), f(adrc.pi().ki()));
+    let (l, eta) = (f(adrc.eso().l()), f(adrc.eso().eta()));
+    let (l1, l2) = adrc.eso().discrete_gains();
+    let b = f(cfg.inertia);
+    let samp =
+        |bp: f32| exact::schur_stable(&exact::sampled([b, kp, ki, f(t), f(l1), f(l2)], f(bp)));
+    let cont = |bp: f32| exact::hurwitz(&exact::continuous([b, kp, ki, l, eta], f(bp)));
+    let ends = [
+        (
+            "sampled min",
+            Some(m.sampled.min),
+            &samp as &dyn Fn(f32) -> bool,
+        ),
+        ("sampled max", m.sampled.max, &samp),
+        ("continuous min", Some(m.continuous.min), &cont),
+        ("continuous max", m.continuous.max, &cont),
+    ];
+    for (name, end, stable) in ends {
+        if let Some(e) = end.filter(|&e| e > 0.0) {
+            if !stable(e) {
+                return Err(format!("{cfg:?} at {t}: {name} {e} is unstable"));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_papers_f32_margins_lie_inside_the_f32_loops() {
+    let config = VelocityConfig::<f32>::paper_experiment();
+    for mut cfg in [config.angular, config.linear] {
+        for d in [Discretization::ForwardEuler, Discretization::ZeroOrderHold] {
+            cfg.discretization = d;
+            f32_ends_inside(&cfg, config.period).unwrap();
+        }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn f32_margins_lie_inside_random_f32_loops(
+        log_b in -1.5_f64..2.5,
+        log_t in -3.0_f64..-1.3,
+        log_wct in -2.5_f64..-0.5,
+        ratio in 1.0_f64..10.0,
+        zoh in proptest::bool::ANY,
+    ) {
+        let t = 10f64.powf(log_t) as f32;
+        let wc = 10f64.powf(log_wct) / f64::from(t);
+        let d = if zoh {
+            Discretization::ZeroOrderHold
+        } else {
+            Discretization::ForwardEuler
+        };
+        let cfg = AdrcConfig {
+            inertia: 10f64.powf(log_b) as f32,
+            controller: PiGains::Bandwidth { omega_c: wc as f32 },
+            observer: ObserverGains::Bandwidth { omega_o: (wc * ratio) as f32 },
+            discretization: d,
+            output_limit: None,
+            plausibility: Default::default(),
+        };
+        // loops the controller refuses (an unstable recursion) are not asked
+        proptest::prop_assume!(Adrc::new(&cfg, t).is_ok() && cfg.inertia_margins(t).is_ok());
+        let inside = f32_ends_inside(&cfg, t);
+        proptest::prop_assert!(inside.is_ok(), "{:?}", inside);
+    }
+}

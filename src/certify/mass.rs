@@ -28,7 +28,9 @@
 //!   lie inside it (`tests/mass.rs`): the computed ends are moved inward by
 //!   1e-10 relative, so rounding errs on the stable side.
 //!
-//! Everything is computed in f64 from the configuration's values. A mass
+//! Everything is computed in f64 from the configuration's values (as the
+//! caller's float type holds them), and the ends are rounded inward into
+//! that type. A mass
 //! that changes while the robot runs is not covered: the margins are for
 //! every constant inertia in the interval ("frozen mass"), and the closed-
 //! loop tests of a sudden 50 % gain (`tests/robustness.rs`) are simulation
@@ -36,6 +38,7 @@
 
 use nalgebra::{ComplexField, RealField};
 
+use crate::certify::{round_down, round_up};
 use crate::control::adrc::AdrcConfig;
 use crate::control::eso::Eso;
 use crate::error::{positive, Error, ErrorKind};
@@ -82,6 +85,14 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// characteristic polynomial (the docs of `src/certify/mass.rs` give
     /// the method: no sampling over the inertia).
     ///
+    /// The margins are those of the loop with the gains this configuration
+    /// gives in `T` (`kP`, `kI`, `l`, `η`, the observer's `l₁`, `l₂`), its
+    /// inertia and `period`, each taken exactly into f64. They are computed
+    /// in f64, moved inward by 1e-10 relative, and rounded inward into `T`
+    /// (the lower end up, the upper end down; an upper end beyond `T`'s
+    /// range becomes its largest value), so every inertia strictly inside
+    /// the returned interval is stable.
+    ///
     /// # Example
     /// ```
     /// use adrc::VelocityConfig;
@@ -110,13 +121,17 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             l: f(l),
             eta: f(eta),
         };
-        let back = |m: (f64, Option<f64>)| InertiaMargin {
-            min: nalgebra::convert(m.0),
-            max: m.1.map(nalgebra::convert),
+        // a margin claims that everything inside it is stable: its ends
+        // are rounded into `T` inward, the lower end up and the upper down
+        let back = |m: (f64, Option<f64>)| -> Result<InertiaMargin<T>, Error> {
+            Ok(InertiaMargin {
+                min: round_up(m.0)?,
+                max: m.1.map(round_down).transpose()?,
+            })
         };
         Ok(InertiaMargins {
-            continuous: back(continuous_margin(&g)?),
-            sampled: back(sampled_margin(&g, f(period), f(l1), f(l2))?),
+            continuous: back(continuous_margin(&g)?)?,
+            sampled: back(sampled_margin(&g, f(period), f(l1), f(l2))?)?,
         })
     }
 

@@ -218,10 +218,14 @@ pub(crate) fn round_up<T: RealField + Copy>(x: f64) -> Result<T, Error> {
 }
 
 /// The float type's value at or below `x`, for margins and admissible
-/// initial errors (lower bounds).
+/// initial errors (lower bounds): the type's largest value for an `x`
+/// beyond its range.
 pub(crate) fn round_down<T: RealField + Copy>(x: f64) -> Result<T, Error> {
     let x = finite("bound", x)?;
     let mut r: T = convert(x);
+    if !r.is_finite() && x > 0.0 {
+        r = T::max_value().unwrap_or(r);
+    }
     for _ in 0..4 {
         if to_f64(r) <= x {
             break;
