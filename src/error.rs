@@ -18,6 +18,20 @@ pub enum ErrorKind {
         /// Spectral radius of the discrete error dynamics.
         spectral_radius: f64,
     },
+    /// The sampled loop is stable, but its slowest mode decays too slowly
+    /// for the float type the controller runs in: by `decay = 1 − ρ` per
+    /// sample (`ρ` the spectral radius), below `min_decay`, four machine
+    /// epsilons of the type. The running controller's own rounding moves
+    /// each state by up to about one epsilon of its size per sample (an
+    /// integral's increment below half an ulp of it is lost), so it cannot
+    /// be trusted to realise the certified pole. Run the controller in
+    /// f64, or tune the slow mode faster.
+    BeyondPrecision {
+        /// `1 − ρ`: how much the slowest mode decays per sample.
+        decay: f64,
+        /// The least decay the float type is trusted to realise.
+        min_decay: f64,
+    },
     /// Two parts that must agree do not.
     Mismatch,
     /// The value lies outside the range the crate accepts (a physically
@@ -141,6 +155,12 @@ impl fmt::Display for Error {
                 f,
                 "`{p}` gives an unstable discrete-time recursion at this sample period \
                  (spectral radius {spectral_radius:.6} >= 1)"
+            ),
+            ErrorKind::BeyondPrecision { decay, min_decay } => write!(
+                f,
+                "`{p}` gives a sampled loop whose slowest mode decays by {decay:.3e} per \
+                 sample, below the {min_decay:.3e} this float type's rounding can realise; \
+                 run the controller in f64 or make the slow mode faster"
             ),
             ErrorKind::Mismatch => write!(f, "`{p}` differs between parts that must agree"),
             // a range from zero is of positive values: zero is refused

@@ -414,3 +414,88 @@ fn an_unstable_sampled_loop_is_reported_and_refused() {
             if value == 100.0 && period == 0.01 && max < 100.0
     ));
 }
+
+fn slow_loop<T: nalgebra::RealField + Copy>(omega_c: T) -> AdrcConfig<T> {
+    AdrcConfig {
+        inertia: T::one(),
+        controller: PiGains::Bandwidth { omega_c },
+        observer: ObserverGains::Bandwidth {
+            omega_o: nalgebra::convert(10.0),
+        },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
+        plausibility: Default::default(),
+    }
+}
+
+/// Every certificate of `cfg` at `t`: the kinds of their refusals, or the
+/// tracking bound.
+fn slow_certificates<T: nalgebra::RealField + Copy>(
+    cfg: &AdrcConfig<T>,
+    t: T,
+) -> Vec<Result<f64, adrc::ErrorKind>> {
+    let one = T::one();
+    let class = DisturbanceClass::BoundedVariation { variation: one };
+    let query = SaturationQuery {
+        class,
+        disturbance_bound: Some(one),
+        input_limit: nalgebra::convert(1e9),
+        initial_error: one,
+        initial_estimation_error: [T::zero(), T::zero()],
+    };
+    let sampled = cfg.sampled_loop(t).unwrap();
+    let f = |x: T| nalgebra::try_convert::<T, f64>(x).unwrap();
+    let initial = nalgebra::Vector4::new(T::zero(), one, T::zero(), T::zero());
+    let range = adrc::InertiaRange::nominal(cfg.inertia);
+    vec![
+        sampled.ultimate_bounds(&class).map(|b| f(b.tracking)),
+        sampled.peak(adrc::Quantity::TrackingError, &initial).map(f),
+        sampled.compatibility(&query).map(|c| f(c.peak_error)),
+        cfg.noise_gains(t).map(|g| f(g.error)),
+        cfg.range_compatibility(t, &query, T::zero(), &range)
+            .map(|c| f(c.peak_error)),
+    ]
+    .into_iter()
+    .map(|r| r.map_err(|e| e.kind))
+    .collect()
+}
+
+/// A loop whose slowest mode decays by about 1e-8 per sample (`ω_c T`):
+/// certified in f64, refused in f32, whose controller moves its states by
+/// up to about 1.2e-7 of their size per sample in rounding alone (an
+/// integral's increment below half an ulp of it is lost).
+#[test]
+fn a_loop_f32_cannot_realise_is_refused_in_f32_only() {
+    let cfg32 = slow_loop(1e-6_f32);
+    let decay = 1.0 - f64::from(cfg32.sampled_loop(0.01).unwrap().spectral_radius());
+    assert!(decay < 1e-7, "{decay}");
+    for r in slow_certificates(&cfg32, 0.01_f32) {
+        match r {
+            Err(adrc::ErrorKind::BeyondPrecision { decay, min_decay }) => {
+                assert!(decay > 0.0 && decay < 2e-8 && decay < min_decay, "{decay}");
+                assert!(min_decay == 4.0 * f64::from(f32::EPSILON));
+            }
+            other => panic!("f32: {other:?}"),
+        }
+    }
+    let message = cfg32.noise_gains(0.01).unwrap_err().to_string();
+    assert!(
+        message.contains("per sample, below the 4.768e-7"),
+        "{message}"
+    );
+    assert!(message.contains("run the controller in f64"), "{message}");
+    for r in slow_certificates(&slow_loop(1e-6_f64), 0.01_f64) {
+        assert!(r.is_ok_and(f64::is_finite), "f64: {r:?}");
+    }
+    // a hundred and a thousand times faster (1e-6 and 1e-5 per sample,
+    // eight and eighty times the least decay): accepted in f32, and as in
+    // f64
+    for wc in [1e-4, 1e-3] {
+        let b32 = slow_certificates(&slow_loop(wc as f32), 0.01_f32);
+        let b64 = slow_certificates(&slow_loop(f64::from(wc as f32)), 0.01);
+        for (x, y) in b32.into_iter().zip(b64) {
+            let (x, y) = (x.unwrap(), y.unwrap());
+            assert!((x - y).abs() <= 1e-5 * y, "{wc}: {x} against {y}");
+        }
+    }
+}

@@ -59,9 +59,12 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// ```
     ///
     /// # Errors
-    /// Those of [`sampled_loop`](Self::sampled_loop), and a loop that is
-    /// not stable at `period`
-    /// ([`ErrorKind::UnstableDiscretization`](crate::ErrorKind::UnstableDiscretization)).
+    /// Those of [`sampled_loop`](Self::sampled_loop), a loop that is not
+    /// stable at `period`
+    /// ([`ErrorKind::UnstableDiscretization`](crate::ErrorKind::UnstableDiscretization)),
+    /// and one whose slowest mode decays too slowly for `T` to realise
+    /// ([`ErrorKind::BeyondPrecision`](crate::ErrorKind::BeyondPrecision):
+    /// see [`SampledLoop`](crate::SampledLoop)'s precision).
     pub fn noise_gains(&self, period: T) -> Result<NoiseGains<T>, Error> {
         let sampled = self.sampled_loop(period)?;
         let lp = sampled.lp()?;

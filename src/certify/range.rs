@@ -203,7 +203,11 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// ([`ErrorKind::Implausible`]: the other channel's, or another unit);
     /// a range not inside the sampled loop's mass margin
     /// ([`ErrorKind::UnstableDiscretization`]); a piece too wide for the
-    /// small-gain bound ([`ErrorKind::RangeTooWide`]: use more pieces).
+    /// small-gain bound ([`ErrorKind::RangeTooWide`]: use more pieces); a
+    /// piece whose slowest mode decays too slowly for `T` to realise
+    /// ([`ErrorKind::BeyondPrecision`], as [`SampledLoop`]'s precision).
+    /// Everything is computed in f64 from the parameters as `T` holds
+    /// them; bounds are rounded up into `T`, margins down.
     pub fn range_compatibility(
         &self,
         period: T,
@@ -358,6 +362,10 @@ impl Fixed {
         let [a, c, d] = blocks;
         let lp = Loop::new(&a, &c, &d, Time::Sampled).ok_or_else(refuse)?;
         let inflate = inflate_for(&lp, residual)?;
+        // the controller runs in `U`: its rounding must not swamp the
+        // slowest mode of any piece
+        let [slow_a, slow_d] = lp.blocks();
+        super::sampled::realisable::<U>(cx::exp(-slow_a.rate().min(slow_d.rate())))?;
         let [x2, e, z] = impulse_rows(kp, ki);
         let phi = delta + M4::identity();
         // noise: B₀ at nₖ, B₁ at nₖ₊₁ (analysis/noise.rs), with the observer

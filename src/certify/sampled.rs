@@ -23,6 +23,22 @@ use crate::control::eso::Eso;
 /// `Φ_d − I`, formed directly from the parameters in f64 (so a loop whose
 /// modes decay by 1e-9 per sample keeps its digits), in time that does not
 /// grow with the length of the slowest mode.
+///
+/// # Precision
+/// The parameters are taken as `T` holds them (exactly into f64), every
+/// computation is in f64, and the bounds are rounded up into `T`. The
+/// certificates are of the linear recursion with those coefficients; the
+/// controller running in `T` also rounds each state update, by up to about
+/// one machine epsilon `ε_T` of the state per sample. So a loop whose
+/// slowest mode decays by less than `4·ε_T` per sample (`1 − ρ < 4ε_T`:
+/// 4.8e-7 in f32, 8.9e-16 in f64) is refused
+/// ([`ErrorKind::BeyondPrecision`]): that recursion cannot be trusted to
+/// realise the certified pole (an f32 integral whose increment is below
+/// half an ulp of it does not move at all). In f64 the bound is below
+/// the 1e-14 the certificates need to index the horizon anyway.
+/// [`spectral_radius`](Self::spectral_radius) is rounded to the nearest
+/// `T`, so in f32 a loop that decays by less than 3e-8 per sample reports
+/// 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampledLoop<T> {
     phi: Matrix4<T>,
@@ -131,7 +147,9 @@ impl<T: RealField + Copy> SampledLoop<T> {
             return Err(unstable);
         }
         let [a, c, d] = self.blocks();
-        Loop::new(&a, &c, &d, Time::Sampled).ok_or(unstable)
+        let lp = Loop::new(&a, &c, &d, Time::Sampled).ok_or(unstable)?;
+        realisable::<T>(rho)?;
+        Ok(lp)
     }
 
     fn gains(&self) -> (f64, f64) {
@@ -175,7 +193,9 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// Invalid class constants; a dwell not longer than one period; an
     /// unstable loop, or one whose slowest mode is within about 1e-14 per
     /// sample of the unit circle ([`ErrorKind::UnstableDiscretization`]); a
-    /// bound that overflows ([`ErrorKind::NonFinite`]).
+    /// loop whose slowest mode decays by less than four machine epsilons of
+    /// `T` per sample ([`ErrorKind::BeyondPrecision`], see the type's
+    /// docs); a bound that overflows ([`ErrorKind::NonFinite`]).
     pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
         let window = self.window(class)?;
         let lp = self.lp()?;
@@ -206,7 +226,9 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// `maxₖ |c Φ_dᵏ s₀|`, an upper bound.
     ///
     /// # Errors
-    /// An unstable loop, a non-finite initial state, a peak that overflows.
+    /// An unstable loop, or one `T` cannot realise (as
+    /// [`ultimate_bounds`](Self::ultimate_bounds)), a non-finite initial
+    /// state, a peak that overflows.
     pub fn peak(&self, quantity: Quantity, initial: &Vector4<T>) -> Result<T, Error> {
         let lp = self.lp()?;
         let s0 = initial_state(initial)?;
@@ -220,7 +242,8 @@ impl<T: RealField + Copy> SampledLoop<T> {
     /// integral equal to `T·e(0)` (the integral includes the current error).
     ///
     /// # Errors
-    /// As [`ClosedLoop::compatibility`], and an unstable loop.
+    /// As [`ClosedLoop::compatibility`], and an unstable loop, or one `T`
+    /// cannot realise (as [`ultimate_bounds`](Self::ultimate_bounds)).
     pub fn compatibility(&self, query: &SaturationQuery<T>) -> Result<Compatibility<T>, Error> {
         let window = self.window(&query.class)?;
         let lp = self.lp()?;
@@ -251,6 +274,33 @@ impl<T: RealField + Copy> SampledLoop<T> {
         let effort = [n[3].sup, n[4].sup, n[5].sup];
         let error = [n[6].sup, n[7].sup, n[8].sup];
         compatibility(query, &bounds, t, effort, error)
+    }
+}
+
+/// The least decay per sample, `1 − ρ`, of the slowest mode that a
+/// controller running in `T` is trusted to realise: four machine epsilons
+/// of `T` (4.8e-7 in f32, 8.9e-16 in f64). Each state update of the running
+/// controller is a sum rounded to the state's grid, which moves the state
+/// by up to half an ulp, up to `ε_T/2` of its size; with two such sums in
+/// the observer's output estimate, rounding alone moves a state by up to
+/// about `ε_T` per sample. A mode that decays by less than four times that
+/// is not one the recursion can be trusted to follow: an integral whose
+/// increment is below half an ulp of it does not move at all.
+pub(super) fn min_decay<T: RealField + Copy>() -> f64 {
+    4.0 * to_f64(T::default_epsilon())
+}
+
+/// Refuses a stable loop of spectral radius `rho` (in f64) whose slowest
+/// mode decays by less than [`min_decay`] per sample.
+pub(super) fn realisable<T: RealField + Copy>(rho: f64) -> Result<(), Error> {
+    let (decay, min_decay) = (1.0 - rho, min_decay::<T>());
+    if decay < min_decay {
+        Err(Error::new(
+            "gains",
+            ErrorKind::BeyondPrecision { decay, min_decay },
+        ))
+    } else {
+        Ok(())
     }
 }
 
