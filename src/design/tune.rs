@@ -806,6 +806,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     ErrorKind::UnstableDiscretization { .. }
                     | ErrorKind::RangeTooWide { .. }
                     | ErrorKind::TooFastForPeriod { .. }
+                    | ErrorKind::BeyondPrecision { .. }
                     | ErrorKind::NotHurwitz => Ok(None),
                     _ => Err(e),
                 }
