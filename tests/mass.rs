@@ -445,6 +445,7 @@ proptest::proptest! {
             discretization: d,
             output_limit: None,
             plausibility: Default::default(),
+            actuator: Default::default(),
         };
         // loops the controller refuses (an unstable recursion) are not asked
         proptest::prop_assume!(Adrc::new(&cfg, t).is_ok() && cfg.inertia_margins(t).is_ok());

@@ -232,6 +232,7 @@ fn bandwidth32(b: f32, wc: f32, wo: f32, d: Discretization) -> AdrcConfig<f32> {
         discretization: d,
         output_limit: None,
         plausibility: Default::default(),
+        actuator: Default::default(),
     }
 }
 
