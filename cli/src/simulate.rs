@@ -1,0 +1,340 @@
+//! `adrc simulate`: a step and disturbance test of a configuration on the
+//! crate's plant, every term of every sample to CSV, optionally plotted.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+use adrc::{
+    ControllerOutput, PlantConfig, SaturatedScalarPlant, TrackMixer, Velocities, VelocityConfig,
+    VelocityController,
+};
+use serde_json::Value;
+
+use crate::{files, Failure};
+
+/// Simulate a configuration: a speed step, a yaw-rate step, then a drag
+/// force and a turning torque stepping on, on two saturated scalar plants
+/// (the crate's `SaturatedScalarPlant`, eqs. 15-16, advanced exactly over
+/// each period) fed the force and torque the tracks deliver.
+///
+/// The plant's mass and yaw inertia default to the configuration's own;
+/// set them to see a heavier robot. The CSV has one row per period: the
+/// time, the plant's inertias, velocities and disturbances, then every
+/// term of the controller's output (`tracks.*`, `angular.*`, `linear.*`,
+/// `conditioning.*`; flags as 0/1).
+#[derive(clap::Args)]
+#[command(after_help = crate::EXIT_CODES)]
+pub struct Args {
+    /// The configuration (TOML, or JSON by its extension)
+    config: PathBuf,
+    /// The plant's mass (kg); default the configuration's linear inertia
+    #[arg(long, value_name = "M")]
+    mass: Option<f64>,
+    /// The plant's yaw inertia (kg·m²); default the configuration's angular inertia
+    #[arg(long, value_name = "J")]
+    yaw: Option<f64>,
+    /// Transport delay between the controller and the plant (s), rounded to
+    /// whole periods
+    #[arg(long, value_name = "D", default_value_t = 0.0)]
+    delay: f64,
+    /// Length of the run (s)
+    #[arg(long, value_name = "S", default_value_t = 6.0)]
+    duration: f64,
+    /// The speed step (m/s) at 0.5 s
+    #[arg(long, value_name = "V", default_value_t = 0.5)]
+    speed: f64,
+    /// The yaw-rate step (rad/s) at 1 s
+    #[arg(long, value_name = "W", default_value_t = 0.5)]
+    yaw_rate: f64,
+    /// The drag force (N) stepping on at half the run; default a fifth of F_max
+    #[arg(long, value_name = "F")]
+    force: Option<f64>,
+    /// The turning torque (N·m) stepping on at half the run; default a fifth of τ̄max
+    #[arg(long, value_name = "TAU")]
+    torque: Option<f64>,
+    /// Where to write the samples
+    #[arg(long, value_name = "OUT.csv")]
+    csv: PathBuf,
+    /// Where to draw the velocities and the track torques (SVG)
+    #[arg(long, value_name = "OUT.svg")]
+    svg: Option<PathBuf>,
+}
+
+/// The terms of an output as `(dotted name, value)`, in a fixed order,
+/// from its serde form: every field the library reports, without a list
+/// here to fall behind it.
+fn flatten(v: &Value, at: &str, out: &mut Vec<(String, f64)>) {
+    let name = |k: &str| {
+        if at.is_empty() {
+            k.to_string()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    match v {
+        Value::Object(map) => map.iter().for_each(|(k, sub)| flatten(sub, &name(k), out)),
+        Value::Bool(b) => out.push((at.to_string(), f64::from(u8::from(*b)))),
+        Value::Number(n) => out.push((at.to_string(), n.as_f64().unwrap_or(f64::NAN))),
+        // a non-finite term serializes as null
+        _ => out.push((at.to_string(), f64::NAN)),
+    }
+}
+
+fn positive(name: &str, x: f64) -> Result<f64, Failure> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Failure::usage(format!(
+            "--{name} must be positive, not {x}"
+        )))
+    }
+}
+
+struct Sample {
+    t: f64,
+    reference: (f64, f64),
+    velocity: (f64, f64),
+    out: ControllerOutput<f64>,
+}
+
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let parsed = files::parse::<VelocityConfig<f64>>(&args.config)?;
+    let config = parsed.value;
+    let mut controller = VelocityController::new(&config)
+        .map_err(|e| files::refusal(&args.config, &parsed.tree, &e))?;
+    let mixer = TrackMixer::new(&config.mixer)
+        .map_err(|e| files::refusal(&args.config, &parsed.tree, &e))?;
+    let mass = positive("mass", args.mass.unwrap_or(config.linear.inertia))?;
+    let yaw = positive("yaw", args.yaw.unwrap_or(config.angular.inertia))?;
+    let duration = positive("duration", args.duration)?;
+    if !(args.delay.is_finite() && args.delay >= 0.0) {
+        return Err(Failure::usage("--delay must be zero or positive"));
+    }
+    let t = config.period;
+    let force = args.force.unwrap_or(0.2 * mixer.force_limit());
+    let torque = args.torque.unwrap_or(0.2 * mixer.torque_limit());
+    let plant = |inertia| {
+        SaturatedScalarPlant::new(
+            &PlantConfig {
+                inertia,
+                // the mixer saturates the tracks; the plant takes what they deliver
+                input_limit: None,
+                panels: 1,
+            },
+            0.0,
+        )
+        .map_err(|e| Failure::usage(format!("the plant: {e}")))
+    };
+    let (mut linear, mut angular) = (plant(mass)?, plant(yaw)?);
+    let lag = (args.delay / t).round() as usize;
+    let mut queue: VecDeque<(f64, f64)> = std::iter::repeat_n((0.0, 0.0), lag).collect();
+    let on = duration / 2.0;
+    let steps = (duration / t).round() as usize;
+    let mut samples = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let time = k as f64 * t;
+        let reference = (
+            if time >= 0.5 { args.speed } else { 0.0 },
+            if time >= 1.0 { args.yaw_rate } else { 0.0 },
+        );
+        let velocity = (linear.output(), angular.output());
+        let out = controller.step(
+            Velocities {
+                linear: reference.0,
+                angular: reference.1,
+            },
+            Velocities {
+                linear: velocity.0,
+                angular: velocity.1,
+            },
+        );
+        queue.push_back((out.linear.applied, out.angular.applied));
+        let (f, tau) = queue.pop_front().unwrap_or_default();
+        // drag and turning resistance oppose the motion: negative d
+        let load = |x: f64| move |s: f64| if s >= on { -x } else { 0.0 };
+        linear.advance(f, time, t, load(force));
+        angular.advance(tau, time, t, load(torque));
+        samples.push(Sample {
+            t: time,
+            reference,
+            velocity,
+            out,
+        });
+    }
+    write_csv(&args.csv, &samples, (mass, yaw), (force, torque), on)?;
+    if let Some(svg) = &args.svg {
+        plot(svg, &samples, mixer.motor_limit())?;
+    }
+    let last = samples.last().map(|s| s.velocity).unwrap_or_default();
+    let peak = samples
+        .iter()
+        .map(|s| s.out.tracks.left.abs().max(s.out.tracks.right.abs()))
+        .fold(0.0, f64::max);
+    let saturated = samples
+        .iter()
+        .filter(|s| s.out.tracks.left_saturated || s.out.tracks.right_saturated)
+        .count();
+    println!(
+        "{} samples of {} s on a {mass} kg, {yaw} kg·m² plant{}: v = {:.4} m/s, ω = {:.4} rad/s at the end; \
+         the largest track torque {peak:.3} of {} N·m, saturated in {saturated} samples; wrote {}{}",
+        samples.len(),
+        t,
+        if lag > 0 {
+            format!(" with {lag} periods of delay")
+        } else {
+            String::new()
+        },
+        last.0,
+        last.1,
+        mixer.motor_limit(),
+        args.csv.display(),
+        args.svg
+            .as_ref()
+            .map(|p| format!(" and {}", p.display()))
+            .unwrap_or_default()
+    );
+    Ok(())
+}
+
+fn write_csv(
+    path: &Path,
+    samples: &[Sample],
+    (mass, yaw): (f64, f64),
+    (force, torque): (f64, f64),
+    on: f64,
+) -> Result<(), Failure> {
+    let io = |e: csv::Error| Failure::usage(format!("cannot write {}: {e}", path.display()));
+    let mut w = csv::Writer::from_path(path).map_err(io)?;
+    let mut header = false;
+    for s in samples {
+        let mut terms = Vec::new();
+        let value = serde_json::to_value(s.out)
+            .map_err(|e| Failure::usage(format!("cannot serialize an output: {e}")))?;
+        flatten(&value, "", &mut terms);
+        let d = if s.t >= on {
+            (-force, -torque)
+        } else {
+            (0.0, 0.0)
+        };
+        let plant = [
+            ("time", s.t),
+            ("plant.mass", mass),
+            ("plant.yaw_inertia", yaw),
+            ("plant.linear", s.velocity.0),
+            ("plant.angular", s.velocity.1),
+            ("plant.force_disturbance", d.0),
+            ("plant.torque_disturbance", d.1),
+            ("reference.linear", s.reference.0),
+            ("reference.angular", s.reference.1),
+        ];
+        if !header {
+            let names = plant
+                .iter()
+                .map(|p| p.0.to_string())
+                .chain(terms.iter().map(|t| t.0.clone()));
+            w.write_record(names).map_err(io)?;
+            header = true;
+        }
+        let values = plant
+            .iter()
+            .map(|p| p.1)
+            .chain(terms.iter().map(|t| t.1))
+            .map(|x| x.to_string());
+        w.write_record(values).map_err(io)?;
+    }
+    w.flush()
+        .map_err(|e| Failure::usage(format!("cannot write {}: {e}", path.display())))
+}
+
+fn plot(path: &Path, samples: &[Sample], motor: f64) -> Result<(), Failure> {
+    use plotters::prelude::*;
+    let fail = |e: String| Failure::usage(format!("cannot draw {}: {e}", path.display()));
+    let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let (top, bottom) = root.split_vertically(320);
+    let end = samples.last().map_or(1.0, |s| s.t);
+    let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().map(|s| (s.t, f(s))).collect()
+    };
+    let span = |lines: &[&Vec<(f64, f64)>]| {
+        let (lo, hi) = lines
+            .iter()
+            .flat_map(|l| l.iter().map(|p| p.1))
+            .fold((0.0_f64, 0.0_f64), |(a, b), y| (a.min(y), b.max(y)));
+        let pad = 0.1 * (hi - lo).max(1e-3);
+        (lo - pad)..(hi + pad)
+    };
+    let v = series(&|s| s.velocity.0);
+    let vr = series(&|s| s.reference.0);
+    let w = series(&|s| s.velocity.1);
+    let wr = series(&|s| s.reference.1);
+    let mut chart = ChartBuilder::on(&top)
+        .caption("velocities", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..end, span(&[&v, &vr, &w, &wr]))
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("m/s, rad/s")
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    for (data, color, name) in [
+        (&v, BLUE.mix(1.0), "v (m/s)"),
+        (&vr, BLUE.mix(0.4), "v reference"),
+        (&w, RED.mix(1.0), "ω (rad/s)"),
+        (&wr, RED.mix(0.4), "ω reference"),
+    ] {
+        chart
+            .draw_series(LineSeries::new(data.iter().copied(), color))
+            .map_err(|e| fail(e.to_string()))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    let left = series(&|s| s.out.tracks.left);
+    let right = series(&|s| s.out.tracks.right);
+    let limit = vec![(0.0, motor), (end, motor)];
+    let neg = vec![(0.0, -motor), (end, -motor)];
+    let mut chart = ChartBuilder::on(&bottom)
+        .caption("track torques", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..end, span(&[&left, &right, &limit, &neg]))
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("N·m")
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    for (data, color, name) in [
+        (&left, GREEN.mix(1.0), "left"),
+        (&right, MAGENTA.mix(1.0), "right"),
+        (&limit, BLACK.mix(0.5), "motor limit"),
+    ] {
+        chart
+            .draw_series(LineSeries::new(data.iter().copied(), color))
+            .map_err(|e| fail(e.to_string()))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart
+        .draw_series(LineSeries::new(neg.iter().copied(), BLACK.mix(0.5)))
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    root.present().map_err(|e| fail(e.to_string()))
+}
