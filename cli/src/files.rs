@@ -57,15 +57,32 @@ pub fn parse_text<T: DeserializeOwned>(text: &str, json: bool) -> Result<Parsed<
     } else {
         let de = toml::Deserializer::parse(text).map_err(|e| syntax(text, &e))?;
         let value: T = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
+            let mut path = e.path().to_string();
             let inner = e.into_inner();
             let line = inner.span().map(|s| line_of(text, s.start));
+            // toml refuses an unknown key at its table: the key completes
+            // the path, as serde_json's path does
+            if let Some(key) = unknown_key(inner.message()) {
+                path = if path.is_empty() || path == "." {
+                    key.to_string()
+                } else {
+                    format!("{path}.{key}")
+                };
+            }
             describe(&path, inner.message(), line)
         })?;
         let table: toml::Table = toml::from_str(text).map_err(|e| syntax(text, &e))?;
         let tree = serde_json::to_value(table).map_err(|e| e.to_string())?;
         Ok(Parsed { value, tree })
     }
+}
+
+/// The one unknown key of toml's "unexpected keys in table: KEY,
+/// available keys: ..." (several keys stay at the table's path).
+fn unknown_key(message: &str) -> Option<&str> {
+    let rest = message.strip_prefix("unexpected keys in table: ")?;
+    let keys = rest.split(", available keys").next()?;
+    (!keys.contains(',')).then_some(keys.trim())
 }
 
 fn syntax(text: &str, e: &toml::de::Error) -> String {

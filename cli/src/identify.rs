@@ -91,8 +91,10 @@ fn read_log(path: &Path, input: &str, output: &str) -> Result<Log, Failure> {
         .clone();
     let column = |name: &str| {
         headers.iter().position(|h| h == name).ok_or_else(|| {
-            bad(format!(
-                "no column `{name}`; the header has {}",
+            // a column that is not there is a wrong argument, not a bad log
+            Failure::usage(format!(
+                "{}: no column `{name}`; the header has {}",
+                path.display(),
                 headers
                     .iter()
                     .map(|h| format!("`{h}`"))
@@ -155,13 +157,14 @@ fn period(args: &Args, log: &Log) -> Result<(f64, String), Failure> {
         )));
     }
     let steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
-    let t = args.period.unwrap_or(median);
+    // the mean step (jitter averages out; a gap is refused below), freed of
+    // the rounding of the logged times (a time column of 0.00, 0.02, ...
+    // has steps of 0.0199999999999996)
+    let mean = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
+    let t = args.period.unwrap_or_else(|| significant(mean, 6));
     if !(t > 0.0) {
         return Err(bad(format!(
-            "the `time` column does not increase (median step {median} s)"
+            "the `time` column does not increase (mean step {mean} s)"
         )));
     }
     let mut worst = (0.0_f64, 0usize);
@@ -369,6 +372,15 @@ fn request_part(
         g(0.5 * bound),
     );
     text
+}
+
+/// `x` to `digits` significant digits.
+fn significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
 }
 
 /// Four significant digits, the digits a person reads and edits, rounded
