@@ -142,14 +142,17 @@ pub fn guarantee(
             (&ANGULAR, &c.angular, "τ̄max"),
             (&LINEAR, &c.linear, "F_max"),
         ] {
-            let w = ch
-                .worst_input
-                .map_or("unbounded".to_string(), |w| format!("{w:.4}"));
             let verdict = if ch.compatible { "within" } else { "beyond" };
-            s += &format!(
-                "    ({}: worst input {w} {}, {verdict} its {limit});\n",
-                u.name, u.input
-            );
+            s += &match (ch.worst_input, ch.margin) {
+                (Some(w), Some(m)) => format!(
+                    "    {}: the worst input {w:.4} {}, {verdict} its {limit} = {:.2} {};\n",
+                    u.name,
+                    u.input,
+                    w + m,
+                    u.input
+                ),
+                _ => format!("    {}: the input is unbounded;\n", u.name),
+            };
         }
         s += "    no bound on the errors follows.\n";
     }
