@@ -162,7 +162,7 @@ fn period(args: &Args, log: &Log) -> Result<(f64, String), Failure> {
     // has steps of 0.0199999999999996)
     let mean = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
     let t = args.period.unwrap_or_else(|| significant(mean, 6));
-    if !(t > 0.0) {
+    if !(t.is_finite() && t > 0.0) {
         return Err(bad(format!(
             "the `time` column does not increase (mean step {mean} s)"
         )));
