@@ -7,8 +7,10 @@ use serde::Deserialize;
 
 use crate::{files, tune, words, Failure};
 
-/// Check a configuration: validate CONFIG.toml or CONFIG.json (every
-/// refusal names the field's full path) and print what it guarantees:
+/// Validate a configuration and say in words what it guarantees.
+///
+/// Validates CONFIG.toml or CONFIG.json (every refusal names the field's
+/// full path) and prints what it guarantees:
 /// each channel's stability and inertia margins, and, with `--load`, the
 /// track verdict (can the motors saturate?) with the errors it bounds.
 #[derive(clap::Args)]

@@ -36,8 +36,9 @@ pub enum ChannelName {
     Angular,
 }
 
-/// Identify one channel from a logged run: a CSV with a header row, one
-/// row per control period, the input that acted (the force or torque the
+/// Identify one channel's inertia and disturbance from a logged run (CSV).
+///
+/// The log: a CSV with a header row, one row per control period, the input that acted (the force or torque the
 /// tracks delivered, `ControllerOutput`'s `applied`) and the velocity
 /// measured at that sample, before the input acted.
 ///
@@ -166,6 +167,15 @@ fn period(args: &Args, log: &Log) -> Result<(f64, String), Failure> {
         return Err(bad(format!(
             "the `time` column does not increase (mean step {mean} s)"
         )));
+    }
+    if let Some(given) = args.period {
+        if (mean - given).abs() > JITTER * given {
+            return Err(Failure::usage(format!(
+                "{}: --period {given} s disagrees with the `time` column (mean step {} s)",
+                args.log.display(),
+                significant(mean, 6)
+            )));
+        }
     }
     let mut worst = (0.0_f64, 0usize);
     for (i, &dt) in steps.iter().enumerate() {

@@ -12,8 +12,10 @@ use serde_json::Value;
 
 use crate::{files, Failure};
 
-/// Simulate a configuration: a speed step, a yaw-rate step, then a drag
-/// force and a turning torque stepping on, on two saturated scalar plants
+/// Simulate a step and disturbance test, every term to CSV, plots to SVG.
+///
+/// A speed step at 0.5 s, a yaw-rate step at 1 s, then a drag force and a
+/// turning torque stepping on at half the run, on two saturated scalar plants
 /// (the crate's `SaturatedScalarPlant`, eqs. 15-16, advanced exactly over
 /// each period) fed the force and torque the tracks deliver.
 ///

@@ -6,8 +6,10 @@ use adrc::{Load, TuningRequest, VelocityConfig, VelocityController};
 
 use crate::{files, words, Failure};
 
-/// Tune a robot: REQUEST.toml (or .json) in, the certified configuration as
-/// TOML on stdout, what its certificate guarantees in words on stderr.
+/// Tune a robot: a request in, a certified configuration out.
+///
+/// REQUEST.toml (or .json) in, the certified configuration as TOML on
+/// stdout, what its certificate guarantees in words on stderr.
 ///
 /// The request is a `TuningRequest`: `period`, `discretization`, `mixer`,
 /// `conditioning`, `noise_share`, `goal` and, per channel (`angular`,
