@@ -351,7 +351,7 @@ fn request_part(
          [{name}.inertia]\n\
          min = {}  # {}, the identification's 3-sigma interval\n\
          max = {}\n\
-         pieces = {pieces}  # constant during a run, pieces of 4 %: widen the range for a load it carries\n\
+         pieces = {pieces}  # of at most 4 % each, the inertia constant during a run; widen min and max for a load it carries\n\
          \n\
          [{name}.load]\n\
          # the fitted disturbance over the logged speeds (|d0| + |c|·{} + |f|); add what the log did not meet\n\
