@@ -44,8 +44,13 @@ pub fn parse_text<T: DeserializeOwned>(text: &str, json: bool) -> Result<Parsed<
         let mut de = serde_json::Deserializer::from_str(text);
         let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let (path, inner) = (e.path().to_string(), e.into_inner());
-            // the path of a syntax error is where the parser stopped; only
-            // a refused value has a field to name
+            // a file cut short has no field to name: its path is only where
+            // the parser stopped (serde_path_to_error writes `?` there)
+            let path = if inner.is_eof() || path.contains('?') {
+                String::new()
+            } else {
+                path
+            };
             describe(
                 &path,
                 &strip_position(&inner.to_string()),
