@@ -4,6 +4,7 @@
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
+use adrc::sim::{Ground, Side, TrackedVehicle, VehicleParams};
 use adrc::{
     ControllerOutput, PlantConfig, SaturatedScalarPlant, TrackMixer, Velocities, VelocityConfig,
     VelocityController,
@@ -54,12 +55,76 @@ pub struct Args {
     /// The turning torque (N·m) stepping on at half the run; default a fifth of τ̄max
     #[arg(long, value_name = "TAU")]
     torque: Option<f64>,
+    /// The plant: two scalar channels (exact, the certificates' model), or
+    /// the crate's tracked-vehicle simulator (`adrc::sim`: track slip,
+    /// skid moment, rolling resistance)
+    #[arg(long, value_enum, default_value = "scalar")]
+    plant: PlantKind,
+    /// The tracked plant's ground friction coefficient
+    #[arg(long, value_name = "MU", default_value_t = 0.6)]
+    friction: f64,
+    /// The tracked plant's disturbance: extra rolling resistance (a
+    /// coefficient of the load) under the right track from half the run, a
+    /// drag and a turning torque at once
+    #[arg(long, value_name = "R", default_value_t = 0.05)]
+    resistance: f64,
     /// Where to write the samples
     #[arg(long, value_name = "OUT.csv")]
     csv: PathBuf,
     /// Where to draw the velocities and the track torques (SVG)
     #[arg(long, value_name = "OUT.svg")]
     svg: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlantKind {
+    /// `SaturatedScalarPlant` per channel, with force and torque steps
+    Scalar,
+    /// `adrc::sim::TrackedVehicle`, the lab robot's tracks and ground scaled
+    /// to the configuration's robot, with a resistance step under one track
+    Tracked,
+}
+
+/// The ground of the tracked plant: uniform friction, and the extra
+/// resistance under the right track once the disturbance is on.
+struct StepGround {
+    friction: f64,
+    resistance: f64,
+}
+
+impl Ground for StepGround {
+    fn friction(&self, _: Side, _: f64, _: f64) -> f64 {
+        self.friction
+    }
+    fn resistance(&self, side: Side, _: f64, _: f64) -> f64 {
+        if side == Side::Right {
+            self.resistance
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The tracked vehicle for a configuration: its geometry and motors, the
+/// given mass and yaw inertia, and the track and ground constants of the
+/// paper's lab robot scaled to its size (the track mass with the mass, the
+/// contact length with the track spacing). The tracks' mass adds to what
+/// the force accelerates, as on a real robot.
+fn vehicle(config: &VelocityConfig<f64>, mass: f64, yaw: f64) -> VehicleParams {
+    let lab = VehicleParams::paper_robot();
+    let size = config.mixer.track_spacing / lab.track_spacing;
+    let weight = mass / lab.mass;
+    VehicleParams {
+        mass,
+        inertia: yaw,
+        track_spacing: config.mixer.track_spacing,
+        sprocket_diameter: config.mixer.sprocket_diameter,
+        torque_limit: config.mixer.torque_limit,
+        contact_length: lab.contact_length * size,
+        track_mass: lab.track_mass * weight,
+        track_damping: lab.track_damping * weight,
+        ..lab
+    }
 }
 
 /// The terms of an output as `(dotted name, value)`, in a fixed order,
@@ -128,18 +193,33 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .map_err(|e| Failure::usage(format!("the plant: {e}")))
     };
     let (mut linear, mut angular) = (plant(mass)?, plant(yaw)?);
+    let tracked = args.plant == PlantKind::Tracked;
+    if tracked && !(args.friction.is_finite() && args.friction > 0.0) {
+        return Err(Failure::usage("--friction must be positive"));
+    }
+    if tracked && !(args.resistance.is_finite() && args.resistance >= 0.0) {
+        return Err(Failure::usage("--resistance must be zero or positive"));
+    }
+    let mut robot = TrackedVehicle::new(vehicle(&config, mass, yaw));
+    // integration steps of at most 100 µs, those of the crate's protocols
+    let substeps = (t / 1e-4).ceil().max(1.0) as u32;
     let lag = (args.delay / t).round() as usize;
     let mut queue: VecDeque<(f64, f64)> = std::iter::repeat_n((0.0, 0.0), lag).collect();
     let on = duration / 2.0;
     let steps = (duration / t).round() as usize;
     let mut samples = Vec::with_capacity(steps);
     for k in 0..steps {
-        let time = k as f64 * t;
+        // in whole nanoseconds, so that the CSV reads 2.8 and not 2.8000000000000003
+        let time = (k as f64 * t * 1e9).round() / 1e9;
         let reference = (
             if time >= 0.5 { args.speed } else { 0.0 },
             if time >= 1.0 { args.yaw_rate } else { 0.0 },
         );
-        let velocity = (linear.output(), angular.output());
+        let velocity = if tracked {
+            (robot.state().v, robot.state().omega)
+        } else {
+            (linear.output(), angular.output())
+        };
         let out = controller.step(
             Velocities {
                 linear: reference.0,
@@ -150,12 +230,25 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 angular: velocity.1,
             },
         );
-        queue.push_back((out.linear.applied, out.angular.applied));
-        let (f, tau) = queue.pop_front().unwrap_or_default();
-        // drag and turning resistance oppose the motion: negative d
-        let load = |x: f64| move |s: f64| if s >= on { -x } else { 0.0 };
-        linear.advance(f, time, t, load(force));
-        angular.advance(tau, time, t, load(torque));
+        if tracked {
+            queue.push_back((out.tracks.left, out.tracks.right));
+            let (left, right) = queue.pop_front().unwrap_or_default();
+            let ground = StepGround {
+                friction: args.friction,
+                resistance: if time >= on { args.resistance } else { 0.0 },
+            };
+            let h = t / f64::from(substeps);
+            for _ in 0..substeps {
+                robot.step([left, right], h, &ground);
+            }
+        } else {
+            queue.push_back((out.linear.applied, out.angular.applied));
+            let (f, tau) = queue.pop_front().unwrap_or_default();
+            // drag and turning resistance oppose the motion: negative d
+            let load = |x: f64| move |s: f64| if s >= on { -x } else { 0.0 };
+            linear.advance(f, time, t, load(force));
+            angular.advance(tau, time, t, load(torque));
+        }
         samples.push(Sample {
             t: time,
             reference,
@@ -163,7 +256,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             out,
         });
     }
-    write_csv(&args.csv, &samples, (mass, yaw), (force, torque), on)?;
+    let disturbance = if tracked {
+        Disturbance::Resistance(args.resistance)
+    } else {
+        Disturbance::Steps(force, torque)
+    };
+    write_csv(&args.csv, &samples, (mass, yaw), disturbance, on)?;
     if let Some(svg) = &args.svg {
         plot(svg, &samples, mixer.motor_limit())?;
     }
@@ -177,10 +275,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .filter(|s| s.out.tracks.left_saturated || s.out.tracks.right_saturated)
         .count();
     println!(
-        "{} samples of {} s on a {mass} kg, {yaw} kg·m² plant{}: v = {:.4} m/s, ω = {:.4} rad/s at the end; \
+        "{} samples of {} s on a {mass} kg, {yaw} kg·m² {} plant{}: v = {:.4} m/s, ω = {:.4} rad/s at the end; \
          the largest track torque {peak:.3} of {} N·m, saturated in {saturated} samples; wrote {}{}",
         samples.len(),
         t,
+        if tracked { "tracked" } else { "scalar" },
         if lag > 0 {
             format!(" with {lag} periods of delay")
         } else {
@@ -198,11 +297,20 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     Ok(())
 }
 
+/// What steps on at half the run.
+#[derive(Clone, Copy)]
+enum Disturbance {
+    /// A drag force (N) and a turning torque (N·m) on the scalar plants.
+    Steps(f64, f64),
+    /// A rolling-resistance coefficient under the right track.
+    Resistance(f64),
+}
+
 fn write_csv(
     path: &Path,
     samples: &[Sample],
     (mass, yaw): (f64, f64),
-    (force, torque): (f64, f64),
+    disturbance: Disturbance,
     on: f64,
 ) -> Result<(), Failure> {
     let io = |e: csv::Error| Failure::usage(format!("cannot write {}: {e}", path.display()));
@@ -213,10 +321,16 @@ fn write_csv(
         let value = serde_json::to_value(s.out)
             .map_err(|e| Failure::usage(format!("cannot serialize an output: {e}")))?;
         flatten(&value, "", &mut terms);
-        let d = if s.t >= on {
-            (-force, -torque)
-        } else {
-            (0.0, 0.0)
+        let on = if s.t >= on { 1.0 } else { 0.0 };
+        let d = match disturbance {
+            Disturbance::Steps(f, tau) => [
+                ("plant.force_disturbance", -f * on),
+                ("plant.torque_disturbance", -tau * on),
+            ],
+            Disturbance::Resistance(r) => [
+                ("plant.right_resistance", r * on),
+                ("plant.left_resistance", 0.0),
+            ],
         };
         let plant = [
             ("time", s.t),
@@ -224,8 +338,8 @@ fn write_csv(
             ("plant.yaw_inertia", yaw),
             ("plant.linear", s.velocity.0),
             ("plant.angular", s.velocity.1),
-            ("plant.force_disturbance", d.0),
-            ("plant.torque_disturbance", d.1),
+            d[0],
+            d[1],
             ("reference.linear", s.reference.0),
             ("reference.angular", s.reference.1),
         ];

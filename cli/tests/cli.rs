@@ -396,6 +396,39 @@ fn simulate_writes_every_term_and_a_plot() {
 }
 
 #[test]
+fn simulate_runs_the_tracked_vehicle_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("tracked.csv");
+    let out = adrc(&[
+        "simulate",
+        data("robot.toml").to_str().unwrap(),
+        "--plant",
+        "tracked",
+        "--resistance",
+        "0.08",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<f64> = rows
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    // the resistance under the right track is on, and the loops hold both
+    // velocities against it, the observers reporting it as disturbance
+    assert!(last[col("plant.right_resistance")] > 0.0);
+    assert!((last[col("plant.linear")] - 0.5).abs() < 0.01);
+    assert!((last[col("plant.angular")] - 0.5).abs() < 0.01);
+    assert!(last[col("linear.disturbance")] < 0.0);
+}
+
+#[test]
 fn every_subcommand_has_help_with_the_exit_codes() {
     for sub in [&[][..], &["identify"], &["tune"], &["check"], &["simulate"]] {
         let args: Vec<&str> = sub.iter().copied().chain(["--help"]).collect();
