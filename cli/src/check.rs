@@ -96,6 +96,25 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             margin(&m.sampled, u.inertia),
             margin(&m.continuous, u.inertia)
         );
+        // the robustness margins at the inertia the channel is built for:
+        // how much unmodelled delay and gain error the loop survives
+        let r = ch
+            .margins(config.period, ch.inertia, ch.inertia)
+            .map_err(named)?;
+        let db = |g: Option<adrc::GainMargin<f64>>| {
+            g.map_or_else(|| "unlimited".to_owned(), |g| format!("{:.1} dB", g.db))
+        };
+        println!(
+            "    margins: delay {:.1} ms ({} whole samples of extra input delay), phase {}, \
+             gain {} up and {} down, disk {:.3}.",
+            1e3 * r.delay.seconds,
+            r.delay.samples,
+            r.phase
+                .map_or_else(|| "unlimited".to_owned(), |p| format!("{:.1}°", p.degrees)),
+            db(r.gain_up),
+            db(r.gain_down),
+            r.disk.distance
+        );
     }
     let Some(load_path) = &args.load else {
         println!(

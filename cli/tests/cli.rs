@@ -334,7 +334,7 @@ fn an_infeasible_request_exits_1_naming_the_constraint() {
     let out = adrc(&["tune", path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
-        text(&out.stderr).contains("Motors"),
+        text(&out.stderr).contains("the motors"),
         "{}",
         text(&out.stderr)
     );
