@@ -1,5 +1,6 @@
 //! Minimal reproductions of what the fuzz targets in `fuzz/` found, through
-//! the public API only; each failed before its fix in `src/`.
+//! the public API only; each failed before its fix in `src/`, and those
+//! still ignored are open.
 
 use adrc::{
     Channel, KalmanConfig, PiConfig, PiGains, SaturationPolicy, Velocities, VelocityConfig,
@@ -140,5 +141,81 @@ fn kalman_estimate_stays_finite_with_any_max_acceleration() {
     for k in 0..200 {
         let v = kf.update(f64::MAX, f64::NAN);
         assert!(v.is_finite(), "estimate {v} after {} updates", k + 1);
+    }
+}
+
+/// A linear sensor that goes dead for a fault timeout while the robot is
+/// pushed forward, then reads a clean 0.3 m/s: the outputs of the paper's
+/// controller (fault timeout 0.25 s = 25 samples) through the stop and the
+/// resumption.
+fn dead_then_clean() -> Vec<adrc::ControllerOutput<f64>> {
+    let config = VelocityConfig::<f64>::paper_experiment();
+    let mut controller = VelocityController::new(&config).unwrap();
+    let push = Velocities {
+        linear: 0.5,
+        angular: 0.0,
+    };
+    let mut outs = Vec::new();
+    for _ in 0..50 {
+        outs.push(controller.step(push, REST));
+    }
+    let dead = Velocities {
+        linear: f64::NAN,
+        angular: 0.0,
+    };
+    for _ in 0..25 {
+        outs.push(controller.step(push, dead));
+    }
+    let clean = Velocities {
+        linear: 0.3,
+        angular: 0.0,
+    };
+    for _ in 0..30 {
+        outs.push(controller.step(push, clean));
+    }
+    outs
+}
+
+/// Finding 6: a resumed channel's authority is to grow from zero over one
+/// timeout, but the resuming sample itself runs at full authority: its
+/// output is the bumpless restart's whole command (here −9 N, from the
+/// acting 0 N, braking at `kP·e`), and only the sample after it is bounded
+/// by `1/n` of the bound (3.3 N). For a sensor in the wrong unit that
+/// sample is the one the ramp is there to soften.
+#[test]
+#[ignore = "fuzz finding 6, open"]
+fn a_resuming_sample_is_within_the_ramp() {
+    let outs = dead_then_clean();
+    let stop = outs.iter().position(|o| o.conditioning.linear_stopped);
+    let stop = stop.expect("the dead sensor stops the linear channel");
+    let resume = stop + outs[stop..].iter().position(|o| !o.safe_stop()).unwrap();
+    // what acted before the resumption: the stopped channel's zero
+    let acting = outs[resume - 1].tracks.force;
+    let (first, second) = (outs[resume].linear.output, outs[resume + 1].linear.output);
+    assert!(
+        first.abs() <= acting.abs() + 1e-9,
+        "resumed at {first} N from an acting {acting} N; the next sample, ramped, \
+         at {second} N"
+    );
+}
+
+/// Finding 7: `ChannelOutput::applied` is "the input that actually acted";
+/// while a stopped channel's measurements stay faulted it reports the input
+/// held from before the stop (a faulted sample commits nothing), though its
+/// output is zero and the tracks apply none of it.
+#[test]
+#[ignore = "fuzz finding 7, open"]
+fn a_stopped_channel_reports_the_input_that_acts() {
+    let outs = dead_then_clean();
+    for (k, o) in outs.iter().enumerate() {
+        if o.conditioning.linear_stopped {
+            assert_eq!(o.linear.output, 0.0);
+            assert!(
+                (o.linear.applied - o.tracks.force).abs() <= 1e-9,
+                "sample {k}: stopped, the tracks apply {} N, `applied` says {} N",
+                o.tracks.force,
+                o.linear.applied
+            );
+        }
     }
 }

@@ -12,12 +12,23 @@
 //!   `measurement` is what was passed;
 //! - `faults.reference` is exactly "the reference the channel used is not
 //!   finite"; with no conditioning that reference is the last command, bit
-//!   for bit; with conditioning a non-finite command is flagged unless the
-//!   command timed out;
+//!   for bit, while no channel is stopped; with conditioning a non-finite
+//!   command is flagged unless the command timed out;
 //! - `applied`, `output`, `integral_state` and `disturbance` are finite,
 //!   `|output| ≤ output_limit`, `|kI·∫e| ≤ 2·limit`, `|x̂₂| ≤ 4·limit`;
 //! - a faulted sample leaves the integral and the observer as they were,
-//!   and repeats the last applied input;
+//!   and repeats the last applied input, unless the watchdog stops that
+//!   channel (its output is zero) or ramps it after resuming (the held
+//!   input within the ramp's share of the bound);
+//! - the watchdog, kept by the harness as its docs state it ([`Watch`]):
+//!   `conditioning.linear_stopped`/`angular_stopped` are exactly its
+//!   verdicts, so `safe_stop()` comes only once a streak of faults has
+//!   lasted `fault_timeout`; a stopped channel outputs zero; while a channel
+//!   is stopped both targets are zero (a non-finite command still passes,
+//!   and is flagged); a resumed channel's output stays within `k/n` of its
+//!   bound `k` samples after resuming, and the resuming sample within the
+//!   input acting (finding 6); a stopped channel's `applied` is what its
+//!   share of the tracks delivers (finding 7); a relapse soon after latches;
 //! - `reset` returning `Err` changes nothing; a reset with finite track
 //!   torques within `τ_max` is accepted when the channels use the mixer's
 //!   bounds; after a reset, a step whose references equal the measurement
@@ -335,7 +346,7 @@ fn tune_limits<T: Num>(limits: &mut ReferenceLimits<T>, bytes: &mut Bytes) {
 pub fn mutate<T: Num, C: Tunable<T>>(config: &mut VelocityConfig<T, C>, bytes: &mut Bytes) {
     for _ in 0..bytes.u8() % 8 {
         let field = bytes.u8();
-        match field % 12 {
+        match field % 13 {
             0 => config.period = bytes.mutate(config.period),
             1..=3 => config.angular.tune(bytes.u8(), bytes),
             4..=6 => config.linear.tune(bytes.u8(), bytes),
@@ -357,6 +368,7 @@ pub fn mutate<T: Num, C: Tunable<T>>(config: &mut VelocityConfig<T, C>, bytes: &
             8 => tune_limits(&mut config.conditioning.linear, bytes),
             9 => tune_limits(&mut config.conditioning.angular, bytes),
             10 => config.conditioning.command_timeout = bytes.option(0.5),
+            11 => config.conditioning.fault_timeout = bytes.option(0.25),
             _ => config.conditioning.track_slew_rate = bytes.option(100.0),
         }
     }
@@ -393,7 +405,14 @@ fn robot_loop<T: Num, C>(channel: impl Fn(f64) -> C) -> VelocityConfig<T, C> {
 /// An ADRC configuration: the paper's experiment or the example robot
 /// (chosen by a byte), mutated.
 pub fn adrc_config<T: Num>(bytes: &mut Bytes) -> VelocityConfig<T> {
-    let mut config = if bytes.u8() & 1 == 0 {
+    let mut config = adrc_preset(bytes.u8() & 1 == 1);
+    mutate(&mut config, bytes);
+    config
+}
+
+/// The paper's experiment, or the example robot.
+fn adrc_preset<T: Num>(robot: bool) -> VelocityConfig<T> {
+    if !robot {
         VelocityConfig::<T>::paper_experiment()
     } else {
         robot_loop(|inertia| AdrcConfig {
@@ -408,14 +427,19 @@ pub fn adrc_config<T: Num>(bytes: &mut Bytes) -> VelocityConfig<T> {
             output_limit: None,
             plausibility: Default::default(),
         })
-    };
-    mutate(&mut config, bytes);
-    config
+    }
 }
 
 /// A PI configuration: the paper's baseline or the example robot, mutated.
 pub fn pi_config<T: Num>(bytes: &mut Bytes) -> VelocityConfig<T, PiConfig<T>> {
-    let mut config = if bytes.u8() & 1 == 0 {
+    let mut config = pi_preset(bytes.u8() & 1 == 1);
+    mutate(&mut config, bytes);
+    config
+}
+
+/// The paper's PI baseline, or the example robot.
+fn pi_preset<T: Num>(robot: bool) -> VelocityConfig<T, PiConfig<T>> {
+    if !robot {
         VelocityConfig::<T, PiConfig<T>>::paper_pi_baseline()
     } else {
         robot_loop(|inertia| PiConfig {
@@ -426,9 +450,103 @@ pub fn pi_config<T: Num>(bytes: &mut Bytes) -> VelocityConfig<T, PiConfig<T>> {
             output_limit: None,
             plausibility: Default::default(),
         })
+    }
+}
+
+/// What the watchdog does with one channel in a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Runs as usual.
+    Run,
+    /// Stopped: its output is zero.
+    Stopped,
+    /// Clean for a whole timeout after a stop: restarted bumplessly.
+    Resume,
+    /// `k` samples after resuming, of `n`: the output within `k/n` of the
+    /// bound.
+    Ramp(u32, u32),
+}
+
+/// The fault record of one channel, as `VelocityController`'s *Faults* and
+/// `watchdog.rs` describe it: a streak starts at a faulted sample and goes
+/// on while faults recur fewer than `gap` clean samples apart; once it has
+/// lasted `n` samples the channel stops; `n` clean samples in a row resume
+/// it, its bound ramping over `n` more; a stop within `relapse` samples of
+/// resuming latches until a reset. Kept apart from the controller so that
+/// the checks say what must happen, not what the code did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Watch {
+    /// samples since the streak's first fault (0: no streak)
+    age: u32,
+    /// clean samples in a row
+    clean: u32,
+    stopped: bool,
+    latched: bool,
+    /// samples since the last resumption, while a relapse would latch
+    since_resume: Option<u32>,
+}
+
+impl Watch {
+    /// Records one sample; `(n, gap, relapse)` in samples.
+    fn record(&mut self, faulted: bool, (n, gap, relapse): (u32, u32, u32)) -> Mode {
+        if self.latched {
+            return Mode::Stopped;
+        }
+        self.since_resume = self
+            .since_resume
+            .map(|k| k.saturating_add(1))
+            .filter(|&k| k < relapse);
+        if faulted {
+            self.clean = 0;
+            self.age = self.age.saturating_add(1);
+        } else {
+            self.clean = self.clean.saturating_add(1);
+            // a clean run of `gap` ends the streak: it never began
+            self.age = match self.age {
+                0 => 0,
+                _ if self.clean >= gap => 0,
+                a => a.saturating_add(1),
+            };
+        }
+        if self.stopped {
+            if self.clean >= n {
+                *self = Self {
+                    since_resume: Some(0),
+                    ..Self::default()
+                };
+                return Mode::Resume;
+            }
+            return Mode::Stopped;
+        }
+        if self.age >= n {
+            self.stopped = true;
+            self.latched = self.since_resume.is_some();
+            return Mode::Stopped;
+        }
+        match self.since_resume {
+            Some(k) if k < n => Mode::Ramp(k, n),
+            _ => Mode::Run,
+        }
+    }
+
+    /// Stopped until a reset.
+    pub fn latched(&self) -> bool {
+        self.latched
+    }
+}
+
+/// The fault timeout in samples, as the watchdog counts it: `t/period`
+/// rounded up (in f64), a quotient within 10⁻⁵ of a whole number being that
+/// number, capped at `u32::MAX`.
+fn timeout_samples<T: Num>(t: T, period: T) -> u32 {
+    let n = t.f() / period.f();
+    let whole = n.round();
+    let n = if (n - whole).abs() <= 1e-5 * whole {
+        whole
+    } else {
+        n.ceil()
     };
-    mutate(&mut config, bytes);
-    config
+    n.min(f64::from(u32::MAX)) as u32
 }
 
 /// A [`VelocityController`] whose every call is checked.
@@ -440,11 +558,20 @@ pub struct Checked<T: Num, L: Law<T>> {
     cmd: Velocities<T>,
     /// the input each channel applied last (linear F, angular τ)
     held: Velocities<T>,
+    /// the force and torque that acted in the last sample
+    acting: Velocities<T>,
     /// a toy plant for closed-loop stretches: `(v, ω)` and `(m, J)`
     plant: Velocities<T>,
     inertia: Velocities<T>,
     /// samples run
     pub samples: u64,
+    /// the fault timeout, the streak gap and the relapse window, in
+    /// samples; `None` without a fault timeout
+    pub timeout: Option<(u32, u32, u32)>,
+    /// the watchdog's record of each channel (linear, angular)
+    pub watch: (Watch, Watch),
+    /// what the watchdog did with each channel in the last sample
+    pub modes: (Mode, Mode),
 }
 
 /// `|x| ≤ bound·(1 + slack)`, in f64 so that the product cannot overflow.
@@ -487,11 +614,19 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
             return None;
         }
         let zero = Velocities::default();
+        let timeout = config.conditioning.fault_timeout.map(|t| {
+            let n = timeout_samples(t, ctl.period());
+            (n, (n / 4).max(1), n.saturating_mul(8))
+        });
         Some(Self {
+            timeout,
+            watch: Default::default(),
+            modes: (Mode::Run, Mode::Run),
             ctl,
             conditioning: config.conditioning,
             cmd: zero,
             held: zero,
+            acting: zero,
             plant: zero,
             inertia: Velocities {
                 linear: config.linear.inertia(),
@@ -584,7 +719,10 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
                     linear: force.clamp(-f, f),
                     angular: torque.clamp(-t, t),
                 };
+                self.acting = self.held;
                 self.cmd = measurement;
+                // a reset forgets every streak and stop, a latch included
+                self.watch = Default::default();
                 true
             }
         }
@@ -628,33 +766,50 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
     /// `n` samples in closed loop on a toy plant `b·ẏ = u + d`, towards
     /// `reference`, with a constant disturbance `d`.
     pub fn closed_loop(&mut self, n: u32, reference: Velocities<T>, d: Velocities<T>) {
-        let period = self.ctl.period();
         self.command(reference);
         for _ in 0..n {
-            let out = self.update(self.plant);
-            let advance = |y: T, u: T, d: T, b: T| {
-                let next = y + period / b * (u + d);
-                if next.is_finite() {
-                    next
-                } else {
-                    T::zero()
-                }
-            };
-            self.plant = Velocities {
-                linear: advance(
-                    self.plant.linear,
-                    out.tracks.force,
-                    d.linear,
-                    self.inertia.linear,
-                ),
-                angular: advance(
-                    self.plant.angular,
-                    out.tracks.torque,
-                    d.angular,
-                    self.inertia.angular,
-                ),
-            };
+            self.plant_sample(|y| y, d);
         }
+    }
+
+    /// The toy plant's velocities `(v, ω)`.
+    pub fn plant(&self) -> Velocities<T> {
+        self.plant
+    }
+
+    /// One sample in closed loop on the toy plant, its velocities measured
+    /// through `sensor` (which may lie), then the plant advanced under the
+    /// forces the tracks apply and the disturbance `d`.
+    pub fn plant_sample(
+        &mut self,
+        sensor: impl FnOnce(Velocities<T>) -> Velocities<T>,
+        d: Velocities<T>,
+    ) -> ControllerOutput<T> {
+        let period = self.ctl.period();
+        let out = self.update(sensor(self.plant));
+        let advance = |y: T, u: T, d: T, b: T| {
+            let next = y + period / b * (u + d);
+            if next.is_finite() {
+                next
+            } else {
+                T::zero()
+            }
+        };
+        self.plant = Velocities {
+            linear: advance(
+                self.plant.linear,
+                out.tracks.force,
+                d.linear,
+                self.inertia.linear,
+            ),
+            angular: advance(
+                self.plant.angular,
+                out.tracks.torque,
+                d.angular,
+                self.inertia.angular,
+            ),
+        };
+        out
     }
 
     fn check(
@@ -681,7 +836,37 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
             "the mixer was given a non-finite command: {out:?}"
         );
         let timed_out = out.conditioning.timed_out;
-        let conditioned = self.conditioning != ConditioningConfig::default();
+        // the fault timeout alone leaves the conditioner off: references
+        // are then the commands themselves
+        let c = &self.conditioning;
+        let off = ReferenceLimits::default();
+        let conditioned = c.linear != off
+            || c.angular != off
+            || c.command_timeout.is_some()
+            || c.track_slew_rate.is_some();
+        // both targets are zero while a channel was stopped as of the last
+        // sample
+        let stopping = self.watch.0.stopped || self.watch.1.stopped;
+        self.modes = match self.timeout {
+            Some(t) => (
+                self.watch.0.record(out.linear.faults.any(), t),
+                self.watch.1.record(out.angular.faults.any(), t),
+            ),
+            None => (Mode::Run, Mode::Run),
+        };
+        let (ml, ma) = self.modes;
+        assert_eq!(
+            (
+                out.conditioning.linear_stopped,
+                out.conditioning.angular_stopped
+            ),
+            (ml == Mode::Stopped, ma == Mode::Stopped),
+            "stop flags are not the watchdog's verdicts {:?} (record {:?}, timeout {:?}): {out:?}",
+            self.modes,
+            self.watch,
+            self.timeout
+        );
+        assert_eq!(out.safe_stop(), ml == Mode::Stopped || ma == Mode::Stopped);
         let channels = [
             (
                 "linear",
@@ -691,6 +876,9 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
                 before.linear(),
                 self.ctl.linear(),
                 self.held.linear,
+                ml,
+                out.tracks.force,
+                self.acting.linear,
             ),
             (
                 "angular",
@@ -700,10 +888,21 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
                 before.angular(),
                 self.ctl.angular(),
                 self.held.angular,
+                ma,
+                out.tracks.torque,
+                self.acting.angular,
             ),
         ];
-        for (name, ch, cmd, y, old, new, held) in channels {
-            check_channel(name, ch, cmd, y, old, new, held, conditioned, timed_out);
+        for (name, ch, cmd, y, old, new, held, mode, share, acting) in channels {
+            let watched = Watched {
+                mode,
+                share,
+                acting,
+                stopping,
+                conditioned,
+                timed_out,
+            };
+            check_channel(name, ch, cmd, y, old, new, held, watched);
         }
         assert_eq!(
             out.faulted(),
@@ -713,6 +912,48 @@ impl<T: Num, L: Law<T>> Checked<T, L> {
             linear: out.linear.applied,
             angular: out.angular.applied,
         };
+        // what the controller commits as acting: the tracks' force and
+        // torque once a track was limited, else what the channels asked for
+        let limited = tracks.left_saturated || tracks.right_saturated;
+        self.acting = if limited || out.conditioning.slew_limited {
+            Velocities {
+                linear: tracks.force,
+                angular: tracks.torque,
+            }
+        } else {
+            Velocities {
+                linear: out.linear.output,
+                angular: out.angular.output,
+            }
+        };
+    }
+}
+
+/// What the watchdog and the conditioning did around one channel's sample.
+struct Watched<T> {
+    /// the watchdog's verdict on this channel
+    mode: Mode,
+    /// the channel's share of this sample's track torques (force or torque)
+    share: T,
+    /// the input that acted on the channel in the last sample, which a
+    /// resumption restarts from
+    acting: T,
+    /// a channel was stopped as of the last sample: the targets are zero
+    stopping: bool,
+    /// the conditioner is on
+    conditioned: bool,
+    /// the command timed out
+    timed_out: bool,
+}
+
+/// `x` within `±b`, as the controller bounds a ramping channel.
+fn bound<T: Num>(x: T, b: T) -> T {
+    if x > b {
+        b
+    } else if x < -b {
+        -b
+    } else {
+        x
     }
 }
 
@@ -725,9 +966,16 @@ fn check_channel<T: Num, L: Law<T>>(
     old: &L,
     new: &L,
     held: T,
-    conditioned: bool,
-    timed_out: bool,
+    watched: Watched<T>,
 ) {
+    let Watched {
+        mode,
+        share,
+        acting,
+        stopping,
+        conditioned,
+        timed_out,
+    } = watched;
     let f = &ch.faults;
     assert!(
         ch.measurement.same(y),
@@ -745,9 +993,16 @@ fn check_channel<T: Num, L: Law<T>>(
         "{name}: faults.reference wrong: {ch:?}"
     );
     if !conditioned {
+        // during a stop the target is standstill, but a non-finite command
+        // passes on so that it is still flagged
+        let target = if stopping && cmd.is_finite() {
+            T::zero()
+        } else {
+            cmd
+        };
         assert!(
-            ch.reference.same(cmd),
-            "{name}: reference {:?} used for the command {cmd:?}",
+            ch.reference.same(target),
+            "{name}: reference {:?} used for the command {cmd:?} (stopping: {stopping})",
             ch.reference
         );
     } else if !timed_out && !cmd.is_finite() {
@@ -784,10 +1039,61 @@ fn check_channel<T: Num, L: Law<T>>(
         "{name}: |x̂₂| beyond 4·limit = {:?}: {ch:?}",
         limit * T::of(4.0)
     );
-    if f.any() {
+    // what the output must be: the held input on a faulted sample, the
+    // bounded command on a clean one; zero when stopped; within the ramp's
+    // share of the bound after resuming
+    let base = if f.any() {
+        held
+    } else {
         assert!(
-            ch.output.same(held) && ch.applied.same(held),
-            "{name}: faulted sample did not repeat the held input {held:?}: {ch:?}"
+            ch.command.is_finite(),
+            "{name}: a clean sample with a non-finite command: {ch:?}"
+        );
+        ch.command.clamp(-limit, limit)
+    };
+    let expected = match mode {
+        Mode::Stopped => T::zero(),
+        Mode::Ramp(k, n) => bound(base, T::of(f64::from(k) / f64::from(n)) * limit),
+        Mode::Run | Mode::Resume => base,
+    };
+    // finding 6: a resuming sample runs at full authority, before the ramp
+    // that follows it starts from a share of 1/n
+    let slack = 1e3 * T::EPS * limit.f();
+    if mode == Mode::Resume && ch.output.f().abs() > bound(acting, limit).f().abs() + slack {
+        let what = || {
+            format!(
+                "{name}: resumed at {:?}, beyond the input acting, {acting:?}, that its \
+                 authority ramps from: {ch:?}",
+                ch.output
+            )
+        };
+        assert!(known(6, what), "{}", what());
+    }
+    assert!(
+        ch.output.same(expected),
+        "{name}: output {:?}, not {expected:?} (watchdog {mode:?}, faulted {}, held {held:?}): {ch:?}",
+        ch.output,
+        f.any()
+    );
+    // `applied` is the input that acted; while stopped that is the
+    // channel's share of the tracks
+    if mode == Mode::Stopped && (ch.applied.f() - bound(share, limit).f()).abs() > slack {
+        // finding 7: a faulted sample commits nothing, so it reports the
+        // input held from before the stop
+        let what = || {
+            format!(
+                "{name}: stopped, the tracks apply {share:?}, yet `applied` is {:?}: {ch:?}",
+                ch.applied
+            )
+        };
+        assert!(f.any() && known(7, what), "{}", what());
+    }
+    if f.any() {
+        // a faulted sample commits nothing: `applied` is the channel's
+        // last committed input
+        assert!(
+            ch.applied.same(held),
+            "{name}: faulted sample did not report the held input {held:?}: {ch:?}"
         );
         assert!(
             new.integral().same(old.integral()) && new.observer() == old.observer(),
@@ -797,11 +1103,6 @@ fn check_channel<T: Num, L: Law<T>>(
         assert!(
             ch.integral_state.same(old.integral()) && ch.disturbance.same(d),
             "{name}: faulted sample reported a state it does not hold: {ch:?}"
-        );
-    } else {
-        assert!(
-            ch.command.is_finite() && ch.output.same(ch.command.clamp(-limit, limit)),
-            "{name}: output is not the bounded command: {ch:?}"
         );
     }
 }
@@ -931,4 +1232,324 @@ where
         angular: T::of(0.2),
     };
     checked.closed_loop(50, r, Velocities::default());
+}
+
+/// A sensor (or command) fault the `faults` target injects on a channel.
+#[derive(Debug, Clone, Copy)]
+enum Fault<T> {
+    /// the true velocity
+    Clean,
+    /// a dead sensor: NaN or infinite every sample
+    Dead(T),
+    /// stuck at one value
+    Stuck(T),
+    /// in the wrong unit: the true velocity times a factor (deg/s: 57.3)
+    Scale(T),
+    /// a hostile value every other sample, the true one between
+    Alternating,
+    /// bursts of `on` NaN samples every `every` samples
+    Bursts { on: u32, every: u32 },
+    /// a non-finite command on the channel every sample
+    Command(T),
+}
+
+/// A xorshift stream for per-sample garbage, so that a long fault costs
+/// the fuzzer no bytes.
+struct Garbage(u64);
+
+impl Garbage {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn value<T: Num>(&mut self) -> T {
+        let r = self.next();
+        match r % 4 {
+            0 => T::special((r >> 8) as u8),
+            1 => T::of(f64::from_bits(r >> 2 | 0x3ff0_0000_0000_0000) * 1e3),
+            _ => T::of(((r >> 16) as i16) as f64 * 10f64.powi((r >> 32) as i32 % 12)),
+        }
+    }
+}
+
+impl<T: Num> Fault<T> {
+    fn decode(bytes: &mut Bytes, n: u32) -> Self {
+        match bytes.u8() % 8 {
+            0 | 1 => Self::Clean,
+            2 => Self::Dead(T::special([0, 1, 2, 23][usize::from(bytes.u8() % 4)])),
+            3 => Self::Stuck(bytes.value(2.0)),
+            4 => Self::Scale(match bytes.u8() % 8 {
+                0 => T::of(180.0 / core::f64::consts::PI),
+                1 => T::of(100.0),
+                2 => T::of(1000.0),
+                3 => T::of(-1.0),
+                4 => T::of(0.01),
+                5 => T::of(1e6),
+                6 => T::zero(),
+                _ => T::of(bytes.moderate(100.0)),
+            }),
+            5 => Self::Alternating,
+            6 => {
+                // bursts around the streak gap and the timeout
+                let scale = n.clamp(1, 1000);
+                Self::Bursts {
+                    on: 1 + u32::from(bytes.u8()) * scale / 64,
+                    every: 1 + u32::from(bytes.u8()) * scale / 32,
+                }
+            }
+            _ => Self::Command(T::special([0, 1, 2, 23][usize::from(bytes.u8() % 4)])),
+        }
+    }
+
+    /// What the sensor reads at sample `k` of the fault for a true `y`.
+    fn read(&self, y: T, k: u32, garbage: &mut Garbage) -> T {
+        match *self {
+            Self::Clean | Self::Command(_) => y,
+            Self::Dead(x) | Self::Stuck(x) => x,
+            Self::Scale(s) => y * s,
+            Self::Alternating => {
+                if k.is_multiple_of(2) {
+                    garbage.value()
+                } else {
+                    y
+                }
+            }
+            Self::Bursts { on, every } => {
+                if k % every.max(on + 1) < on {
+                    T::of(f64::NAN)
+                } else {
+                    y
+                }
+            }
+        }
+    }
+}
+
+/// The `faults` target: a sane configuration (a preset, with a chosen fault
+/// timeout and slew limit, mutated only when a byte says so), then a
+/// sequence of segments in closed loop on the toy plant, each a fault of a
+/// chosen kind on one or both channels for a chosen length, a clean stretch
+/// or a reset. Besides every promise of [`Checked`], on every sample:
+/// - a channel whose reported faults have lasted `n` samples in a row is
+///   stopped (nothing holds a torque beyond the timeout);
+/// - a stopped channel's share of the tracks (the force for the linear one,
+///   the torque for the angular one) is zero at once without a slew limit,
+///   and with one, once the stop has lasted the ramp `2τ_max/(rate·T)`,
+///   on every sample the slew limit did not hold back; both channels
+///   stopped that long, the track torques are exactly zero;
+/// - a channel clean for `n` samples in a row is not stopped unless it
+///   latched, and clean for `2n`, it runs unramped.
+pub fn fuzz_faults(data: &[u8]) {
+    let mut bytes = Bytes::new(data);
+    let kind = bytes.u8();
+    let robot = bytes.u8() & 1 == 1;
+    match kind % 4 {
+        0 => faults::<f64, _>(sane(adrc_preset(robot), &mut bytes), &mut bytes),
+        1 => faults::<f64, _>(sane(pi_preset(robot), &mut bytes), &mut bytes),
+        2 => faults::<f32, _>(sane(adrc_preset(robot), &mut bytes), &mut bytes),
+        _ => faults::<f32, _>(sane(pi_preset(robot), &mut bytes), &mut bytes),
+    }
+}
+
+/// The fault timeout and slew limit under test, on a preset mutated only
+/// when a byte says so (one input in four): most inputs then run a robot
+/// that tracks, which is where stops and resumptions mean something.
+fn sane<T: Num, C: Tunable<T>>(
+    mut config: VelocityConfig<T, C>,
+    bytes: &mut Bytes,
+) -> VelocityConfig<T, C> {
+    if bytes.u8().is_multiple_of(4) {
+        mutate(&mut config, bytes);
+    }
+    let period = config.period.f();
+    config.conditioning.fault_timeout = match bytes.u8() % 8 {
+        0 => Some(T::of(0.25)),
+        1 => Some(T::of(0.05)),
+        2 => Some(T::of(0.1)),
+        3 => Some(T::of(0.5)),
+        4 => Some(T::of(period)),
+        5 => Some(T::of(3.0 * period + 1e-4)),
+        6 => Some(T::of(0.0301)),
+        _ => Some(bytes.mutate(T::of(0.25))),
+    };
+    config.conditioning.track_slew_rate = match bytes.u8() % 4 {
+        0 => None,
+        1 => Some(T::of(100.0)),
+        2 => Some(T::of(20.0)),
+        _ => Some(T::of(1000.0)),
+    };
+    config
+}
+
+/// One channel's record in the `faults` target.
+#[derive(Default, Clone, Copy)]
+struct Run {
+    /// reported faulted samples in a row
+    faulted: u32,
+    /// reported clean samples in a row
+    clean: u32,
+    /// samples in a row the channel was stopped
+    stopped: u64,
+}
+
+impl Run {
+    fn record(&mut self, faulted: bool, stopped: bool) {
+        if faulted {
+            self.faulted += 1;
+            self.clean = 0;
+        } else {
+            self.clean += 1;
+            self.faulted = 0;
+        }
+        self.stopped = if stopped { self.stopped + 1 } else { 0 };
+    }
+}
+
+fn faults<T: Num, C>(config: VelocityConfig<T, C>, bytes: &mut Bytes)
+where
+    C: ChannelConfig<T> + Debug,
+    C::Channel: Law<T>,
+{
+    let Some(mut checked) = Checked::new(&config) else {
+        return;
+    };
+    // the target's checks are about the watchdog: without a timeout there
+    // is none to check (the harness's promises still are, above)
+    let Some((n, _, _)) = checked.timeout else {
+        return;
+    };
+    let lim = checked.ctl.mixer().motor_limit();
+    // samples the slew limit takes to bring a track from -τ_max to τ_max
+    let ramp = config.conditioning.track_slew_rate.map_or(0.0, |rate| {
+        (2.0 * lim.f() / (rate.f() * checked.ctl.period().f())).ceil() + 1.0
+    });
+    let mut runs = [Run::default(); 2];
+    let mut last = (T::zero(), T::zero());
+    let mut samples = 0u32;
+    while !bytes.is_empty() && samples < 16384 {
+        let fault = Fault::<T>::decode(bytes, n);
+        let mask = bytes.u8();
+        // a length in samples, up to four timeouts or 1024 samples
+        let len = match bytes.u8() {
+            b @ 0..=127 => u32::from(b) + 1,
+            b => (u32::from(b - 127) * n.min(1 << 20) / 32).clamp(1, 1024),
+        };
+        let reference = Velocities {
+            linear: T::of(bytes.moderate(1.0)),
+            angular: T::of(bytes.moderate(1.0)),
+        };
+        let d = Velocities {
+            linear: T::of(bytes.moderate(50.0)),
+            angular: T::of(bytes.moderate(5.0)),
+        };
+        if mask >= 240 {
+            // a bumpless reset from where the robot is, under the torques
+            // acting
+            trace(|| "-- reset".into());
+            let plant = checked.plant();
+            checked.reset(plant, last.0, last.1);
+            runs = [Run::default(); 2];
+            continue;
+        }
+        // linear, angular, or both
+        let on = (mask % 3 != 1, !mask.is_multiple_of(3));
+        trace(|| format!("-- {fault:?} on {on:?} for {len} samples"));
+        let mut garbage = Garbage(u64::from(bytes.u32()) | 1);
+        for k in 0..len {
+            samples += 1;
+            let mut command = reference;
+            if let Fault::Command(x) = fault {
+                if on.0 {
+                    command.linear = x;
+                }
+                if on.1 {
+                    command.angular = x;
+                }
+            }
+            checked.command(command);
+            let sensor = |y: Velocities<T>| Velocities {
+                linear: if on.0 {
+                    fault.read(y.linear, k, &mut garbage)
+                } else {
+                    y.linear
+                },
+                angular: if on.1 {
+                    fault.read(y.angular, k, &mut garbage)
+                } else {
+                    y.angular
+                },
+            };
+            let out = checked.plant_sample(sensor, d);
+            last = (out.tracks.left, out.tracks.right);
+            check_watchdog(&checked, &out, &mut runs, n, ramp);
+        }
+    }
+}
+
+/// The `faults` target's checks on one sample, from the faults the channels
+/// reported (a stuck or mis-scaled sensor that reads plausibly is no fault
+/// the controller can see).
+fn check_watchdog<T: Num, L: Law<T>>(
+    checked: &Checked<T, L>,
+    out: &ControllerOutput<T>,
+    runs: &mut [Run; 2],
+    n: u32,
+    ramp: f64,
+) {
+    let stopped = [
+        out.conditioning.linear_stopped,
+        out.conditioning.angular_stopped,
+    ];
+    let faulted = [out.linear.faults.any(), out.angular.faults.any()];
+    let latched = [checked.watch.0.latched(), checked.watch.1.latched()];
+    let modes = [checked.modes.0, checked.modes.1];
+    let mixer = checked.ctl.mixer();
+    let shares = [
+        (out.tracks.force, mixer.force_limit()),
+        (out.tracks.torque, mixer.torque_limit()),
+    ];
+    for (i, name) in ["linear", "angular"].into_iter().enumerate() {
+        let run = &mut runs[i];
+        run.record(faulted[i], stopped[i]);
+        assert!(
+            run.faulted < n || stopped[i],
+            "{name}: faulted {} samples in a row (timeout {n}) and not stopped: {out:?}",
+            run.faulted
+        );
+        assert!(
+            run.clean < n || !stopped[i] || latched[i],
+            "{name}: clean {} samples in a row (timeout {n}), not latched, and still \
+             stopped: {out:?}",
+            run.clean
+        );
+        assert!(
+            run.clean < 2 * n.min(u32::MAX / 2) || latched[i] || modes[i] == Mode::Run,
+            "{name}: clean {} samples in a row (timeout {n}) and not running ({:?}): {out:?}",
+            run.clean,
+            modes[i]
+        );
+        let (share, limit) = shares[i];
+        if stopped[i] {
+            let settled = run.stopped as f64 > ramp;
+            let held_back = out.conditioning.slew_limited;
+            let tol = T::of(1e3 * T::EPS) * limit;
+            assert!(
+                !settled || held_back || share.abs() <= tol,
+                "{name}: stopped for {} samples (slew ramp {ramp}), yet its share of the \
+                 tracks is {share:?}: {out:?}",
+                run.stopped
+            );
+        }
+    }
+    if stopped[0] && stopped[1] && runs[0].stopped.min(runs[1].stopped) as f64 > ramp {
+        assert!(
+            out.tracks.left == T::zero() && out.tracks.right == T::zero(),
+            "both channels stopped for {} samples (slew ramp {ramp}), yet the tracks are \
+             not at rest: {out:?}",
+            runs[0].stopped.min(runs[1].stopped)
+        );
+    }
 }
