@@ -176,14 +176,13 @@ fn dead_then_clean() -> Vec<adrc::ControllerOutput<f64>> {
     outs
 }
 
-/// Finding 6: a resumed channel's authority is to grow from zero over one
+/// Finding 6 (fixed): a resumed channel's authority is to grow from zero over one
 /// timeout, but the resuming sample itself runs at full authority: its
 /// output is the bumpless restart's whole command (here −9 N, from the
 /// acting 0 N, braking at `kP·e`), and only the sample after it is bounded
 /// by `1/n` of the bound (3.3 N). For a sensor in the wrong unit that
 /// sample is the one the ramp is there to soften.
 #[test]
-#[ignore = "fuzz finding 6, open"]
 fn a_resuming_sample_is_within_the_ramp() {
     let outs = dead_then_clean();
     let stop = outs.iter().position(|o| o.conditioning.linear_stopped);
@@ -199,12 +198,11 @@ fn a_resuming_sample_is_within_the_ramp() {
     );
 }
 
-/// Finding 7: `ChannelOutput::applied` is "the input that actually acted";
+/// Finding 7 (fixed): `ChannelOutput::applied` is "the input that actually acted";
 /// while a stopped channel's measurements stay faulted it reports the input
 /// held from before the stop (a faulted sample commits nothing), though its
 /// output is zero and the tracks apply none of it.
 #[test]
-#[ignore = "fuzz finding 7, open"]
 fn a_stopped_channel_reports_the_input_that_acts() {
     let outs = dead_then_clean();
     for (k, o) in outs.iter().enumerate() {

@@ -420,6 +420,9 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             .watchdog
             .record(linear.faults.any(), angular.faults.any());
         let (force, torque) = self.applied;
+        // a resumed channel's authority grows from zero: the resuming
+        // sample itself has none (what acted while stopped was nothing, so
+        // that is bumpless too)
         match Self::obey(
             &mut self.linear,
             l,
@@ -428,7 +431,10 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             force,
         ) {
             Some(output) => linear.output = output,
-            None => linear = self.linear.propose(v_ref, measurement.linear),
+            None => {
+                linear = self.linear.propose(v_ref, measurement.linear);
+                linear.output = T::zero();
+            }
         }
         match Self::obey(
             &mut self.angular,
@@ -438,11 +444,24 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
             torque,
         ) {
             Some(output) => angular.output = output,
-            None => angular = self.angular.propose(w_ref, measurement.angular),
+            None => {
+                angular = self.angular.propose(w_ref, measurement.angular);
+                angular.output = T::zero();
+            }
         }
         conditioning.linear_stopped = l == Verdict::Stopped;
         conditioning.angular_stopped = a == Verdict::Stopped;
-        self.finish::<CONDITIONED>(linear, angular, conditioning)
+        let mut out = self.finish::<CONDITIONED>(linear, angular, conditioning);
+        // a faulted sample commits nothing, so a stopped channel's proposal
+        // still holds the input from before the stop: report what acts
+        let (force, torque) = self.applied;
+        if l == Verdict::Stopped {
+            out.linear.applied = force;
+        }
+        if a == Verdict::Stopped {
+            out.angular.applied = torque;
+        }
+        out
     }
 
     /// Mixes the proposals, limits the slew, and commits what acted.
