@@ -1,7 +1,7 @@
 //! One two-channel velocity step of the crate against two bare loops of
 //! `pid` 4 and two first-order channels of `ladrc-no-std` 0.2, in the same
 //! closed-loop harness (see `benches/harness/mod.rs`), with the ratios to
-//! `pid` printed at the end (issue 12).
+//! `pid` printed at the end.
 //!
 //! `cargo bench --bench baselines`
 //!

@@ -1,7 +1,7 @@
 //! Cost of the channel certificate over a range of true inertia
 //! ([`AdrcConfig::range_compatibility`](adrc::AdrcConfig::range_compatibility))
 //! against the nominal sampled certificate of the same channel, in the
-//! same run (issue 10's target: one channel over a range within 2 ms).
+//! same run (the target: one channel over a range within 2 ms).
 //!
 //! `cargo bench --bench range`
 //!

@@ -1,5 +1,5 @@
 //! Cost of a certified tuning of both channels of the paper's robot over a
-//! +50 % inertia range (issue 13's target: under 200 ms), and how it grows
+//! +50 % inertia range (the target: under 200 ms), and how it grows
 //! with the pieces each range is certified in: one (a varying inertia), 11
 //! (frozen, 4 % pieces) and 21 (2 % pieces). The grid of gains is fixed
 //! (80 points per channel), so the pieces are the dimension that varies.

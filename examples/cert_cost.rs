@@ -1,4 +1,4 @@
-//! Cost of the certificates (issue 8): one case repeated, for callgrind, or
+//! Cost of the certificates: one case repeated, for callgrind, or
 //! a scan over random loops for the slowest call.
 //!
 //! `cargo run --release --example cert_cost -- case <name> <N> [dwell]`

@@ -1,4 +1,4 @@
-//! Runs `N` closed-loop steps of one configuration of the issue-12 harness,
+//! Runs `N` closed-loop steps of one configuration of the step harness,
 //! for `scripts/instructions.sh` to count under callgrind (it runs `N` and
 //! `2N` and takes the difference, so start-up cost drops out).
 //!

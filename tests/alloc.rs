@@ -1,4 +1,4 @@
-//! `VelocityController::step` never allocates (issue 12).
+//! `VelocityController::step` never allocates.
 //!
 //! The crate forbids `unsafe_code`, and `[lints.rust]` applies to the tests
 //! too, so this file cannot implement `GlobalAlloc` itself; `stats_alloc`

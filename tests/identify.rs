@@ -1,4 +1,4 @@
-//! System identification (issue 13): exact recovery on the scalar plant,
+//! System identification: exact recovery on the scalar plant,
 //! coverage of the interval under white noise, the simulated robot through
 //! its sensors, and the errors for data that do not excite the channel.
 

@@ -1,5 +1,5 @@
 //! Pins `VelocityController::step` on a fixed closed-loop sequence, so that
-//! an optimization of the step can show that it changed nothing (issue 12).
+//! an optimization of the step can show that it changed nothing.
 //!
 //! Each configuration runs 250 samples against a cheap plant (the one of
 //! `benches/harness`), with references that step every 0.5 s, saturating the

@@ -1,4 +1,4 @@
-//! Issue 8: every certificate is an upper bound, at every valid input, in
+//! Every certificate is an upper bound, at every valid input, in
 //! f64 and in f32; none is NaN or infinite.
 //!
 //! The references share nothing with the crate's method (divided

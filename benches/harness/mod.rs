@@ -1,4 +1,4 @@
-//! The closed-loop harness of issue 12, shared by `benches/baselines.rs` and
+//! The closed-loop step harness, shared by `benches/baselines.rs` and
 //! `examples/step_count.rs` (which `scripts/instructions.sh` runs under
 //! callgrind), so that wall time and instruction counts measure the same
 //! loop.

@@ -1,5 +1,5 @@
 //! Least-squares identification of one channel's inertia and disturbance
-//! from a logged run (issue 13); see [`Identifier`].
+//! from a logged run; see [`Identifier`].
 
 use core::cmp::Ordering::Greater;
 
