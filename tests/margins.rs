@@ -4,6 +4,10 @@
 //! its frequency response, the closed loop's eigenvalues with the plant's
 //! gain scaled or its input delayed, and simulations of the running `Adrc`
 //! with its commands applied late.
+//!
+//! The reference builds dynamically sized matrices and complex norms, which
+//! nalgebra has with `std` only.
+#![cfg(feature = "std")]
 
 use adrc::nalgebra::{Complex, DMatrix, Matrix4, Vector4};
 use adrc::{
