@@ -32,11 +32,18 @@
 //!
 //! The resumed channel's authority grows from zero to its full bound over
 //! one more timeout, and a channel stopped again within eight timeouts (2 s
-//! by default) of resuming stays stopped until the controller is reset. That is the mark
-//! of a sensor in the wrong unit (a gyro in deg/s, an encoder in cm/s): it
-//! reads clean at rest, and lies again as soon as the robot moves: with the
-//! loop's gain 57 or 100 times too large the loop oscillates at once, and
-//! the ramp keeps that from driving the robot far before it stops again.
+//! by default) of resuming stays stopped until the controller is reset.
+//! That is the mark of a sensor in the wrong unit (a gyro in deg/s, an
+//! encoder in cm/s): it reads clean at rest and lies again as soon as the
+//! robot moves. With the loop's gain 57 or 100 times too large the loop
+//! oscillates at once, and the ramp keeps that from driving the robot far
+//! before it stops again.
+//!
+//! Before the first stop, a sensor in the wrong unit can look plausible
+//! now and then, and the controller acts on it: over that first timeout
+//! the robot's speed can move by up to the channel's full input times the
+//! timeout. A shorter `fault_timeout`, or a tighter
+//! [`Plausibility::max_step`](crate::Plausibility::max_step), narrows it.
 
 use nalgebra::RealField;
 
