@@ -79,6 +79,14 @@ pub enum ErrorKind {
         /// What is not modelled, in words.
         reason: &'static str,
     },
+    /// The loop is too ill-conditioned to certify: the residual of its
+    /// Schur form, relative to its slowest decay rate (reported), is
+    /// beyond the `1e-8` the certificates allow for. A nearby gain or
+    /// inertia is usually certified.
+    IllConditioned {
+        /// The residual over the slowest decay rate.
+        residual: f64,
+    },
     /// A sample period longer than the 1 s a velocity loop allows, most
     /// likely a rate in Hz or a period in milliseconds: the message gives
     /// both readings in seconds.
@@ -217,6 +225,12 @@ impl fmt::Display for Error {
                 "`{p}` = {value} makes the loop unstable at the sample period {period} s: \
                  at this period it must be below {}",
                 round_down(max)
+            ),
+            ErrorKind::IllConditioned { residual } => write!(
+                f,
+                "`{p}` is too ill-conditioned to certify: the residual of its Schur form is \
+                 {residual:e} of its slowest decay rate, beyond 1e-8; a nearby gain or \
+                 inertia will usually do"
             ),
             ErrorKind::Unmodelled { reason } => {
                 write!(f, "`{p}` cannot be certified: {reason}")

@@ -590,3 +590,47 @@ fn f32_range_bounds_match_f64() {
         assert!((x - y).abs() <= 1e-5 * x, "{x} vs {y}");
     }
 }
+
+/// A loop whose Schur form is too ill-conditioned to certify is refused as
+/// such, naming the loop: it was reported as an inertia out of the range
+/// `(0, 1e-8]`, the residual ratio passed off as an inertia, which the
+/// tuner then returned as the whole request's error. Found by a scan of
+/// bandwidth loops (forward Euler, `ω_c T = 0.3`, `ω_o = 4ω_c`, 100 Hz) over
+/// ±20 % frozen ranges; the neighbouring inertias certify.
+#[test]
+fn an_ill_conditioned_loop_is_refused_as_such() {
+    let (t, b) = (0.01, 912.0108393559096);
+    let cfg = |b: f64| AdrcConfig {
+        inertia: b,
+        controller: PiGains::Bandwidth { omega_c: 0.3 / t },
+        observer: ObserverGains::Bandwidth { omega_o: 1.2 / t },
+        discretization: Discretization::ForwardEuler,
+        output_limit: None,
+        plausibility: Default::default(),
+        actuator: Default::default(),
+    };
+    let query = SaturationQuery {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 1.0,
+            jump: 1.0,
+            dwell: 0.5,
+        },
+        disturbance_bound: Some(1.0),
+        input_limit: 1e6,
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+    };
+    let range = |b: f64| InertiaRange::frozen(b / 1.2, b * 1.2);
+    let e = cfg(b)
+        .range_compatibility(t, &query, 0.01, &range(b))
+        .unwrap_err();
+    assert_eq!(e.parameter, "loop");
+    assert!(
+        matches!(e.kind, ErrorKind::IllConditioned { residual } if residual > 1e-8 && residual < 2e-8),
+        "{e}"
+    );
+    assert!(e.to_string().contains("ill-conditioned"), "{e}");
+    cfg(1.05 * b)
+        .range_compatibility(t, &query, 0.01, &range(1.05 * b))
+        .unwrap();
+}

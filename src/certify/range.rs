@@ -503,12 +503,8 @@ fn inflate_for(lp: &Loop, res: f64) -> Result<f64, Error> {
         Ok(1.0 + 16.0 * rel)
     } else {
         Err(Error::new(
-            "inertia",
-            ErrorKind::OutOfRange {
-                value: rel,
-                min: 0.0,
-                max: 1e-8,
-            },
+            "loop",
+            ErrorKind::IllConditioned { residual: rel },
         ))
     }
 }

@@ -807,6 +807,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     | ErrorKind::RangeTooWide { .. }
                     | ErrorKind::TooFastForPeriod { .. }
                     | ErrorKind::BeyondPrecision { .. }
+                    | ErrorKind::IllConditioned { .. }
                     | ErrorKind::NotHurwitz => Ok(None),
                     _ => Err(e),
                 }
