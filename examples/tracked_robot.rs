@@ -149,6 +149,25 @@ fn skid_study(threads: usize) -> SkidStudy {
     }
 }
 
+/// A tuning's delay and phase margins over its ranges, never left out
+/// where its gains are shown.
+fn margins(t: &Tuning<f64>) -> String {
+    let one = |m: &adrc::Margins<f64>| {
+        format!(
+            "{:.1} ms ({} samples), {}",
+            1e3 * m.delay.seconds,
+            m.delay.samples,
+            m.phase
+                .map_or("no phase limit".into(), |p| format!("{:.1}°", p.degrees))
+        )
+    };
+    format!(
+        "margins: angular {}, linear {}",
+        one(&t.margins.angular),
+        one(&t.margins.linear)
+    )
+}
+
 /// A number in `width` columns, or `—` where there is none (a paper value
 /// the paper does not give, a cell not run).
 fn cell(value: Option<f64>, width: usize, decimals: usize) -> String {
@@ -215,14 +234,15 @@ fn main() {
     for (what, t) in [("as identified", &tuned), ("over +50 % mass", &grown)] {
         println!(
             "certified tuning {what}: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.2}, {:.1} rad/s \
-             (linear); track-speed error ≤ {:.3} m/s, motors ≤ {:.1} %, binding {:?}",
+             (linear); track-speed error ≤ {:.3} m/s, motors ≤ {:.1} %, binding {:?}; {}",
             t.angular.omega_c,
             t.angular.omega_o,
             t.linear.omega_c,
             t.linear.omega_o,
             t.track_speed_error,
             100.0 * t.motor_share,
-            t.binding
+            t.binding,
+            margins(t)
         );
     }
     println!();
@@ -237,14 +257,15 @@ fn main() {
     println!(
         "Skid robot identified: m = {:.1} kg, J = {:.2} kg·m² (the body alone: 150, 10); \
          tuned for case 1's loads: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.3}, {:.2} rad/s \
-         (linear), binding {:?}",
+         (linear), binding {:?}; {}",
         skid_id.linear.inertia,
         skid_id.angular.inertia,
         skid_tuned.angular.omega_c,
         skid_tuned.angular.omega_o,
         skid_tuned.linear.omega_c,
         skid_tuned.linear.omega_o,
-        skid_tuned.binding
+        skid_tuned.binding,
+        margins(&skid_tuned)
     );
     match case2 {
         Ok(t) => println!("case 2's loads certified too: {:?}", t.binding),

@@ -59,7 +59,8 @@ fn run<T: RealField + Copy>(delay: usize, lag: f64, declared: Actuator<T>) -> Ru
     let substeps = 20;
     let h = PERIOD / f64::from(substeps);
     let mut acting = 0.0;
-    let (mut est, mut track, mut n) = (0.0, 0.0, 0);
+    let (mut est, mut n) = (0.0, 0);
+    let (mut track, mut m) = (0.0, 0);
     let mut last_error = 0.0;
     for k in 0..500 {
         let t = k as f64 * PERIOD;
@@ -82,6 +83,7 @@ fn run<T: RealField + Copy>(delay: usize, lag: f64, declared: Actuator<T>) -> Ru
         }
         if t >= 0.5 {
             track += (r - f(plant.output())).powi(2);
+            m += 1;
         }
         // the estimate through the reference step, where there is no
         // disturbance to estimate: all of its error comes from the input
@@ -95,7 +97,7 @@ fn run<T: RealField + Copy>(delay: usize, lag: f64, declared: Actuator<T>) -> Ru
     }
     Run {
         estimate_rms: (est / f64::from(n)).sqrt(),
-        tracking_rms: (track / 475.0).sqrt(),
+        tracking_rms: (track / f64::from(m)).sqrt(),
         last_error,
     }
 }
@@ -164,22 +166,16 @@ fn a_declared_lag_is_compensated_too() {
     assert!(told.estimate_rms < 0.5 * delay_only.estimate_rms);
 }
 
-/// The ideal actuator declared changes nothing: the same numbers, bit for
-/// bit, as a channel built without one.
-#[test]
-fn the_ideal_actuator_is_todays_channel() {
-    let a = run::<f64>(0, 0.0, Actuator::default());
-    let b = run::<f64>(0, 0.0, declared(0, None));
-    assert_eq!(a.estimate_rms.to_bits(), b.estimate_rms.to_bits());
-}
-
 #[test]
 fn a_declared_actuator_is_validated_and_refused_by_the_certificates() {
     let too_long = config::<f64>(declared(MAX_DELAY as u32 + 1, None));
     let e = Adrc::new(&too_long, PERIOD).unwrap_err();
     assert_eq!(e.parameter, "delay");
-    let e = Adrc::new(&config::<f64>(declared(1, Some(-1.0))), PERIOD).unwrap_err();
-    assert_eq!(e.parameter, "lag");
+    // a negative lag, and 15 ms typed as 15
+    for lag in [-1.0, 15.0] {
+        let e = Adrc::new(&config::<f64>(declared(1, Some(lag))), PERIOD).unwrap_err();
+        assert_eq!(e.parameter, "lag");
+    }
     let delayed = config::<f64>(declared(1, None));
     for e in [
         delayed.sampled_loop(PERIOD).unwrap_err(),

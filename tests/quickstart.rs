@@ -120,3 +120,24 @@ fn the_quickstart_tuning_holds_with_one_and_two_samples_of_delay() {
         assert_eq!(r.saturated, 0, "delay {delay}");
     }
 }
+
+/// The margins the README quotes for this tuning, from `AdrcConfig::margins`
+/// (which `tests/margins.rs` holds against a dense sweep of the loop built
+/// from its matrices and against the delayed loop's eigenvalues); the runs
+/// above settle with up to 2 samples of delay, inside the 3 stated.
+#[test]
+fn the_margins_the_readme_quotes() {
+    let config = quickstart();
+    for ch in [&config.angular, &config.linear] {
+        let m = ch.margins(config.period, ch.inertia, ch.inertia).unwrap();
+        assert_eq!(m.delay.samples, 3);
+        assert!((m.delay.seconds - 0.0792).abs() < 5e-4, "{m:?}");
+        let phase = m.phase.unwrap().degrees;
+        assert!((phase - 51.6).abs() < 0.05, "{phase}");
+        let (up, down) = (m.gain_up.unwrap().db, m.gain_down.unwrap().db);
+        assert!(
+            (up - 28.0).abs() < 0.05 && (down - 18.3).abs() < 0.05,
+            "{up} {down}"
+        );
+    }
+}

@@ -29,7 +29,8 @@ pub struct Actuator<T> {
     #[cfg_attr(feature = "serde", serde(default))]
     pub delay: u32,
     /// Time constant (s) of the actuator's first-order response to its
-    /// command (a motor's current loop, 5 to 30 ms); default none.
+    /// command (a motor's current loop, 5 to 30 ms), within `[10⁻⁶, 1]` s
+    /// (a lag in milliseconds is refused); default none.
     #[cfg_attr(feature = "serde", serde(default))]
     pub lag: Option<T>,
 }
@@ -86,7 +87,9 @@ impl<T: RealField + Copy> DelayLine<T> {
         }
         let (mut end, mut mean) = (T::one(), T::one());
         if let Some(lag) = actuator.lag {
-            let tau = positive("lag", lag).and_then(|t| within("lag", t, 1e-6, 10.0))?;
+            // a motor's lag is milliseconds: 1 s or more is most likely a
+            // lag typed in milliseconds
+            let tau = positive("lag", lag).and_then(|t| within("lag", t, 1e-6, 1.0))?;
             // a step in the command held over the period, through
             // τu̇ = u_cmd − u: 1 − e^(−T/τ) of it by the end, and
             // 1 − (τ/T)(1 − e^(−T/τ)) of it on average

@@ -139,8 +139,7 @@ impl<T: RealField + Copy> Adrc<T> {
             eso: Eso::new(&config.eso(), period)?,
             disturbance_max: if bound.is_finite() { bound } else { huge },
             observer: config.observer,
-            line: DelayLine::new(&config.actuator, period)
-                .map_err(|e| Error::new(e.parameter, e.kind))?,
+            line: DelayLine::new(&config.actuator, period)?,
         })
     }
 

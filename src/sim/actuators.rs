@@ -33,7 +33,7 @@ impl Actuators {
 
     /// Whether this is the ideal actuator (no delay, no lag).
     #[must_use]
-    pub fn ideal(&self) -> bool {
+    pub fn is_ideal(&self) -> bool {
         self.delay == 0 && self.lag == 0.0
     }
 }
