@@ -28,7 +28,10 @@
 //! 0.07 s, beating 0.05 s (sampled). Against this bench's figures (12-71 µs
 //! for the same loops) that is the ratio the method change bought.
 
-use adrc::{ClosedLoop, DisturbanceClass, SampledLoop, SaturationQuery, VelocityConfig};
+use adrc::{
+    Actuator, AdrcConfig, ClosedLoop, Discretization, DisturbanceClass, ObserverGains, PiGains,
+    SampledLoop, SaturationQuery, VelocityConfig,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -128,6 +131,40 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    g.finish();
+
+    // the loop with a declared actuator path against the delay and the lag,
+    // beside the 4×4 engine on the same loop: the paper's angular channel
+    // (slowest mode 1.2e-3 per sample) and a tuned one (ω_c 3, ω_o 15 rad/s,
+    // 45 kg at 50 Hz)
+    let mut g = c.benchmark_group("actuated");
+    let paper = VelocityConfig::<f64>::paper_experiment().angular;
+    let tuned = AdrcConfig {
+        inertia: 45.0,
+        controller: PiGains::Bandwidth { omega_c: 3.0 },
+        observer: ObserverGains::Bandwidth { omega_o: 15.0 },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
+        plausibility: Default::default(),
+        actuator: Default::default(),
+    };
+    for (name, cfg, t) in [("robot", paper, 0.01), ("tuned", tuned, 0.02)] {
+        let ideal = cfg.sampled_loop(t).unwrap();
+        g.bench_function(format!("{name}_4x4"), |b| {
+            b.iter(|| black_box(ideal.compatibility(black_box(&query(24.17))).unwrap()))
+        });
+        for delay in [0, 1, 2, 4] {
+            for lag in [None, Some(0.01)] {
+                let mut cfg = cfg;
+                cfg.actuator = Actuator { delay, lag };
+                let lp = cfg.actuated_loop(t).unwrap();
+                let lag = if lag.is_some() { "_lag" } else { "" };
+                g.bench_function(format!("{name}_d{delay}{lag}"), |b| {
+                    b.iter(|| black_box(lp.compatibility(black_box(&query(24.17))).unwrap()))
+                });
+            }
+        }
+    }
     g.finish();
 }
 

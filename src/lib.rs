@@ -47,10 +47,10 @@ pub mod strategies;
 pub use nalgebra;
 
 pub use certify::{
-    spectrum, Bounds, ClosedLoop, Compatibility, DelayMargin, DiskMargin, DisturbanceClass,
-    GainMargin, InertiaMargin, InertiaMargins, InertiaRange, Load, Margins, NoiseGains,
-    PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, Stochastic, TrackCompatibility,
-    VelocityMargins,
+    spectrum, ActuatedLoop, Bounds, ClosedLoop, Compatibility, DelayMargin, DiskMargin,
+    DisturbanceClass, GainMargin, InertiaMargin, InertiaMargins, InertiaRange, Load, Margins,
+    NoiseGains, PhaseMargin, Quantity, SampledLoop, SaturationQuery, Spectrum, Stochastic,
+    TrackCompatibility, VelocityMargins,
 };
 pub use control::actuator::{Actuator, MAX_DELAY};
 pub use control::adrc::{Adrc, AdrcConfig};

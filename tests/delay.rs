@@ -2,8 +2,8 @@
 //! (and lag) feeds its observer the input acting on the plant, so its
 //! estimate stays right through reference steps and disturbances, where an
 //! observer fed the input just computed books the delay as disturbance.
-//! The certificates model the ideal actuator only, and refuse a declared
-//! one.
+//! `ActuatedLoop` certifies the loop with its declared actuator
+//! (`tests/actuated.rs`); the other certificates refuse a declared one.
 
 mod common;
 

@@ -54,6 +54,7 @@ use crate::math::to_f64;
 pub use crate::model::disturbance::DisturbanceClass;
 use modal::{cx, norms, sequence_norms, upper_block, Block, Loop, Norms, Time, M4, R4, V4};
 
+mod actuated;
 mod compatibility;
 mod continuous;
 mod margins;
@@ -65,6 +66,7 @@ mod sampled;
 mod stochastic;
 mod tracks;
 
+pub use actuated::ActuatedLoop;
 use compatibility::compatibility;
 pub use compatibility::{Compatibility, SaturationQuery};
 pub use continuous::ClosedLoop;
@@ -88,9 +90,8 @@ impl<T: RealField + Copy> crate::control::adrc::AdrcConfig<T> {
             Err(Error::new(
                 "actuator",
                 ErrorKind::Unmodelled {
-                    reason: "the certificates model the loop without actuator delay or lag; \
-                             certify the configuration with the ideal actuator and the delay \
-                             margin (`margins`) for the delay",
+                    reason: "this certificate models the loop without actuator delay or lag; \
+                             `actuated_loop` certifies the loop with its declared actuator",
                 },
             ))
         }

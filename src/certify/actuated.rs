@@ -1,0 +1,558 @@
+//! The loop as it runs with a declared actuator path: a transport delay of
+//! `d` samples and a first-order lag between the command and the plant,
+//! the observer fed the input acting on the plant.
+//!
+//! # The loop
+//! With the delay-compensated observer the observer's error dynamics are
+//! those of [`SampledLoop`] (its model of the plant is driven by the input
+//! that really acts), and only the control path sees the actuator. Writing
+//! each stored input together with the current mean disturbance `d̄ₖ`, so
+//! that the loop is again driven by the disturbance's increments alone,
+//! the state is
+//!
+//! ```text
+//! sₖ = [Iₖ, eₖ, x̃₁ₖ, x̃₂ₖ, p₁ₖ … p_dₖ, Lₖ],   p_jₖ = u_{k−j} + d̄ₖ,
+//!                                           Lₖ = (lagged input)ₖ + d̄ₖ,
+//! ```
+//!
+//! with `Pₖ = p_dₖ` the arriving input plus the disturbance (`uₖ + d̄ₖ =
+//! kI Iₖ + kP eₖ + x̃₂ₖ` when `d = 0`) and `Qₖ = (1 − μ)Lₖ + μPₖ` the mean
+//! acting input over the period plus the disturbance (`Qₖ = Pₖ` without a
+//! lag; `ε = 1 − e^{−T/τ}` and `μ = 1 − ετ/T` as in the controller). Then
+//!
+//! ```text
+//! eₖ₊₁ = eₖ − (T/b) Qₖ,         Iₖ₊₁ = Iₖ + T eₖ₊₁,
+//! p₁ₖ₊₁ = kI Iₖ + kP eₖ + x̃₂ₖ + Δd̄ₖ,   p_{j+1}ₖ₊₁ = p_jₖ + Δd̄ₖ,
+//! Lₖ₊₁ = (1 − ε)Lₖ + ε Pₖ + Δd̄ₖ,
+//! ```
+//!
+//! and the observer rows of eq. 27. The order is `4 + d` plus one for the
+//! lag, at most [`ActuatedLoop::MAX_ORDER`]. A loop started from rest with its actuator path
+//! holding the initial disturbance (`p = L = 0`) is the undelayed loop's
+//! start; a disturbance that steps at the first sample sets every stored
+//! input's `p` and `L` with `x̃₂`, which is the input vector `B`.
+//!
+//! # How the norms are bounded
+//! The impulse responses `c Aᵏ B` are propagated in f64, and what is not
+//! propagated is bounded by a contraction: `A` is squared until some power
+//! `A^m` has `‖A^m‖∞ ≤ q < 1` (each product's rounding bounded), so that
+//! past the last block of `m` samples propagated, the state norms sum to at
+//! most `q/(1 − q)` times that block's. The rounding of the propagation is
+//! bounded through the same powers: a state update's error is at most
+//! `γ ‖|A|‖∞ ‖x̂ₖ‖∞`, and it is carried forward by powers of `A` whose norms
+//! are at most the product of the squared powers' norms. Every term is
+//! added up, so the norms are upper bounds of those of the recursion with
+//! these coefficients (formed in f64 from the parameters as `T` holds
+//! them). The walk stops when the tail is below 1e-10 of what was summed
+//! or after [`ActuatedLoop::MAX_SAMPLES`] samples; a loop whose powers do
+//! not contract within as many samples is refused rather than guessed.
+//!
+//! # Precision
+//! The plant's lag is taken to be the declared one, with the observer's
+//! coefficients computed in f64 from the period and the lag as `T` holds
+//! them (the running controller computes them in `T`, which differs by a
+//! rounding of `ε_T` relative, not modelled). Loops that `T`'s arithmetic
+//! cannot realise are refused as for [`SampledLoop`].
+
+use super::sampled::realisable;
+use super::*;
+use crate::control::actuator::{Actuator, DelayLine, MAX_DELAY};
+use crate::control::adrc::AdrcConfig;
+use crate::control::eso::Eso;
+
+const MAX_ORDER: usize = 5 + MAX_DELAY;
+const MAX_SAMPLES: usize = 1 << 18;
+
+type Mat = [[f64; MAX_ORDER]; MAX_ORDER];
+type Vect = [f64; MAX_ORDER];
+
+/// Unit roundoff of f64.
+const U: f64 = f64::EPSILON / 2.0;
+
+/// One channel's sampled loop with its declared actuator path (module docs
+/// of `src/certify/actuated.rs`): bounds at the samples for every
+/// disturbance of a class, and the compatibility test, as
+/// [`SampledLoop`]'s, for the loop of order `4 + d (+ 1)`.
+///
+/// # Example
+/// ```
+/// use adrc::{Actuator, DisturbanceClass, VelocityConfig};
+///
+/// let config = VelocityConfig::<f64>::paper_experiment();
+/// let mut angular = config.angular;
+/// angular.actuator = Actuator { delay: 1, lag: Some(0.01) };
+/// let lp = angular.actuated_loop(config.period)?;
+/// assert_eq!(lp.order(), 6);
+/// let class = DisturbanceClass::BoundedRate { rate: 10.0 };
+/// let delayed = lp.ultimate_bounds(&class)?;
+/// let ideal = config.angular.sampled_loop(config.period)?.ultimate_bounds(&class)?;
+/// // the delay and the lag cost tracking
+/// assert!(delayed.tracking > ideal.tracking);
+/// # Ok::<(), adrc::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatedLoop<T> {
+    a: Mat,
+    input: Vect,
+    n: usize,
+    period: T,
+    kp: f64,
+    ki: f64,
+}
+
+impl<T: RealField + Copy> AdrcConfig<T> {
+    /// The loop as implemented at the sample period `period` (s), with this
+    /// channel's [`actuator`](Self::actuator) path; with the ideal actuator
+    /// it is the loop of [`sampled_loop`](Self::sampled_loop) (the same
+    /// norms, through another method).
+    ///
+    /// # Errors
+    /// Those of [`Eso::new`], of the gains' resolution and of the actuator
+    /// (a delay beyond [`MAX_DELAY`], a lag out of range).
+    pub fn actuated_loop(&self, period: T) -> Result<ActuatedLoop<T>, Error> {
+        DelayLine::new(&self.actuator, period)?;
+        let eso = Eso::new(&self.eso(), period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let (l1, l2) = eso.discrete_gains();
+        Ok(ActuatedLoop::new(
+            self.inertia,
+            kp,
+            ki,
+            period,
+            l1,
+            l2,
+            &self.actuator,
+        ))
+    }
+}
+
+impl<T: RealField + Copy> ActuatedLoop<T> {
+    /// The largest order of a loop with its actuator path: four states of
+    /// the loop, one per sample of delay, one for the lag.
+    pub const MAX_ORDER: usize = MAX_ORDER;
+
+    /// The most samples a certificate propagates; past them the tail is
+    /// bounded from where the walk stands (looser, still sound).
+    pub const MAX_SAMPLES: usize = MAX_SAMPLES;
+
+    /// The loop of input gain `b`, PI gains `kP`, `kI`, period `T`, the
+    /// observer's discrete gains `l₁, l₂` and the actuator path. The
+    /// actuator is taken as given (validate it with
+    /// [`AdrcConfig::actuated_loop`]); a delay beyond [`MAX_DELAY`] is
+    /// clamped to it.
+    #[must_use]
+    pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T, actuator: &Actuator<T>) -> Self {
+        let [b, kp, ki, t, l1, l2] = [b, kp, ki, period, l1, l2].map(to_f64);
+        let d = (actuator.delay as usize).min(MAX_DELAY);
+        let lag = actuator.lag.map(to_f64);
+        let n = 4 + d + usize::from(lag.is_some());
+        let mut a = [[0.0; MAX_ORDER]; MAX_ORDER];
+        let mut input = [0.0; MAX_ORDER];
+        // the arriving input plus the disturbance, as a row
+        let mut p = [0.0; MAX_ORDER];
+        let command = {
+            let mut c = [0.0; MAX_ORDER];
+            c[..4].copy_from_slice(&[ki, kp, 0.0, 1.0]);
+            c
+        };
+        if d == 0 {
+            p = command;
+        } else {
+            p[3 + d] = 1.0;
+            a[4] = command;
+            for j in 1..d {
+                a[4 + j][3 + j] = 1.0;
+            }
+        }
+        let q = match lag {
+            None => p,
+            Some(tau) => {
+                let x = t / tau;
+                let end = -nalgebra::ComplexField::exp_m1(-x);
+                let mean = 1.0 - end / x;
+                let l = 4 + d;
+                let mut q = p.map(|v| mean * v);
+                q[l] += 1.0 - mean;
+                a[l] = p.map(|v| end * v);
+                a[l][l] += 1.0 - end;
+                q
+            }
+        };
+        let tb = t / b;
+        a[1] = q.map(|v| -tb * v);
+        a[1][1] += 1.0;
+        a[0] = q.map(|v| -t * tb * v);
+        a[0][0] += 1.0;
+        a[0][1] += t;
+        a[2][2] = 1.0 - l1;
+        a[2][3] = tb;
+        a[3][2] = -l2;
+        a[3][3] = 1.0;
+        for v in input.iter_mut().take(n).skip(3) {
+            *v = 1.0;
+        }
+        Self {
+            a,
+            input,
+            n,
+            period,
+            kp,
+            ki,
+        }
+    }
+
+    /// The loop's order: `4 + d`, plus one with a lag.
+    #[must_use]
+    pub fn order(&self) -> usize {
+        self.n
+    }
+
+    /// Sample period `T` (s).
+    #[must_use]
+    pub fn period(&self) -> T {
+        self.period
+    }
+
+    /// The closed-loop matrix, its unused rows and columns zero.
+    #[must_use]
+    pub fn matrix(&self) -> SMatrix<T, MAX_ORDER, MAX_ORDER> {
+        SMatrix::from_fn(|i, j| convert(self.a[i][j]))
+    }
+
+    fn radius(&self) -> f64 {
+        let m = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::from_fn(|i, j| self.a[i][j]);
+        spectrum(&m).map_or(f64::NAN, |s| s.spectral_radius())
+    }
+
+    /// Spectral radius of the closed-loop matrix (its eigenvalues in f64,
+    /// rounded to nearest): below 1 exactly when the loop is stable. The
+    /// certificates do not rest on it; they prove a contraction instead.
+    #[must_use]
+    pub fn spectral_radius(&self) -> T {
+        convert(self.radius())
+    }
+
+    /// The contraction the certificates rest on, or the refusal.
+    fn contraction(&self) -> Result<Contraction, Error> {
+        if !self.a.iter().flatten().all(|v| v.is_finite()) {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        let rho = self.radius();
+        if !rho.is_finite() {
+            return Err(Error::new("gains", ErrorKind::NonFinite));
+        }
+        if rho >= 1.0 {
+            return Err(Error::new(
+                "gains",
+                ErrorKind::UnstableDiscretization {
+                    spectral_radius: rho,
+                },
+            ));
+        }
+        realisable::<T>(rho)?;
+        Contraction::of(&self.a, self.n).ok_or(Error::new(
+            "gains",
+            ErrorKind::Unmodelled {
+                reason: "the loop with its actuator decays too slowly for its certificate \
+                         (no power of its matrix within 262 144 samples contracts)",
+            },
+        ))
+    }
+
+    /// The `(x̃₂, e, u + d)` rows.
+    fn rows(&self) -> [Vect; 3] {
+        let mut r = [[0.0; MAX_ORDER]; 3];
+        r[0][3] = 1.0;
+        r[1][1] = 1.0;
+        r[2][..4].copy_from_slice(&[self.ki, self.kp, 0.0, 1.0]);
+        r
+    }
+
+    /// Bounds at the samples from rest, for every disturbance of `class`:
+    /// upper bounds, as [`SampledLoop::ultimate_bounds`].
+    ///
+    /// # Errors
+    /// Invalid class constants; a dwell not longer than one period; an
+    /// unstable loop ([`ErrorKind::UnstableDiscretization`]); one that `T`
+    /// cannot realise ([`ErrorKind::BeyondPrecision`]); one whose powers
+    /// do not contract within [`MAX_SAMPLES`](Self::MAX_SAMPLES) samples
+    /// ([`ErrorKind::Unmodelled`]); a bound that overflows.
+    pub fn ultimate_bounds(&self, class: &DisturbanceClass<T>) -> Result<Bounds<T>, Error> {
+        let window = dwell_samples(class, to_f64(self.period))?;
+        let c = self.contraction()?;
+        let n = c.walk(self.n, &self.input, &self.rows(), window)?;
+        class.bounds(&n, to_f64(self.period))
+    }
+
+    /// The compatibility test, as [`SampledLoop::compatibility`]: the
+    /// initial errors are of a robot at rest whose actuator path holds the
+    /// initial disturbance (`p = L = 0`), the initial integral `T·e(0)`.
+    ///
+    /// # Errors
+    /// As [`ultimate_bounds`](Self::ultimate_bounds) and those of the query.
+    pub fn compatibility(&self, query: &SaturationQuery<T>) -> Result<Compatibility<T>, Error> {
+        let t = to_f64(self.period);
+        let window = dwell_samples(&query.class, t)?;
+        let c = self.contraction()?;
+        let rows = self.rows();
+        let bounds = c.walk(self.n, &self.input, &rows, window)?;
+        let (mut effort, mut error) = ([0.0; 3], [0.0; 3]);
+        let unit = |i: usize| {
+            let mut s = [0.0; MAX_ORDER];
+            s[i] = 1.0;
+            s
+        };
+        let mut tracking = unit(1);
+        tracking[0] = t;
+        for (i, s) in [tracking, unit(2), unit(3)].iter().enumerate() {
+            let [_, e, u] = c.walk(self.n, s, &rows, None)?;
+            effort[i] = u.sup;
+            error[i] = e.sup;
+        }
+        compatibility(query, &bounds, t, effort, error)
+    }
+}
+
+/// Validates the class; the dwell in samples (`N`), as the sampled loop's.
+fn dwell_samples<T: RealField + Copy>(
+    class: &DisturbanceClass<T>,
+    period: f64,
+) -> Result<Option<u64>, Error> {
+    class.validate()?;
+    match class.dwell() {
+        Some(dwell) => {
+            let n = cx::ceil(dwell / period) - 1.0;
+            if n.is_nan() || n < 1.0 {
+                return Err(Error::new("dwell", ErrorKind::NonPositive));
+            }
+            Ok(Some(n.min(1e15) as u64))
+        }
+        None => Ok(None),
+    }
+}
+
+/// `‖|M|‖∞`, the largest row sum of magnitudes, rounded up.
+fn norm(m: &Mat, n: usize) -> f64 {
+    let s = m[..n]
+        .iter()
+        .map(|r| r[..n].iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    s * (1.0 + 2.0 * n as f64 * U)
+}
+
+/// `‖x‖∞`.
+fn max_abs(x: &Vect, n: usize) -> f64 {
+    x[..n].iter().fold(0.0, |a, v| a.max(v.abs()))
+}
+
+/// The matrix balanced by a diagonal similarity of powers of two (exact):
+/// each state's row and column brought to the same size, so that states in
+/// units far apart (an integral in m·s beside a torque in N·m) do not make
+/// the ∞-norm of the powers grow before they decay. Returns the balanced
+/// matrix `S⁻¹AS` and `S`'s diagonal.
+fn balance(a: &Mat, n: usize) -> (Mat, Vect) {
+    let mut a = *a;
+    let mut scale = [1.0; MAX_ORDER];
+    for _ in 0..32 {
+        let mut done = true;
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&j| j != i).map(|j| a[j][i].abs()).sum();
+            let r: f64 = (0..n).filter(|&j| j != i).map(|j| a[i][j].abs()).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (s, mut f, mut cc) = (c + r, 1.0, c);
+            while cc < r / 2.0 && f < 1e100 {
+                f *= 2.0;
+                cc *= 4.0;
+            }
+            while cc > r * 2.0 && f > 1e-100 {
+                f /= 2.0;
+                cc /= 4.0;
+            }
+            if c * f + r / f < 0.95 * s {
+                done = false;
+                scale[i] *= f;
+                for v in &mut a[i][..n] {
+                    *v /= f;
+                }
+                for row in &mut a[..n] {
+                    row[i] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    (a, scale)
+}
+
+/// A proven contraction of the loop's matrix.
+struct Contraction {
+    /// the balanced matrix and the similarity's diagonal
+    a: Mat,
+    scale: Vect,
+    /// `A^m` has `‖A^m‖∞ ≤ q < 1`
+    m: usize,
+    q: f64,
+    /// `‖Aʲ‖∞ ≤ g` for every `j ≥ 0`
+    g: f64,
+    /// a state update's rounding, per unit state norm
+    gamma: f64,
+}
+
+impl Contraction {
+    /// Squares `A` until a power contracts to half (or at least below one
+    /// at the last square): each product's rounding `γₙ|X||X|`, and the
+    /// error carried from the factors, bounded in the ∞-norm.
+    fn of(a: &Mat, n: usize) -> Option<Self> {
+        let (a, scale) = balance(a, n);
+        let a = &a;
+        let gn = |k: usize| {
+            let k = k as f64 * U;
+            k / (1.0 - k)
+        };
+        let a_norm = norm(a, n);
+        // each entry is formed with a few roundings of summands whose
+        // magnitudes add up to at most the entry's plus twice the constants
+        // added (1 on the diagonal, the period in the integral's row, below
+        // 1), so the formed matrix is within this of the exact one
+        let mut err = 16.0 * U * (a_norm + 4.0);
+        let gamma = gn(n) * a_norm + err;
+        let mut x = *a;
+        let (mut m, mut g) = (1usize, 1.0_f64.max(a_norm + err));
+        loop {
+            let bound = norm(&x, n) + err;
+            if !bound.is_finite() {
+                return None;
+            }
+            if bound <= 0.5 || (m >= MAX_SAMPLES && bound < 1.0) {
+                return Some(Self {
+                    a: *a,
+                    scale,
+                    m,
+                    q: bound,
+                    g,
+                    gamma,
+                });
+            }
+            if m >= MAX_SAMPLES {
+                return None;
+            }
+            let mut y = [[0.0; MAX_ORDER]; MAX_ORDER];
+            for (yi, xi) in y[..n].iter_mut().zip(&x[..n]) {
+                for (&xik, xk) in xi[..n].iter().zip(&x[..n]) {
+                    if xik != 0.0 {
+                        for (v, &w) in yi[..n].iter_mut().zip(&xk[..n]) {
+                            *v += xik * w;
+                        }
+                    }
+                }
+            }
+            // ‖|X||X|‖∞ ≤ ‖X‖∞² bounds the product's rounding
+            let xn = norm(&x, n);
+            let up = 1.0 + 4.0 * U;
+            err = (gn(n) * xn * xn + 2.0 * xn * err + err * err) * up;
+            x = y;
+            m *= 2;
+            // every power below the next is a product of the squares so far
+            g = (g * 1.0_f64.max(norm(&x, n) + err)) * up;
+        }
+    }
+
+    /// The norms of `rows · Aᵏ s₀`, `k ≥ 0`, with dwell windows of `window`
+    /// samples: upper bounds.
+    fn walk(
+        &self,
+        n: usize,
+        start: &Vect,
+        rows: &[Vect; 3],
+        window: Option<u64>,
+    ) -> Result<[Norms; 3], Error> {
+        let a = &self.a;
+        // in the balanced coordinates: x = S x', c x = (c S) x'
+        let mut x: Vect = core::array::from_fn(|i| start[i] / self.scale[i]);
+        let rows: [Vect; 3] =
+            core::array::from_fn(|r| core::array::from_fn(|i| rows[r][i] * self.scale[i]));
+        let (mut l1, mut sup) = ([0.0_f64; 3], [0.0_f64; 3]);
+        // dwell windows: the sum of the closed ones, the open one's max
+        let (mut closed, mut open) = ([0.0_f64; 3], [0.0_f64; 3]);
+        let (mut total, mut largest) = (0.0_f64, 0.0_f64);
+        let mut k = 0usize;
+        let (chunk_sum, chunk_max) = loop {
+            let (mut chunk_sum, mut chunk_max) = (0.0_f64, 0.0_f64);
+            for _ in 0..self.m {
+                let norm = max_abs(&x, n);
+                chunk_sum += norm;
+                chunk_max = chunk_max.max(norm);
+                for r in 0..3 {
+                    let h = rows[r][..n]
+                        .iter()
+                        .zip(&x[..n])
+                        .map(|(c, v)| c * v)
+                        .sum::<f64>()
+                        .abs();
+                    l1[r] += h;
+                    sup[r] = sup[r].max(h);
+                    if let Some(w) = window {
+                        // sample k ends window (k + 1)/N − 1 when N divides
+                        // k + 1, and belongs to window ⌊(k + 1)/N⌋
+                        let w = w as usize;
+                        open[r] = open[r].max(h);
+                        if (k + 1).is_multiple_of(w) {
+                            closed[r] += open[r];
+                            open[r] = h;
+                        }
+                    }
+                }
+                let mut y = [0.0; MAX_ORDER];
+                for (yi, ai) in y[..n].iter_mut().zip(a) {
+                    *yi = ai[..n].iter().zip(&x[..n]).map(|(c, v)| c * v).sum();
+                }
+                x = y;
+                k += 1;
+            }
+            total += chunk_sum;
+            largest = largest.max(chunk_max);
+            let tail = self.q / (1.0 - self.q) * chunk_sum;
+            if !total.is_finite() {
+                return Err(Error::new("gains", ErrorKind::NonFinite));
+            }
+            if tail <= 1e-10 * total || k >= MAX_SAMPLES {
+                break (chunk_sum, chunk_max);
+            }
+        };
+        // the propagation's rounding: every error δᵢ ≤ γ‖x̂ᵢ‖ carried by
+        // powers of norm ≤ g, summed over the samples by S ≤ m g/(1 − q)
+        let deltas = self.gamma * total * (1.0 + 2.0 * k as f64 * U);
+        // and each row's product with a computed state, γₙ‖c‖₁‖x̂ₖ‖∞
+        let gn = n as f64 * U / (1.0 - n as f64 * U);
+        let (row_sum, row_max) = (gn * total * (1.0 + 2.0 * k as f64 * U), gn * largest);
+        let each = self.g * deltas;
+        let summed = self.m as f64 * self.g / (1.0 - self.q) * deltas;
+        let tail_l1 = self.q / (1.0 - self.q) * (chunk_sum + self.m as f64 * each);
+        let tail_sup = self.q * (chunk_max + each);
+        let up = |x: f64| x * (1.0 + 4.0 * U);
+        let grow = 1.0 + 2.0 * (k + 2 * n) as f64 * U / (1.0 - 2.0 * (k + 2 * n) as f64 * U);
+        let out = core::array::from_fn(|r| {
+            let cn = rows[r][..n].iter().map(|v| v.abs()).sum::<f64>() * (1.0 + n as f64 * U);
+            let l1 = up(l1[r] * grow + cn * (summed + row_sum + tail_l1));
+            let sup = up((sup[r] * grow + cn * (each + row_max)).max(cn * tail_sup));
+            let windows = match window {
+                // the open window may run into the tail, and every later
+                // window is within two samples' sums of the tail
+                Some(_) => up(closed[r] * grow
+                    + (open[r] * grow + cn * (each + row_max)).max(cn * tail_sup)
+                    + 2.0 * cn * (summed + row_sum + tail_l1)),
+                None => 0.0,
+            };
+            Norms { l1, sup, windows }
+        });
+        if out.iter().all(Norms::finite) {
+            Ok(out)
+        } else {
+            Err(Error::new("gains", ErrorKind::NonFinite))
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! Certificates of the loop with a declared actuator path
+//! (`AdrcConfig::actuated_loop`), checked against the running controller:
+//! the real `Adrc` steps a plant whose input arrives `d` samples late
+//! through the exact first-order lag, simulated here independently of the
+//! certificate's matrices. A disturbance built to be the worst for one
+//! sample (each increment at the rate limit, signed as the step response)
+//! must stay at or below the bound and come close to it; random
+//! disturbances of the class must stay below it at every sample.
+
+mod common;
+
+use std::collections::VecDeque;
+
+use adrc::{
+    Actuator, Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, ErrorKind,
+    ObserverGains, PiGains, VelocityConfig,
+};
+use common::{c, f};
+use nalgebra::RealField;
+use proptest::prelude::*;
+
+fn config<T: RealField + Copy>(
+    b: f64,
+    omega_c: f64,
+    ratio: f64,
+    discretization: Discretization,
+    actuator: Actuator<T>,
+) -> AdrcConfig<T> {
+    AdrcConfig {
+        inertia: c(b),
+        controller: PiGains::Bandwidth {
+            omega_c: c(omega_c),
+        },
+        observer: ObserverGains::Bandwidth {
+            omega_o: c(omega_c * ratio),
+        },
+        discretization,
+        output_limit: None,
+        plausibility: Default::default(),
+        actuator,
+    }
+}
+
+/// What one sample of a run shows: `x̃₂ = d̄ − x̂₂`, `e`, `u + d̄`.
+type Signals = [f64; 3];
+
+/// Runs the controller of `config` at `period` from rest against the mean
+/// disturbance `d[k]` of each period, on the plant `b ẏ = a + d` whose input
+/// `a` is the command `delay` samples late through the lag `lag` (s), with
+/// `y` advanced exactly over each period. The reference is zero.
+fn run<T: RealField + Copy>(
+    config: &AdrcConfig<T>,
+    period: f64,
+    delay: usize,
+    lag: Option<f64>,
+    d: &[f64],
+) -> Vec<Signals> {
+    let mut channel = Adrc::new(config, c(period)).unwrap();
+    let b = f(config.inertia);
+    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, delay).collect();
+    let (mut y, mut lagged) = (0.0_f64, 0.0_f64);
+    let mut out = Vec::with_capacity(d.len());
+    for &dk in d {
+        let o = channel.step(T::zero(), c(y));
+        out.push([dk - f(o.disturbance), f(o.error), f(o.command) + dk]);
+        line.push_back(f(o.applied));
+        let arriving = line.pop_front().unwrap();
+        let acting = match lag {
+            None => arriving,
+            Some(tau) => {
+                // τ ȧ = arriving − a over the period: its mean and its end
+                let x = period / tau;
+                let end = 1.0 - (-x).exp();
+                let mean = lagged + (arriving - lagged) * (1.0 - end / x);
+                lagged += (arriving - lagged) * end;
+                mean
+            }
+        };
+        y += period / b * (acting + dk);
+    }
+    out
+}
+
+type Case = (f64, f64, f64, Discretization, f64, usize, Option<f64>);
+
+/// A well-damped family, bandwidths that a tuned loop has, with the
+/// actuator paths that keep it stable (decaying by at least 0.5 % a
+/// sample, so that 6 000 samples reach its worst case).
+fn loops() -> Vec<Case> {
+    all_loops()
+        .into_iter()
+        .filter(|&(b, wc, ratio, disc, t, d, lag)| {
+            let actuator = Actuator {
+                delay: d as u32,
+                lag,
+            };
+            let lp = config::<f64>(b, wc, ratio, disc, actuator)
+                .actuated_loop(t)
+                .unwrap();
+            lp.spectral_radius() < 0.995
+        })
+        .collect()
+}
+
+fn all_loops() -> Vec<Case> {
+    let mut v = Vec::new();
+    for (i, &(b, wc, ratio, t)) in [
+        (45.0, 3.0, 5.0, 0.02),
+        (2.5, 8.0, 4.0, 0.01),
+        (120.0, 2.0, 3.0, 0.02),
+        (0.8, 12.0, 2.5, 0.01),
+        (30.0, 5.0, 6.0, 0.01),
+    ]
+    .iter()
+    .enumerate()
+    {
+        for d in [0usize, 1, 2, 4] {
+            for lag in [None, Some(0.01), Some(0.025)] {
+                let disc = if i % 2 == 0 {
+                    Discretization::ZeroOrderHold
+                } else {
+                    Discretization::ForwardEuler
+                };
+                v.push((b, wc, ratio, disc, t, d, lag));
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn the_worst_disturbance_for_one_sample_meets_the_bound() {
+    let rate = 10.0;
+    let class = DisturbanceClass::BoundedRate { rate };
+    let mut worst_gap = 0.0_f64;
+    let cases = loops();
+    // most of the family is kept; the loops left out are refused
+    assert!(
+        cases.len() * 10 >= all_loops().len() * 7,
+        "{} kept",
+        cases.len()
+    );
+    for (b, wc, ratio, disc, t, d, lag) in all_loops() {
+        let actuator = Actuator {
+            delay: d as u32,
+            lag,
+        };
+        let lp = config::<f64>(b, wc, ratio, disc, actuator)
+            .actuated_loop(t)
+            .unwrap();
+        if lp.spectral_radius() >= 1.0 {
+            assert!(matches!(
+                lp.ultimate_bounds(&class).unwrap_err().kind,
+                ErrorKind::UnstableDiscretization { .. }
+            ));
+        }
+    }
+    for (b, wc, ratio, disc, t, d, lag) in cases {
+        let actuator = Actuator {
+            delay: d as u32,
+            lag,
+        };
+        let cfg = config::<f64>(b, wc, ratio, disc, actuator);
+        let lp = cfg.actuated_loop(t).unwrap();
+        let Ok(bounds) = lp.ultimate_bounds(&class) else {
+            panic!("{cfg:?} refused: spectral radius {}", lp.spectral_radius());
+        };
+        // the step response of each signal, long enough to have decayed
+        let k = 6000;
+        let step = run(&cfg, t, d, lag, &vec![1.0; k]);
+        for (s, bound) in [bounds.estimation, bounds.tracking, bounds.effort]
+            .into_iter()
+            .enumerate()
+        {
+            // increments d̄ᵢ − d̄ᵢ₋₁ = ±rate·T, signed as s_{K−i}
+            let mut level = 0.0;
+            let dist: Vec<f64> = (0..k)
+                .map(|i| {
+                    level += rate * t * step[k - 1 - i][s].signum();
+                    level
+                })
+                .collect();
+            let reached = run(&cfg, t, d, lag, &dist)[k - 1][s].abs();
+            assert!(
+                reached <= bound * (1.0 + 1e-9),
+                "signal {s} of {cfg:?} at T = {t}: {reached} above the bound {bound}"
+            );
+            worst_gap = worst_gap.max(1.0 - reached / bound);
+            assert!(
+                reached >= bound * (1.0 - 1e-6),
+                "signal {s} of {cfg:?} at T = {t}: the bound {bound} is loose ({reached} reached)"
+            );
+        }
+    }
+    println!("largest relative gap between the bound and the worst case: {worst_gap:.2e}");
+}
+
+#[test]
+fn the_ideal_actuator_gives_the_sampled_loops_bounds() {
+    let classes = [
+        DisturbanceClass::BoundedRate { rate: 10.0 },
+        DisturbanceClass::BoundedVariation { variation: 3.0 },
+        DisturbanceClass::RateAndJumps {
+            rate: 1.0,
+            jump: 5.0,
+            dwell: 0.5,
+        },
+    ];
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let mut cases: Vec<(AdrcConfig<f64>, f64)> =
+        vec![(paper.angular, paper.period), (paper.linear, paper.period)];
+    for (b, wc, ratio, disc, t, d, lag) in all_loops() {
+        if d == 0 && lag.is_none() {
+            cases.push((config(b, wc, ratio, disc, Actuator::default()), t));
+        }
+    }
+    let mut widest = 0.0_f64;
+    for (cfg, t) in cases {
+        let (sampled, actuated) = (cfg.sampled_loop(t).unwrap(), cfg.actuated_loop(t).unwrap());
+        assert_eq!(actuated.order(), 4);
+        for class in &classes {
+            let (a, s) = (
+                actuated.ultimate_bounds(class).unwrap(),
+                sampled.ultimate_bounds(class).unwrap(),
+            );
+            for (x, y) in [
+                (a.estimation, s.estimation),
+                (a.tracking, s.tracking),
+                (a.effort, s.effort),
+            ] {
+                // both are upper bounds of the same norms, each within a
+                // rounding budget of them (the modal engine's dwell windows
+                // past its walk are bounded, not summed)
+                assert!(
+                    (x / y - 1.0).abs() < 2e-3,
+                    "{cfg:?} under {class:?}: {x} against {y}"
+                );
+                widest = widest.max((x / y - 1.0).abs());
+            }
+        }
+    }
+    println!("largest relative difference from the sampled loop's bounds: {widest:.2e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Random disturbances of the class with jumps, on random delayed
+    /// loops, in f64 and f32: every sample within the bounds (f32 with a
+    /// relative allowance of 1e-4 for its own rounding, which the
+    /// certificate of the recursion does not include).
+    #[test]
+    fn random_disturbances_stay_within_the_bounds(
+        pick in 0usize..60,
+        seed in any::<u64>(),
+        single in any::<bool>(),
+    ) {
+        let cases = loops();
+        let (b, wc, ratio, disc, t, d, lag) = cases[pick % cases.len()];
+        let (rate, jump, dwell) = (20.0, 8.0, 0.3);
+        let class = DisturbanceClass::RateAndJumps { rate, jump, dwell };
+        let actuator = Actuator { delay: d as u32, lag };
+        let mut s = seed | 1;
+        let mut rand = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let gap = (dwell / t).ceil() as usize;
+        let (mut level, mut since) = (0.0, gap);
+        let dist: Vec<f64> = (0..3000)
+            .map(|_| {
+                level += rate * t * rand();
+                if since >= gap && rand() > 0.6 {
+                    level += jump * rand().signum();
+                    since = 0;
+                }
+                since += 1;
+                level
+            })
+            .collect();
+        let check = |runs: Vec<Signals>, bounds: [f64; 3], slack: f64| {
+            for (k, x) in runs.iter().enumerate() {
+                for i in 0..3 {
+                    prop_assert!(
+                        x[i].abs() <= bounds[i] * (1.0 + slack),
+                        "signal {} at sample {}: {} above {}", i, k, x[i], bounds[i]
+                    );
+                }
+            }
+            Ok(())
+        };
+        if single {
+            let cfg = config::<f32>(b, wc, ratio, disc, Actuator { delay: d as u32, lag: lag.map(|l| l as f32) });
+            let bd = cfg.actuated_loop(t as f32).unwrap().ultimate_bounds(&DisturbanceClass::RateAndJumps {
+                rate: rate as f32, jump: jump as f32, dwell: dwell as f32,
+            }).unwrap();
+            let dist32: Vec<f64> = dist.iter().map(|&x| f64::from(x as f32)).collect();
+            check(run(&cfg, f64::from(t as f32), d, lag.map(|l| f64::from(l as f32)), &dist32),
+                [bd.estimation, bd.tracking, bd.effort].map(f64::from), 1e-4)?;
+        } else {
+            let cfg = config::<f64>(b, wc, ratio, disc, actuator);
+            let bd = cfg.actuated_loop(t).unwrap().ultimate_bounds(&class).unwrap();
+            check(run(&cfg, t, d, lag, &dist), [bd.estimation, bd.tracking, bd.effort], 1e-9)?;
+        }
+    }
+}
+
+#[test]
+fn an_unstable_or_invalid_actuated_loop_is_refused() {
+    // a fast loop at 50 Hz that one sample of delay destabilises
+    let fast = config::<f64>(
+        1.0,
+        30.0,
+        3.0,
+        Discretization::ZeroOrderHold,
+        Actuator {
+            delay: 3,
+            lag: None,
+        },
+    );
+    let lp = fast.actuated_loop(0.02).unwrap();
+    assert!(lp.spectral_radius() > 1.0);
+    let class = DisturbanceClass::BoundedRate { rate: 1.0 };
+    assert!(matches!(
+        lp.ultimate_bounds(&class).unwrap_err().kind,
+        ErrorKind::UnstableDiscretization { .. }
+    ));
+    let bad = config::<f64>(
+        1.0,
+        3.0,
+        3.0,
+        Discretization::ZeroOrderHold,
+        Actuator {
+            delay: 9,
+            lag: None,
+        },
+    );
+    assert!(bad.actuated_loop(0.02).is_err());
+}
