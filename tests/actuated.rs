@@ -339,3 +339,85 @@ fn an_unstable_or_invalid_actuated_loop_is_refused() {
     );
     assert!(bad.actuated_loop(0.02).is_err());
 }
+
+/// Against the 50-digit reference of `scripts/delayed_reference.py`
+/// (`tests/data/delayed_reference.txt`): the loop written from the
+/// controller's recursions, its tails closed exactly or bounded below
+/// 1e-30. Every norm bounded from above, and within 1e-6 of it, except
+/// for the paper's linear channel, whose slowest mode decays by 8e-5 a
+/// sample, so that its tail after the 262 144 samples propagated and the
+/// rounding budget they carry reach 1e-4 of its smaller norms (within
+/// 1e-3 asked).
+#[test]
+fn the_norms_bound_a_high_precision_reference() {
+    use adrc::ActuatedLoop;
+    let text = include_str!("data/delayed_reference.txt");
+    let (mut rows, mut widest) = (0, 0.0_f64);
+    for line in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let [t, b, kp, ki, l1, l2, d, tau, n] = v[..9].try_into().unwrap();
+        let actuator = Actuator {
+            delay: d as u32,
+            lag: (tau > 0.0).then_some(tau),
+        };
+        let lp = ActuatedLoop::new(b, kp, ki, t, l1, l2, &actuator);
+        // near-double poles put the eigenvalues within √ε, not ε
+        assert!((lp.spectral_radius() - v[9]).abs() < 1e-6, "{line}");
+        // rate 1/T gives the ℓ1 norms, variation 1 the peaks, jumps of 1
+        // with a dwell of N + ½ periods the window sums of N samples
+        let classes = [
+            DisturbanceClass::BoundedRate { rate: 1.0 / t },
+            DisturbanceClass::BoundedVariation { variation: 1.0 },
+            DisturbanceClass::RateAndJumps {
+                rate: 0.0,
+                jump: 1.0,
+                dwell: (n + 0.5) * t,
+            },
+        ];
+        // the 4×4 engine on the ideal loops: never below either
+        if d == 0.0 && tau == 0.0 {
+            let sampled = adrc::SampledLoop::new(b, kp, ki, t, l1, l2);
+            for (i, class) in classes.iter().enumerate() {
+                let x = sampled.ultimate_bounds(class).unwrap();
+                for (s, got) in [x.estimation, x.tracking, x.effort].into_iter().enumerate() {
+                    assert!(
+                        got >= v[10 + 3 * s + i],
+                        "SampledLoop below: {got} in {line}"
+                    );
+                }
+            }
+        }
+        for (i, class) in classes.iter().enumerate() {
+            let bounds = lp.ultimate_bounds(class).unwrap();
+            for (s, got) in [bounds.estimation, bounds.tracking, bounds.effort]
+                .into_iter()
+                .enumerate()
+            {
+                let truth = v[10 + 3 * s + i];
+                assert!(
+                    got >= truth,
+                    "norm {i} of signal {s} below the reference: {got} < {truth} in {line}"
+                );
+                let allowed = if v[9] > 0.9999 { 1e-3 } else { 1e-6 };
+                assert!(
+                    got <= truth * (1.0 + allowed),
+                    "norm {i} of signal {s} loose: {got} against {truth} in {line}"
+                );
+                if v[9] <= 0.9999 {
+                    widest = widest.max(got / truth - 1.0);
+                }
+            }
+        }
+        rows += 1;
+    }
+    assert!(rows >= 50, "{rows} rows read");
+    println!(
+        "{rows} loops; largest relative excess over the reference but for the slowest: {widest:.2e}"
+    );
+}

@@ -43,7 +43,7 @@
 //! are at most the product of the squared powers' norms. Every term is
 //! added up, so the norms are upper bounds of those of the recursion with
 //! these coefficients (formed in f64 from the parameters as `T` holds
-//! them). The walk stops when the tail is below 1e-10 of what was summed
+//! them). The walk stops when each signal's tail is below 1e-11 of its sum
 //! or after [`ActuatedLoop::MAX_SAMPLES`] samples; a loop whose powers do
 //! not contract within as many samples is refused rather than guessed.
 //!
@@ -414,11 +414,12 @@ impl Contraction {
             k / (1.0 - k)
         };
         let a_norm = norm(a, n);
-        // each entry is formed with a few roundings of summands whose
-        // magnitudes add up to at most the entry's plus twice the constants
-        // added (1 on the diagonal, the period in the integral's row, below
-        // 1), so the formed matrix is within this of the exact one
-        let mut err = 16.0 * U * (a_norm + 4.0);
+        // each entry is formed with at most six roundings of summands
+        // whose magnitudes add up to at most the entry's plus twice the
+        // constants added in its row (1 on the diagonal and the period,
+        // below 1, in the integral's), so the formed matrix is within this
+        // of the exact one (the lag's coefficients taken as computed)
+        let mut err = 8.0 * U * (a_norm + 4.0);
         let gamma = gn(n) * a_norm + err;
         let mut x = *a;
         let (mut m, mut g) = (1usize, 1.0_f64.max(a_norm + err));
@@ -519,7 +520,13 @@ impl Contraction {
             if !total.is_finite() {
                 return Err(Error::new("gains", ErrorKind::NonFinite));
             }
-            if tail <= 1e-10 * total || k >= MAX_SAMPLES {
+            // each signal's tail small against its own sum (a signal that
+            // stays zero against the state's)
+            let small = (0..3).all(|r| {
+                let cn: f64 = rows[r][..n].iter().map(|v| v.abs()).sum();
+                cn * tail <= 1e-11 * l1[r] || tail <= 1e-14 * total
+            });
+            if small || k >= MAX_SAMPLES {
                 break (chunk_sum, chunk_max);
             }
         };
@@ -542,9 +549,15 @@ impl Contraction {
             let windows = match window {
                 // the open window may run into the tail, and every later
                 // window is within two samples' sums of the tail
-                Some(_) => up(closed[r] * grow
-                    + (open[r] * grow + cn * (each + row_max)).max(cn * tail_sup)
-                    + 2.0 * cn * (summed + row_sum + tail_l1)),
+                // the errors add at most each window's largest, or twice
+                // their sum
+                Some(w) => {
+                    let count = (k as u64 / w + 2) as f64;
+                    let errors = (2.0 * (summed + row_sum)).min(count * (each + row_max));
+                    up(closed[r] * grow
+                        + (open[r] * grow + cn * (each + row_max)).max(cn * tail_sup)
+                        + cn * (errors + 2.0 * tail_l1))
+                }
                 None => 0.0,
             };
             Norms { l1, sup, windows }
