@@ -421,3 +421,93 @@ fn the_norms_bound_a_high_precision_reference() {
         "{rows} loops; largest relative excess over the reference but for the slowest: {widest:.2e}"
     );
 }
+
+/// The range certificate of a channel with a declared actuator: the running
+/// controller on delayed, lagged plants of constant inertia anywhere in the
+/// range, under random disturbances of the class within the bound and
+/// random noise within its bound, stays within the certified peak error
+/// and input at every sample.
+#[test]
+fn a_range_certificate_with_a_declared_actuator_holds_on_the_running_controller() {
+    use adrc::{InertiaRange, SaturationQuery};
+    let (t, b) = (0.02, 45.0);
+    let (rate, jump, dwell, bound, noise) = (30.0, 20.0, 0.4, 60.0, 0.002);
+    let class = DisturbanceClass::RateAndJumps { rate, jump, dwell };
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut rand = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut closest = 0.0_f64;
+    for (d, lag) in [(1usize, None), (1, Some(0.01)), (2, Some(0.02))] {
+        let cfg = config::<f64>(
+            b,
+            3.0,
+            5.0,
+            Discretization::ZeroOrderHold,
+            Actuator {
+                delay: d as u32,
+                lag,
+            },
+        );
+        let range = InertiaRange {
+            min: 0.8 * b,
+            max: 1.3 * b,
+            pieces: 8,
+        };
+        let query = SaturationQuery {
+            class,
+            disturbance_bound: Some(bound),
+            input_limit: 1e6,
+            initial_error: 0.0,
+            initial_estimation_error: [0.0, 0.0],
+        };
+        let verdict = cfg.range_compatibility(t, &query, noise, &range).unwrap();
+        let nominal = cfg
+            .range_compatibility(t, &query, noise, &InertiaRange::nominal(b))
+            .unwrap();
+        assert!(verdict.peak_error >= nominal.peak_error);
+        let worst_input = verdict.worst_input.unwrap();
+        for run in 0..12 {
+            let bp = b * (0.8 + 0.5 * (run as f64 / 11.0));
+            let mut channel = Adrc::new(&cfg, t).unwrap();
+            let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, d).collect();
+            let (mut y, mut lagged, mut level, mut since) = (0.0_f64, 0.0, 0.0_f64, 0usize);
+            let gap = (dwell / t).ceil() as usize;
+            for _ in 0..3000 {
+                level += rate * t * rand();
+                if since >= gap && rand() > 0.7 {
+                    level += jump * rand().signum();
+                    since = 0;
+                }
+                since += 1;
+                level = level.clamp(-bound, bound);
+                let o = channel.step(0.0, y + noise * rand());
+                let (e, u) = (-y, o.command);
+                assert!(
+                    e.abs() <= verdict.peak_error,
+                    "{e} beyond {}",
+                    verdict.peak_error
+                );
+                assert!(u.abs() <= worst_input, "{u} beyond {worst_input}");
+                closest = closest.max(e.abs() / verdict.peak_error);
+                line.push_back(o.applied);
+                let arriving = line.pop_front().unwrap();
+                let acting = match lag {
+                    None => arriving,
+                    Some(tau) => {
+                        let x = t / tau;
+                        let end = 1.0 - (-x).exp();
+                        let mean = lagged + (arriving - lagged) * (1.0 - end / x);
+                        lagged += (arriving - lagged) * end;
+                        mean
+                    }
+                };
+                y += t / bp * (acting + level);
+            }
+        }
+    }
+    println!("largest |e| against the certified peak: {closest:.3}");
+}

@@ -54,6 +54,7 @@
 //! rounding of `ε_T` relative, not modelled). Loops that `T`'s arithmetic
 //! cannot realise are refused as for [`SampledLoop`].
 
+use super::range::{centre, near, Piece, Pieces, MAX_PIECES};
 use super::sampled::realisable;
 use super::*;
 use crate::control::actuator::{Actuator, DelayLine, MAX_DELAY};
@@ -143,58 +144,21 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     #[must_use]
     pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T, actuator: &Actuator<T>) -> Self {
         let [b, kp, ki, t, l1, l2] = [b, kp, ki, period, l1, l2].map(to_f64);
-        let d = (actuator.delay as usize).min(MAX_DELAY);
-        let lag = actuator.lag.map(to_f64);
-        let n = 4 + d + usize::from(lag.is_some());
-        let mut a = [[0.0; MAX_ORDER]; MAX_ORDER];
-        let mut input = [0.0; MAX_ORDER];
-        // the arriving input plus the disturbance, as a row
-        let mut p = [0.0; MAX_ORDER];
-        let command = {
-            let mut c = [0.0; MAX_ORDER];
-            c[..4].copy_from_slice(&[ki, kp, 0.0, 1.0]);
-            c
+        let gains = Gains {
+            t,
+            beta_c: 1.0 / b,
+            kp,
+            ki,
+            l1,
+            l2,
+            delay: (actuator.delay as usize).min(MAX_DELAY),
+            lag: actuator.lag.map(to_f64),
         };
-        if d == 0 {
-            p = command;
-        } else {
-            p[3 + d] = 1.0;
-            a[4] = command;
-            for j in 1..d {
-                a[4 + j][3 + j] = 1.0;
-            }
-        }
-        let q = match lag {
-            None => p,
-            Some(tau) => {
-                let x = t / tau;
-                let end = -nalgebra::ComplexField::exp_m1(-x);
-                let mean = 1.0 - end / x;
-                let l = 4 + d;
-                let mut q = p.map(|v| mean * v);
-                q[l] += 1.0 - mean;
-                a[l] = p.map(|v| end * v);
-                a[l][l] += 1.0 - end;
-                q
-            }
-        };
-        let tb = t / b;
-        a[1] = q.map(|v| -tb * v);
-        a[1][1] += 1.0;
-        a[0] = q.map(|v| -t * tb * v);
-        a[0][0] += 1.0;
-        a[0][1] += t;
-        a[2][2] = 1.0 - l1;
-        a[2][3] = tb;
-        a[3][2] = -l2;
-        a[3][3] = 1.0;
-        for v in input.iter_mut().take(n).skip(3) {
-            *v = 1.0;
-        }
+        let m = gains.model(gains.beta_c);
         Self {
-            a,
-            input,
-            n,
+            a: m.a,
+            input: m.input,
+            n: m.n,
             period,
             kp,
             ki,
@@ -220,8 +184,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     }
 
     fn radius(&self) -> f64 {
-        let m = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::from_fn(|i, j| self.a[i][j]);
-        spectrum(&m).map_or(f64::NAN, |s| s.spectral_radius())
+        radius(&self.a)
     }
 
     /// Spectral radius of the closed-loop matrix (its eigenvalues in f64,
@@ -234,29 +197,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
 
     /// The contraction the certificates rest on, or the refusal.
     fn contraction(&self) -> Result<Contraction, Error> {
-        if !self.a.iter().flatten().all(|v| v.is_finite()) {
-            return Err(Error::new("gains", ErrorKind::NonFinite));
-        }
-        let rho = self.radius();
-        if !rho.is_finite() {
-            return Err(Error::new("gains", ErrorKind::NonFinite));
-        }
-        if rho >= 1.0 {
-            return Err(Error::new(
-                "gains",
-                ErrorKind::UnstableDiscretization {
-                    spectral_radius: rho,
-                },
-            ));
-        }
-        realisable::<T>(rho)?;
-        Contraction::of(&self.a, self.n).ok_or(Error::new(
-            "gains",
-            ErrorKind::Unmodelled {
-                reason: "the loop with its actuator decays too slowly for its certificate \
-                         (no power of its matrix within 262 144 samples contracts)",
-            },
-        ))
+        contraction::<T>(&self.a, self.n)
     }
 
     /// The `(x̃₂, e, u + d)` rows.
@@ -310,6 +251,284 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
             error[i] = e.sup;
         }
         compatibility(query, &bounds, t, effort, error)
+    }
+}
+
+/// The largest eigenvalue modulus of `a` (NaN when it cannot be found).
+fn radius(a: &Mat) -> f64 {
+    let m = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::from_fn(|i, j| a[i][j]);
+    spectrum(&m).map_or(f64::NAN, |s| s.spectral_radius())
+}
+
+/// A proven contraction of the loop `a` of order `n`, or the refusal: not
+/// finite, unstable, beyond what `T` realises, or too slow to contract.
+fn contraction<T: RealField + Copy>(a: &Mat, n: usize) -> Result<Contraction, Error> {
+    if !a.iter().flatten().all(|v| v.is_finite()) {
+        return Err(Error::new("gains", ErrorKind::NonFinite));
+    }
+    let rho = radius(a);
+    if !rho.is_finite() {
+        return Err(Error::new("gains", ErrorKind::NonFinite));
+    }
+    if rho >= 1.0 {
+        return Err(Error::new(
+            "gains",
+            ErrorKind::UnstableDiscretization {
+                spectral_radius: rho,
+            },
+        ));
+    }
+    realisable::<T>(rho)?;
+    Contraction::of(a, n).ok_or(Error::new(
+        "gains",
+        ErrorKind::Unmodelled {
+            reason: "the loop with its actuator decays too slowly for its certificate \
+                     (no power of its matrix within 262 144 samples contracts)",
+        },
+    ))
+}
+
+/// A channel's coefficients in f64, with its actuator path.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Gains {
+    pub(super) t: f64,
+    /// `1/b` of the controller
+    pub(super) beta_c: f64,
+    pub(super) kp: f64,
+    pub(super) ki: f64,
+    pub(super) l1: f64,
+    pub(super) l2: f64,
+    pub(super) delay: usize,
+    pub(super) lag: Option<f64>,
+}
+
+/// The loop of a plant `b_p ẏ = a + d`, `β = 1/b_p`, with its inputs and
+/// outputs (the module docs' state; with noise `n` on the measured output,
+/// `sₖ₊₁ = A sₖ + B Δd̄ₖ + B₀ nₖ + B₁ nₖ₊₁`).
+pub(super) struct Model {
+    pub(super) a: Mat,
+    pub(super) n: usize,
+    /// `B`, the disturbance's increments
+    pub(super) input: Vect,
+    /// `E = ∂A/∂β` per unit `Qₖ`: a mismatched inertia enters as
+    /// `A(β) = A(β_m) + (β − β_m) E c_Q`
+    pub(super) w: Vect,
+    pub(super) b0: Vect,
+    pub(super) b1: Vect,
+    /// the rows of `x̃₂`, `e`, `ζ = u + d̄` and `Q` (the acting input plus
+    /// the disturbance), and the noise's direct terms in `ζ` and `Q`
+    pub(super) rows: [Vect; 4],
+    pub(super) direct: [f64; 4],
+}
+
+impl Gains {
+    /// The loop with the plant's `β`: the controller and its observer keep
+    /// `β_c`, the plant moves by `TβQ` a period, so the observer misses
+    /// `T(β − β_c)Q` (the rank-one term of `range.rs`, through the acting
+    /// input). Noise enters the controller's error, its integral and the
+    /// observer's innovation.
+    pub(super) fn model(&self, beta: f64) -> Model {
+        let Self {
+            t,
+            beta_c,
+            kp,
+            ki,
+            l1,
+            l2,
+            delay: d,
+            lag,
+        } = *self;
+        let n = 4 + d + usize::from(lag.is_some());
+        let mut a = [[0.0; MAX_ORDER]; MAX_ORDER];
+        let unit = |i: usize| {
+            let mut v = [0.0; MAX_ORDER];
+            v[i] = 1.0;
+            v
+        };
+        // ζ = u + d̄, and the arriving input plus the disturbance, as rows
+        // with their noise terms (u reads e − n)
+        let mut zeta = [0.0; MAX_ORDER];
+        zeta[..4].copy_from_slice(&[ki, kp, 0.0, 1.0]);
+        let (mut p, mut p_noise) = (zeta, -kp);
+        let (mut b0, mut input) = ([0.0; MAX_ORDER], [0.0; MAX_ORDER]);
+        if d > 0 {
+            p = unit(3 + d);
+            p_noise = 0.0;
+            a[4] = zeta;
+            b0[4] = -kp;
+            for j in 1..d {
+                a[4 + j][3 + j] = 1.0;
+            }
+        }
+        let (q, q_noise) = match lag {
+            None => (p, p_noise),
+            Some(tau) => {
+                let x = t / tau;
+                let end = -nalgebra::ComplexField::exp_m1(-x);
+                let mean = 1.0 - end / x;
+                let l = 4 + d;
+                let mut q = p.map(|v| mean * v);
+                q[l] += 1.0 - mean;
+                a[l] = p.map(|v| end * v);
+                a[l][l] += 1.0 - end;
+                b0[l] = end * p_noise;
+                (q, mean * p_noise)
+            }
+        };
+        let (tb, miss) = (t * beta, t * (beta - beta_c));
+        a[1] = q.map(|v| -tb * v);
+        a[1][1] += 1.0;
+        a[0] = q.map(|v| -t * tb * v);
+        a[0][0] += 1.0;
+        a[0][1] += t;
+        a[2] = q.map(|v| miss * v);
+        a[2][2] += 1.0 - l1;
+        a[2][3] += t * beta_c;
+        a[3][2] = -l2;
+        a[3][3] = 1.0;
+        for v in input.iter_mut().take(n).skip(3) {
+            *v = 1.0;
+        }
+        b0[0] = -t * tb * q_noise;
+        b0[1] = -tb * q_noise;
+        b0[2] = miss * q_noise - l1;
+        b0[3] = -l2;
+        let mut w = [0.0; MAX_ORDER];
+        w[..3].copy_from_slice(&[-t * t, -t, t]);
+        Model {
+            a,
+            n,
+            input,
+            w,
+            b0,
+            b1: {
+                let mut v = [0.0; MAX_ORDER];
+                v[0] = -t;
+                v
+            },
+            rows: [unit(3), unit(1), zeta, q],
+            direct: [0.0, 0.0, -kp, q_noise],
+        }
+    }
+}
+
+/// The pieces of a range of true inertia for a channel with a declared
+/// actuator: each piece's loop at its centre `β_m`, closed through the
+/// rank-one mismatch `w = (β − β_m)Q` by the small-gain bound of `range.rs`
+/// (on the acting input `Q`, which is what the plant's inertia scales).
+/// The small-gain condition at every piece also proves the loop stable at
+/// every inertia of it, so no separate test of the range is needed.
+pub(super) fn pieces<T: RealField + Copy>(
+    cfg: &AdrcConfig<T>,
+    period: T,
+    class: &DisturbanceClass<T>,
+    noise: f64,
+    (lo, hi, count): (f64, f64, usize),
+) -> Result<Pieces, Error> {
+    DelayLine::new(&cfg.actuator, period)?;
+    let t = to_f64(period);
+    let window = dwell_samples(class, t)?;
+    let nominal = to_f64(cfg.inertia);
+    near(lo, hi, nominal)?;
+    let eso = Eso::new(&cfg.eso(), period)?;
+    let (kp, ki) = cfg.controller.resolve(cfg.inertia)?;
+    let (l1, l2) = eso.discrete_gains();
+    let gains = Gains {
+        t,
+        beta_c: 1.0 / nominal,
+        kp: to_f64(kp),
+        ki: to_f64(ki),
+        l1: to_f64(l1),
+        l2: to_f64(l2),
+        delay: (cfg.actuator.delay as usize).min(MAX_DELAY),
+        lag: cfg.actuator.lag.map(to_f64),
+    };
+    let mut out = Pieces {
+        list: [Piece::default(); MAX_PIECES],
+        len: count,
+    };
+    for (i, piece) in out.list[..count].iter_mut().enumerate() {
+        let (beta, r) = centre(lo, hi, count, i, nominal);
+        *piece = gains.piece::<T>(beta, r, class, window, noise)?;
+    }
+    Ok(out)
+}
+
+impl Gains {
+    fn piece<T: RealField + Copy>(
+        &self,
+        beta: f64,
+        r: f64,
+        class: &DisturbanceClass<T>,
+        window: Option<u64>,
+        noise: f64,
+    ) -> Result<Piece, Error> {
+        let m = self.model(beta);
+        let n = m.n;
+        let c = contraction::<T>(&m.a, n).map_err(|e| match e.kind {
+            // an unstable centre is an inertia of the range the loop does
+            // not hold
+            ErrorKind::UnstableDiscretization { .. } => Error::new("inertia", e.kind),
+            _ => e,
+        })?;
+        let dist = c.walk(n, &m.input, &m.rows, window)?;
+        let gw = c.walk(n, &m.w, &m.rows, None)?.map(|x| x.l1);
+        let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
+        let loop_gain = up(r * gw[3]);
+        if loop_gain.is_nan() || loop_gain >= 1.0 {
+            return Err(Error::new("inertia", ErrorKind::RangeTooWide { loop_gain }));
+        }
+        let amplify = up(1.0 / (1.0 - loop_gain));
+        // a source's bounds [x̃₂, e, ζ, Q] in the loop at the centre → with
+        // the mismatch: |Q| ≤ Q₀/(1 − r g_Qw), |q| ≤ q₀ + r g_qw |Q|
+        let through = |q0: [f64; 4]| -> [f64; 3] {
+            let q = up(q0[3] * amplify);
+            core::array::from_fn(|i| up(q0[i] + up(r * gw[i] * q)))
+        };
+        let rate = self.t;
+        let mut bounds = [0.0; 4];
+        for (b, n) in bounds.iter_mut().zip(&dist) {
+            *b = class.bound(n, rate)?;
+        }
+        // noise: |c B₁ + D| + Σ|c Aᵐ (B₀ + A B₁)|
+        let mut start = m.b0;
+        for (s, row) in start[..n].iter_mut().zip(&m.a) {
+            *s += row[..n]
+                .iter()
+                .zip(&m.b1[..n])
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+        }
+        let noisy = c.walk(n, &start, &m.rows, None)?;
+        let gains: [f64; 4] = core::array::from_fn(|i| {
+            let direct: f64 = m.direct[i]
+                + m.rows[i][..n]
+                    .iter()
+                    .zip(&m.b1[..n])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
+            up(noise * up(direct.abs() * (1.0 + 4.0 * f64::EPSILON) + noisy[i].l1))
+        });
+        // the initial errors' peaks: e(0) with its integral T·e(0), x̃₁(0),
+        // x̃₂(0), the actuator path holding the disturbance
+        let mut units = [[0.0; 3]; 3];
+        for (j, unit) in units.iter_mut().enumerate() {
+            let mut s0 = [0.0; MAX_ORDER];
+            if j == 0 {
+                s0[0] = self.t;
+                s0[1] = 1.0;
+            } else {
+                s0[j + 1] = 1.0;
+            }
+            let peaks = c.walk(n, &s0, &m.rows, None)?.map(|x| x.sup);
+            *unit = through([0.0, peaks[1], peaks[2], peaks[3]]);
+        }
+        Ok(Piece {
+            disturbance: through(bounds),
+            noise: through(gains),
+            effort: units.map(|u| u[2]),
+            error: units.map(|u| u[1]),
+        })
     }
 }
 
@@ -464,21 +683,21 @@ impl Contraction {
 
     /// The norms of `rows · Aᵏ s₀`, `k ≥ 0`, with dwell windows of `window`
     /// samples: upper bounds.
-    fn walk(
+    fn walk<const K: usize>(
         &self,
         n: usize,
         start: &Vect,
-        rows: &[Vect; 3],
+        rows: &[Vect; K],
         window: Option<u64>,
-    ) -> Result<[Norms; 3], Error> {
+    ) -> Result<[Norms; K], Error> {
         let a = &self.a;
         // in the balanced coordinates: x = S x', c x = (c S) x'
         let mut x: Vect = core::array::from_fn(|i| start[i] / self.scale[i]);
-        let rows: [Vect; 3] =
+        let rows: [Vect; K] =
             core::array::from_fn(|r| core::array::from_fn(|i| rows[r][i] * self.scale[i]));
-        let (mut l1, mut sup) = ([0.0_f64; 3], [0.0_f64; 3]);
+        let (mut l1, mut sup) = ([0.0_f64; K], [0.0_f64; K]);
         // dwell windows: the sum of the closed ones, the open one's max
-        let (mut closed, mut open) = ([0.0_f64; 3], [0.0_f64; 3]);
+        let (mut closed, mut open) = ([0.0_f64; K], [0.0_f64; K]);
         let (mut total, mut largest) = (0.0_f64, 0.0_f64);
         let mut k = 0usize;
         let (chunk_sum, chunk_max) = loop {
@@ -487,7 +706,7 @@ impl Contraction {
                 let norm = max_abs(&x, n);
                 chunk_sum += norm;
                 chunk_max = chunk_max.max(norm);
-                for r in 0..3 {
+                for r in 0..K {
                     let h = rows[r][..n]
                         .iter()
                         .zip(&x[..n])
@@ -522,7 +741,7 @@ impl Contraction {
             }
             // each signal's tail small against its own sum (a signal that
             // stays zero against the state's)
-            let small = (0..3).all(|r| {
+            let small = (0..K).all(|r| {
                 let cn: f64 = rows[r][..n].iter().map(|v| v.abs()).sum();
                 cn * tail <= 1e-11 * l1[r] || tail <= 1e-14 * total
             });
@@ -566,6 +785,57 @@ impl Contraction {
             Ok(out)
         } else {
             Err(Error::new("gains", ErrorKind::NonFinite))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::velocity::VelocityConfig;
+
+    /// With the ideal actuator the range pieces of this method and of the
+    /// 4×4 engine bound the same loops: they agree to their budgets.
+    #[test]
+    fn the_pieces_of_the_ideal_actuator_are_the_4x4_engines() {
+        let paper = VelocityConfig::<f64>::paper_experiment();
+        let class = DisturbanceClass::RateAndJumps {
+            rate: 2.0,
+            jump: 1.0,
+            dwell: 0.5,
+        };
+        for (cfg, noise) in [(paper.angular, 0.01), (paper.linear, 0.002)] {
+            let b = cfg.inertia;
+            for (lo, hi, n) in [(b, b, 1), (0.9 * b, 1.3 * b, 1), (0.8 * b, 1.5 * b, 6)] {
+                let range = InertiaRange {
+                    min: lo,
+                    max: hi,
+                    pieces: n,
+                };
+                let modal = cfg.pieces(paper.period, &class, noise, &range).unwrap();
+                let walked = pieces(&cfg, paper.period, &class, noise, (lo, hi, n)).unwrap();
+                for (x, y) in modal.iter().zip(walked.iter()) {
+                    let pairs = x
+                        .disturbance
+                        .iter()
+                        .chain(&x.noise)
+                        .chain(&x.effort)
+                        .chain(&x.error)
+                        .zip(
+                            y.disturbance
+                                .iter()
+                                .chain(&y.noise)
+                                .chain(&y.effort)
+                                .chain(&y.error),
+                        );
+                    for (a, b) in pairs {
+                        assert!(
+                            (a / b - 1.0).abs() < 2e-3 || (a - b).abs() < 1e-12,
+                            "{lo}..{hi} in {n}: {x:?} against {y:?}"
+                        );
+                    }
+                }
+            }
         }
     }
 }

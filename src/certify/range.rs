@@ -215,7 +215,6 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         noise: T,
         range: &InertiaRange<T>,
     ) -> Result<Compatibility<T>, Error> {
-        self.modelled()?;
         let limit = to_f64(positive("input_limit", query.input_limit)?);
         let [x1, x2] = query.initial_estimation_error;
         let initial = [
@@ -241,24 +240,14 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     ) -> Result<Pieces, Error> {
         let (lo, hi, n) = range.check()?;
         let noise = to_f64(non_negative("measurement_noise", noise)?);
+        if !self.actuator.is_ideal() {
+            return super::actuated::pieces(self, period, class, noise, (lo, hi, n));
+        }
         let sampled = self.sampled_loop(period)?;
         let window = sampled.window(class)?;
         // stability over the whole range, decided exactly
         let nominal = to_f64(self.inertia);
-        // a range ten times away from the controller's inertia is the other
-        // channel's, or in another unit
-        let away = (lo / nominal).max(nominal / hi);
-        if away > 10.0 {
-            let kind = ErrorKind::Implausible {
-                what:
-                    "the distance of the inertia range from the controller's inertia, as a factor,",
-                value: away,
-                min: 0.0,
-                max: 10.0,
-                hint: "the range of this channel (kg for linear, kg·m² for angular)",
-            };
-            return Err(Error::new("inertia", kind));
-        }
+        near(lo, hi, nominal)?;
         if lo != nominal || hi != nominal {
             let margin = self.inertia_margins(period)?.sampled;
             if !margin.contains(convert(lo), convert(hi)) {
@@ -283,30 +272,8 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             list: [Piece::default(); MAX_PIECES],
             len: n,
         };
-        let ratio = hi / lo;
         for (i, piece) in out.list[..n].iter_mut().enumerate() {
-            let b_a = if i == 0 {
-                lo
-            } else {
-                lo * cx::exp(cx::ln(ratio) * i as f64 / n as f64)
-            };
-            let b_b = if i + 1 == n {
-                hi
-            } else {
-                lo * cx::exp(cx::ln(ratio) * (i + 1) as f64 / n as f64)
-            };
-            // β from 1/b_b to 1/b_a; the nominal piece is centred exactly
-            let (beta_m, r) = if b_a == nominal && b_b == nominal {
-                (g.beta_c, 0.0)
-            } else {
-                let (x, y) = (1.0 / b_b, 1.0 / b_a);
-                let m = 0.5 * (x + y);
-                // the radius rounded up to cover both ends
-                (
-                    m,
-                    (m - x).max(y - m) * (1.0 + 1e-12) + 4.0 * f64::EPSILON * m,
-                )
-            };
+            let (beta_m, r) = centre(lo, hi, n, i, nominal);
             *piece = g.piece(beta_m, r, class, window, noise)?;
         }
         Ok(out)
@@ -314,6 +281,50 @@ impl<T: RealField + Copy> AdrcConfig<T> {
 }
 
 /// The fixed parts of the sampled loop, in f64.
+/// A range ten times away from the controller's inertia is the other
+/// channel's, or in another unit.
+pub(super) fn near(lo: f64, hi: f64, nominal: f64) -> Result<(), Error> {
+    let away = (lo / nominal).max(nominal / hi);
+    if away > 10.0 {
+        let kind = ErrorKind::Implausible {
+            what: "the distance of the inertia range from the controller's inertia, as a factor,",
+            value: away,
+            min: 0.0,
+            max: 10.0,
+            hint: "the range of this channel (kg for linear, kg·m² for angular)",
+        };
+        return Err(Error::new("inertia", kind));
+    }
+    Ok(())
+}
+
+/// Piece `i` of `n` of equal ratio in `[lo, hi]`, as `1/b` from `1/b_b` to
+/// `1/b_a`: its centre `β_m` and radius `r` (rounded up to cover both
+/// ends); the nominal piece is centred exactly on the controller.
+pub(super) fn centre(lo: f64, hi: f64, n: usize, i: usize, nominal: f64) -> (f64, f64) {
+    let ratio = hi / lo;
+    let b_a = if i == 0 {
+        lo
+    } else {
+        lo * cx::exp(cx::ln(ratio) * i as f64 / n as f64)
+    };
+    let b_b = if i + 1 == n {
+        hi
+    } else {
+        lo * cx::exp(cx::ln(ratio) * (i + 1) as f64 / n as f64)
+    };
+    if b_a == nominal && b_b == nominal {
+        (1.0 / nominal, 0.0)
+    } else {
+        let (x, y) = (1.0 / b_b, 1.0 / b_a);
+        let m = 0.5 * (x + y);
+        (
+            m,
+            (m - x).max(y - m) * (1.0 + 1e-12) + 4.0 * f64::EPSILON * m,
+        )
+    }
+}
+
 struct Fixed {
     t: f64,
     beta_c: f64,
