@@ -83,6 +83,7 @@
 use nalgebra::{Complex, ComplexField, RealField};
 
 use super::{round_down, InertiaRange};
+use crate::control::actuator::{DelayLine, MAX_DELAY};
 use crate::control::adrc::AdrcConfig;
 use crate::control::eso::Eso;
 use crate::control::pi::{Pi, PiConfig};
@@ -187,17 +188,22 @@ pub struct VelocityMargins<T> {
     pub linear: Margins<T>,
 }
 
-/// Highest degree of the polynomials in `σ`.
-const DEG: usize = 16;
+/// Coefficients of the ideal loop's polynomials in `w` (degree 4), and of
+/// the polynomials in `σ` built from them (degree at most 16).
+const W4: usize = 5;
+const S4: usize = 4 * (W4 - 1) + 1;
+/// The same for a declared actuator: degree `5 + d` in `w` at most.
+const WD: usize = 6 + MAX_DELAY;
+const SD: usize = 4 * (WD - 1) + 1;
 
-/// A polynomial in `σ`, ascending coefficients.
+/// A polynomial in `σ` of `L` coefficients, ascending.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Poly {
-    c: [f64; DEG + 1],
+struct Poly<const L: usize> {
+    c: [f64; L],
 }
 
-impl Poly {
-    const ZERO: Self = Self { c: [0.0; DEG + 1] };
+impl<const L: usize> Poly<L> {
+    const ZERO: Self = Self { c: [0.0; L] };
 
     fn degree(&self) -> usize {
         self.c.iter().rposition(|&x| x != 0.0).unwrap_or(0)
@@ -212,18 +218,19 @@ impl Poly {
 
     fn derivative(&self) -> Self {
         let mut d = Self::ZERO;
-        for i in 1..=DEG {
+        for i in 1..L {
             d.c[i - 1] = i as f64 * self.c[i];
         }
         d
     }
 
-    /// The product; terms past `DEG` cannot arise from the degrees used
-    /// here (at most 15), and would be dropped.
+    /// The product; terms past `L − 1` cannot arise from the degrees used
+    /// here (the analysis multiplies two squares of polynomials in `w`),
+    /// and would be dropped.
     fn mul(&self, o: &Self) -> Self {
         let mut p = Self::ZERO;
         for (i, &a) in self.c.iter().enumerate() {
-            for (j, &b) in o.c.iter().enumerate().take(DEG + 1 - i) {
+            for (j, &b) in o.c.iter().enumerate().take(L - i) {
                 p.c[i + j] += a * b;
             }
         }
@@ -254,26 +261,37 @@ impl Poly {
     }
 }
 
-/// A polynomial in `w` (degree ≤ 4), ascending coefficients.
-type WPoly = [f64; 5];
+/// A polynomial in `w` of `W` coefficients, ascending.
+type WPoly<const W: usize> = [f64; W];
 
-/// `Tₘ(−σ)` and `Uₘ(−σ)`, `m ≤ 4`, ascending coefficients in `σ`.
-const CHEB_T: [[f64; 5]; 5] = [
-    [1.0, 0.0, 0.0, 0.0, 0.0],
-    [0.0, -1.0, 0.0, 0.0, 0.0],
-    [-1.0, 0.0, 2.0, 0.0, 0.0],
-    [0.0, 3.0, 0.0, -4.0, 0.0],
-    [1.0, 0.0, -8.0, 0.0, 8.0],
-];
-const CHEB_U: [[f64; 5]; 4] = [
-    [1.0, 0.0, 0.0, 0.0, 0.0],
-    [0.0, -2.0, 0.0, 0.0, 0.0],
-    [-1.0, 0.0, 4.0, 0.0, 0.0],
-    [0.0, 4.0, 0.0, -8.0, 0.0],
-];
+/// `Tₘ(−σ)` (`second` false) or `Uₘ(−σ)` (true), `m < WD`, ascending
+/// coefficients in `σ`, by the three-term recurrence (exact integers).
+const fn chebyshev(second: bool) -> [[f64; WD]; WD] {
+    let mut t = [[0.0; WD]; WD];
+    t[0][0] = 1.0;
+    t[1][1] = if second { -2.0 } else { -1.0 };
+    let mut m = 2;
+    while m < WD {
+        let mut j = 0;
+        while j < WD {
+            // P_m(−σ) = −2σ P_{m−1}(−σ) − P_{m−2}(−σ)
+            let mut v = -t[m - 2][j];
+            if j > 0 {
+                v -= 2.0 * t[m - 1][j - 1];
+            }
+            t[m][j] = v;
+            j += 1;
+        }
+        m += 1;
+    }
+    t
+}
+const CHEB_T: [[f64; WD]; WD] = chebyshev(false);
+const CHEB_U: [[f64; WD]; WD] = chebyshev(true);
 
 /// `Re(A(w) B(w)*)` on the unit circle, as a polynomial in `σ`.
-fn re_conj(a: &WPoly, b: &WPoly) -> Poly {
+fn re_conj<const W: usize, const L: usize>(a: &WPoly<W>, b: &WPoly<W>) -> Poly<L> {
+    const { assert!(W <= WD && L > 2 * (W - 1)) };
     let mut p = Poly::ZERO;
     for (i, &ai) in a.iter().enumerate() {
         for (k, &bk) in b.iter().enumerate() {
@@ -281,8 +299,8 @@ fn re_conj(a: &WPoly, b: &WPoly) -> Poly {
             if coef == 0.0 {
                 continue;
             }
-            let t = &CHEB_T[i.abs_diff(k)];
-            for (j, &tj) in t.iter().enumerate() {
+            let m = i.abs_diff(k);
+            for (j, &tj) in CHEB_T[m][..=m].iter().enumerate() {
                 p.c[i + k + j] += coef * tj;
             }
         }
@@ -291,7 +309,8 @@ fn re_conj(a: &WPoly, b: &WPoly) -> Poly {
 }
 
 /// `Im(A(w) B(w)*) / cos(θ/2)` on the unit circle, as a polynomial in `σ`.
-fn im_conj(a: &WPoly, b: &WPoly) -> Poly {
+fn im_conj<const W: usize, const L: usize>(a: &WPoly<W>, b: &WPoly<W>) -> Poly<L> {
+    const { assert!(W <= WD && L > 2 * (W - 1)) };
     let mut p = Poly::ZERO;
     for (i, &ai) in a.iter().enumerate() {
         for (k, &bk) in b.iter().enumerate() {
@@ -303,8 +322,8 @@ fn im_conj(a: &WPoly, b: &WPoly) -> Poly {
             if coef == 0.0 {
                 continue;
             }
-            let u = &CHEB_U[i.abs_diff(k) - 1];
-            for (j, &uj) in u.iter().enumerate() {
+            let m = i.abs_diff(k);
+            for (j, &uj) in CHEB_U[m - 1][..m].iter().enumerate() {
                 p.c[i + k + j] += coef * uj;
             }
         }
@@ -313,13 +332,13 @@ fn im_conj(a: &WPoly, b: &WPoly) -> Poly {
 }
 
 /// `(1 + w) A'(w)`: `z A'(z)` written in `w`.
-fn z_derivative(a: &WPoly) -> WPoly {
-    let mut d = [0.0; 5];
-    for i in 1..5 {
+fn z_derivative<const W: usize>(a: &WPoly<W>) -> WPoly<W> {
+    let mut d = [0.0; W];
+    for i in 1..W {
         d[i - 1] = i as f64 * a[i];
     }
-    let mut out = [0.0; 5];
-    for i in 0..5 {
+    let mut out = [0.0; W];
+    for i in 0..W {
         out[i] += d[i];
         if i > 0 {
             out[i] += d[i - 1];
@@ -330,21 +349,22 @@ fn z_derivative(a: &WPoly) -> WPoly {
 
 /// The real roots of `p` in `[lo, hi]`, ascending, each found between two
 /// consecutive roots of its derivative (where `p` is monotone).
-fn roots(p: &Poly, lo: f64, hi: f64, out: &mut [f64; DEG], n: &mut usize) {
+fn roots<const L: usize>(p: &Poly<L>, lo: f64, hi: f64, out: &mut [f64; L], n: &mut usize) {
     *n = 0;
     let deg = p.degree();
     if deg == 0 {
         return;
     }
-    let mut knots = [0.0; DEG + 2];
+    // lo, the derivative's roots (at most L − 2 of them) and hi
+    let mut knots = [0.0; L];
     knots[0] = lo;
     let mut k = 1;
     if deg >= 2 {
-        let mut crit = [0.0; DEG];
+        let mut crit = [0.0; L];
         let mut nc = 0;
         roots(&p.derivative(), lo, hi, &mut crit, &mut nc);
         for &c in &crit[..nc] {
-            if c > knots[k - 1] && c < hi {
+            if c > knots[k - 1] && c < hi && k + 1 < L {
                 knots[k] = c;
                 k += 1;
             }
@@ -353,7 +373,7 @@ fn roots(p: &Poly, lo: f64, hi: f64, out: &mut [f64; DEG], n: &mut usize) {
     knots[k] = hi;
     k += 1;
     let mut push = |x: f64, n: &mut usize| {
-        if *n < DEG && (*n == 0 || x > out[*n - 1]) {
+        if *n < L - 1 && (*n == 0 || x > out[*n - 1]) {
             out[*n] = x;
             *n += 1;
         }
@@ -376,7 +396,7 @@ fn roots(p: &Poly, lo: f64, hi: f64, out: &mut [f64; DEG], n: &mut usize) {
 /// Illinois step (the stale end's value halved), which keeps the bracket
 /// and converges superlinearly, with a bisection whenever a step gains
 /// less than half the bracket twice running.
-fn bisect(p: &Poly, mut a: f64, mut b: f64, fa: f64) -> f64 {
+fn bisect<const L: usize>(p: &Poly<L>, mut a: f64, mut b: f64, fa: f64) -> f64 {
     let (mut fa, mut fb) = (fa, p.eval(b));
     let mut side = 0i8;
     let mut slow = 0;
@@ -424,9 +444,9 @@ fn bisect(p: &Poly, mut a: f64, mut b: f64, fa: f64) -> f64 {
 }
 
 /// An open loop `L₀ = N(w)/D(w)` at period `T`.
-struct Open {
-    n: WPoly,
-    d: WPoly,
+struct Open<const W: usize> {
+    n: WPoly<W>,
+    d: WPoly<W>,
     period: f64,
 }
 
@@ -435,13 +455,13 @@ fn theta(s: f64) -> f64 {
     2.0 * ComplexField::asin(s.min(1.0))
 }
 
-fn horner(p: &WPoly, w: Complex<f64>) -> Complex<f64> {
+fn horner<const W: usize>(p: &WPoly<W>, w: Complex<f64>) -> Complex<f64> {
     p.iter().rev().fold(Complex::new(0.0, 0.0), |acc, &x| {
         acc * w + Complex::new(x, 0.0)
     })
 }
 
-impl Open {
+impl<const W: usize> Open<W> {
     /// `L₀` at `σ`.
     fn at(&self, s: f64) -> Complex<f64> {
         // w = e^{jθ} − 1 = −2σ² + j 2σ cos(θ/2), without cancellation
@@ -487,23 +507,24 @@ fn unstable() -> Error {
 
 /// The margins of `κ L₀` over `κ ∈ [k_lo, k_hi]`, for a loop known to be
 /// stable over that range (module docs).
-fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
+fn analyse<const W: usize, const L: usize>(open: &Open<W>, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
     let non_finite = Error::new("gains", ErrorKind::NonFinite);
     let (n, d) = (&open.n, &open.d);
-    let nn = re_conj(n, n);
-    let dd = re_conj(d, d);
+    let nn: Poly<L> = re_conj(n, n);
+    let dd: Poly<L> = re_conj(d, d);
     if !(nn.finite() && dd.finite()) {
         return Err(non_finite);
     }
-    let mut buf = [0.0; DEG];
+    let mut buf = [0.0; L];
     let mut count = 0;
 
     // gain margins: where the phase is ±180°
     let mut up: Option<(f64, f64)> = None;
     let mut down: Option<(f64, f64)> = None;
-    let im = im_conj(n, d).normalized();
+    let im: Poly<L> = im_conj(n, d);
+    let im = im.normalized();
     roots(&im, 0.0, 1.0, &mut buf, &mut count);
-    let mut crossings = [0.0; DEG + 1];
+    let mut crossings = [0.0; L];
     crossings[..count].copy_from_slice(&buf[..count]);
     crossings[count] = 1.0;
     for &s in &crossings[..=count] {
@@ -536,14 +557,18 @@ fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
     let e_hi = dd.sub(&scaled(&nn, k_hi * k_hi)).normalized();
     let zn = z_derivative(n);
     let zd = z_derivative(d);
-    let stationary = re_conj(&zn, n).mul(&dd).sub(&re_conj(&zd, d).mul(&nn));
+    let (zn_n, zd_d): (Poly<L>, Poly<L>) = (re_conj(&zn, n), re_conj(&zd, d));
+    let stationary = zn_n.mul(&dd).sub(&zd_d.mul(&nn));
     if !stationary.finite() {
         return Err(non_finite);
     }
     let stationary = stationary.normalized();
-    let mut knots = [0.0; 3 * DEG + 2];
+    // the roots of three polynomials and σ = 1
+    let mut knots = [[0.0; L]; 3];
+    let knots = knots.as_flattened_mut();
     let mut nk = 0;
-    let mut band_points = [0.0; 2 * DEG];
+    let mut band_points = [[0.0; L]; 2];
+    let band_points = band_points.as_flattened_mut();
     let mut nb = 0;
     for p in [&e_lo, &e_hi] {
         roots(p, 0.0, 1.0, &mut buf, &mut count);
@@ -556,7 +581,7 @@ fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
             }
         }
     }
-    let mut phase_points = [0.0; DEG];
+    let mut phase_points = [0.0; L];
     let mut np = 0;
     roots(&stationary, 0.0, 1.0, &mut buf, &mut count);
     for &s in &buf[..count] {
@@ -621,11 +646,11 @@ fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
         }
     };
     for k in [k_lo, k_hi] {
-        let mut sum = [0.0; 5];
-        for i in 0..5 {
+        let mut sum = [0.0; W];
+        for i in 0..W {
             sum[i] = d[i] + k * n[i];
         }
-        let p = re_conj(&sum, &sum);
+        let p: Poly<L> = re_conj(&sum, &sum);
         let crit = p.derivative().mul(&dd).sub(&p.mul(&dd.derivative()));
         if !crit.finite() {
             return Err(non_finite);
@@ -656,7 +681,7 @@ fn analyse(open: &Open, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
     })
 }
 
-fn scaled(p: &Poly, k: f64) -> Poly {
+fn scaled<const L: usize>(p: &Poly<L>, k: f64) -> Poly<L> {
     let mut q = *p;
     q.c.iter_mut().for_each(|x| *x *= k);
     q
@@ -665,7 +690,7 @@ fn scaled(p: &Poly, k: f64) -> Poly {
 /// Certified least `φₘ(θ)/θ` on a piece `[σ_a, σ_b]` of the band where the
 /// phase is monotone: updates the least value seen and returns a lower
 /// bound for what was not refined to 1e-7 of it.
-fn delay_bound(open: &Open, a: f64, b: f64, best: &mut Option<(f64, f64)>) -> f64 {
+fn delay_bound<const W: usize>(open: &Open<W>, a: f64, b: f64, best: &mut Option<(f64, f64)>) -> f64 {
     let f = |s: f64| (lag(open.at(s)), theta(s));
     let (la, ta) = f(a);
     let (lb, tb) = f(b);
@@ -715,7 +740,7 @@ fn inward(x: f64) -> f64 {
 }
 
 /// The raw margins in the caller's type.
-fn finish<T: RealField + Copy>(open: &Open, raw: &Raw) -> Result<Margins<T>, Error> {
+fn finish<T: RealField + Copy, const W: usize>(open: &Open<W>, raw: &Raw) -> Result<Margins<T>, Error> {
     let rd = round_down::<T>;
     let gain = |g: Option<(f64, f64)>| -> Result<Option<GainMargin<T>>, Error> {
         g.map(|(f, s)| {
@@ -813,14 +838,21 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// ([`ErrorKind::OutOfRange`] with the stable interval of inertia, from
     /// [`inertia_margins`](Self::inertia_margins)).
     pub fn margins(&self, period: T, lo: T, hi: T) -> Result<Margins<T>, Error> {
-        self.modelled()?;
         let (lo, hi) = range(lo, hi)?;
         let eso = Eso::new(&self.eso(), period)?;
+        DelayLine::new(&self.actuator, period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l1, l2) = eso.discrete_gains();
         let [b, t, kp, ki, l1, l2] = [self.inertia, period, kp, ki, l1, l2].map(to_f64);
         let beta = t / b;
         let (a, c, g) = (kp + ki * t, ki * t, l2 * t / b);
+        // (a w + c)(w² + l₁w + g) + l₂w², over β
+        let n0 = [c * g, a * g + c * l1, a * l1 + c + l2, a];
+        if !self.actuator.is_ideal() {
+            let delay = self.actuator.delay as usize;
+            let open = declared(n0, beta, l1, g, delay, self.lag_coefficients(period), t);
+            return certify::<T, WD, SD>(&open, b, lo, hi);
+        }
         let open = Open {
             n: [
                 beta * c * g,
@@ -834,8 +866,8 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         };
         // stable at the lightest robot, and no pole crosses the circle over
         // the range (the analysis refuses a crossing inside it)
-        let raw = if hurwitz_at(&open, b / lo) {
-            analyse(&open, b / hi, b / lo)
+        let raw = if schur_stable(&open, b / lo) {
+            analyse::<W4, S4>(&open, b / hi, b / lo)
         } else {
             Err(unstable())
         };
@@ -855,31 +887,188 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             Err(e) => Err(e),
         }
     }
+
+    /// The declared lag over one period as the running controller computes
+    /// it, in its own float type: `(ε, μ)`, the fraction of a step in the
+    /// arriving command reached by the period's end and its mean over the
+    /// period; `None` without a lag.
+    fn lag_coefficients(&self, period: T) -> Option<(f64, f64)> {
+        self.actuator.lag.map(|tau| {
+            let x = period / tau;
+            let reached = -ComplexField::exp_m1(-x);
+            (to_f64(reached), to_f64(T::one() - reached / x))
+        })
+    }
 }
 
-/// Whether `D + κN` (degree 4 in `w`) has every root inside the unit circle
-/// of `z = 1 + w`: `w = 2x/(1 − x)` takes the circle's inside to the left
-/// half plane, and the Hurwitz conditions of `(1 − x)⁴ p(2x/(1 − x))` decide
-/// it (the method of [`AdrcConfig::inertia_margins`], at one gain).
-fn hurwitz_at(open: &Open, k: f64) -> bool {
-    let p: [f64; 5] = core::array::from_fn(|i| open.d[i] + k * open.n[i]);
-    const BINOM: [[f64; 5]; 5] = [
-        [1.0, 0.0, 0.0, 0.0, 0.0],
-        [1.0, 1.0, 0.0, 0.0, 0.0],
-        [1.0, 2.0, 1.0, 0.0, 0.0],
-        [1.0, 3.0, 3.0, 1.0, 0.0],
-        [1.0, 4.0, 6.0, 4.0, 1.0],
-    ];
-    let mut r = [0.0; 5];
-    for (j, rj) in r.iter_mut().enumerate() {
-        for (i, &pi) in p.iter().enumerate().take(j + 1) {
-            let sign = if (j - i) % 2 == 0 { 1.0 } else { -1.0 };
-            *rj += pi * f64::from(1u32 << i) * BINOM[4 - i][j - i] * sign;
+/// The open loop of a channel with a declared actuator (module docs, "A
+/// declared actuator"): `L₀ = β R N₀ / (w³ D_r)` with
+/// `w D_r = P (1 + w)^d Q − g R`, `P = w² + l₁w + g`, and the lag's
+/// `Q = w + ε`, `R = μw + ε` (both 1 without a lag).
+fn declared(
+    n0: [f64; 4],
+    beta: f64,
+    l1: f64,
+    g: f64,
+    delay: usize,
+    lag: Option<(f64, f64)>,
+    period: f64,
+) -> Open<WD> {
+    let mul = |p: &WPoly<WD>, q: &[f64]| -> WPoly<WD> {
+        let mut out = [0.0; WD];
+        for (i, &pi) in p.iter().enumerate() {
+            for (j, &qj) in q.iter().enumerate() {
+                if pi != 0.0 && qj != 0.0 {
+                    out[i + j] += pi * qj;
+                }
+            }
+        }
+        out
+    };
+    let mut pz = [0.0; WD];
+    pz[..3].copy_from_slice(&[g, l1, 1.0]);
+    for _ in 0..delay {
+        pz = mul(&pz, &[1.0, 1.0]);
+    }
+    let (q, r): ([f64; 2], [f64; 2]) = match lag {
+        Some((eps, mu)) => ([eps, 1.0], [eps, mu]),
+        None => ([1.0, 0.0], [1.0, 0.0]),
+    };
+    let pzq = mul(&pz, &q);
+    // the constant term P(0)Q(0) − gR(0) = 0: the observer's integrator
+    let mut d = [0.0; WD];
+    d[3] = pzq[1] - g * r[1];
+    for i in 2..WD - 2 {
+        d[i + 2] = pzq[i];
+    }
+    let mut n = [0.0; WD];
+    n[..4].copy_from_slice(&n0);
+    let n = mul(&n, &r).map(|x| beta * x);
+    Open { n, d, period }
+}
+
+/// The margins of `open` for true inertias `[lo, hi]` (controller's `b`),
+/// with a refusal of an unstable range that names the stable interval.
+fn certify<T: RealField + Copy, const W: usize, const L: usize>(
+    open: &Open<W>,
+    b: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<Margins<T>, Error> {
+    let raw = if schur_stable(open, b / lo) {
+        analyse::<W, L>(open, b / hi, b / lo)
+    } else {
+        Err(unstable())
+    };
+    match raw {
+        Ok(raw) => finish(open, &raw),
+        Err(e) if matches!(e.kind, ErrorKind::UnstableDiscretization { .. }) => {
+            match stable_interval::<W, L>(open, b) {
+                Some((min, max)) if !(lo > min && max.is_none_or(|m| hi < m)) => {
+                    Err(outside(lo, hi, min, max))
+                }
+                _ => Err(e),
+            }
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The interval of true inertia `(min, max)` around the controller's own
+/// `b` (gain 1) where the loop is stable: stability changes only at the
+/// gains `−1/L₀` of the phase crossovers, so it is the interval between the
+/// nearest of them. `None` when the nominal loop is not stable.
+fn stable_interval<const W: usize, const L: usize>(
+    open: &Open<W>,
+    b: f64,
+) -> Option<(f64, Option<f64>)> {
+    if !schur_stable(open, 1.0) {
+        return None;
+    }
+    let im: Poly<L> = im_conj(&open.n, &open.d);
+    let mut buf = [0.0; L];
+    let mut count = 0;
+    roots(&im.normalized(), 0.0, 1.0, &mut buf, &mut count);
+    let (mut below, mut above) = (0.0_f64, f64::INFINITY);
+    for &s in buf[..count].iter().chain(core::iter::once(&1.0)) {
+        let v = open.at(s);
+        if s > 0.0 && v.re < 0.0 && v.re.is_finite() {
+            let k = -1.0 / v.re;
+            if k < 1.0 {
+                below = below.max(k);
+            } else {
+                above = above.min(k);
+            }
         }
     }
-    let d2 = r[3] * r[2] - r[4] * r[1];
-    let d3 = r[1] * d2 - r[3] * r[3] * r[0];
-    r.iter().all(|&x| x > 0.0) && d2 > 0.0 && d3 > 0.0
+    let min = if above.is_finite() { b / above } else { 0.0 };
+    Some((min, (below > 0.0).then(|| b / below)))
+}
+/// Binomial coefficients `C(m, j)`, `m < WD`.
+const fn pascal() -> [[f64; WD]; WD] {
+    let mut c = [[0.0; WD]; WD];
+    let mut m = 0;
+    while m < WD {
+        c[m][0] = 1.0;
+        let mut j = 1;
+        while j <= m {
+            c[m][j] = c[m - 1][j - 1] + if j < m { c[m - 1][j] } else { 0.0 };
+            j += 1;
+        }
+        m += 1;
+    }
+    c
+}
+const BINOM: [[f64; WD]; WD] = pascal();
+
+/// Whether `p = D + κN` has every root strictly inside the unit circle of
+/// `z = 1 + w`: `w = 2x/(1 − x)` takes the circle's inside to the left half
+/// plane, and Routh's array of `r(x) = (1 − x)ⁿ p(2x/(1 − x))` decides it
+/// (every entry of its first column of one sign, none zero). `r` is formed
+/// in the `w` basis, so a slow loop's roots near `z = 1` (small `w`, small
+/// `x`) keep their relative accuracy. A zero or non-finite entry, or a
+/// root at `z = −1` (`r` of lower degree), is taken as not stable.
+fn schur_stable<const W: usize>(open: &Open<W>, k: f64) -> bool {
+    let p: [f64; W] = core::array::from_fn(|i| open.d[i] + k * open.n[i]);
+    let Some(n) = p.iter().rposition(|&x| x != 0.0) else {
+        return false;
+    };
+    let mut r = [0.0; W];
+    for (j, rj) in r.iter_mut().enumerate().take(n + 1) {
+        for (i, &pi) in p.iter().enumerate().take(j + 1) {
+            let sign = if (j - i) % 2 == 0 { 1.0 } else { -1.0 };
+            *rj += pi * f64::from(1u32 << i) * BINOM[n - i][j - i] * sign;
+        }
+    }
+    if !r.iter().all(|x| x.is_finite()) || r[n] == 0.0 {
+        return false;
+    }
+    let flip = if r[n] < 0.0 { -1.0 } else { 1.0 };
+    // every coefficient positive is necessary, and cheap
+    if !r[..=n].iter().all(|&x| x * flip > 0.0) {
+        return false;
+    }
+    // the two rows above, by descending powers: r_n, r_{n−2}, … and
+    // r_{n−1}, r_{n−3}, …
+    let mut upper = [0.0; W];
+    let mut lower = [0.0; W];
+    for j in 0..=n {
+        let row = if j % 2 == 0 { &mut upper } else { &mut lower };
+        row[j / 2] = r[n - j] * flip;
+    }
+    for _ in 1..n {
+        let pivot = lower[0];
+        if !(pivot > 0.0 && pivot.is_finite()) {
+            return false;
+        }
+        let mut next = [0.0; W];
+        for j in 0..W - 1 {
+            next[j] = upper[j + 1] - upper[0] * lower[j + 1] / pivot;
+        }
+        upper = lower;
+        lower = next;
+    }
+    lower[0] > 0.0 && lower[0].is_finite()
 }
 
 impl<T: RealField + Copy> PiConfig<T> {
@@ -908,7 +1097,7 @@ impl<T: RealField + Copy> PiConfig<T> {
             d: [0.0, 0.0, 1.0, 0.0, 0.0],
             period: t,
         };
-        let raw = analyse(&open, b / hi, b / lo)?;
+        let raw = analyse::<W4, S4>(&open, b / hi, b / lo)?;
         finish(&open, &raw)
     }
 }
