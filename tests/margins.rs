@@ -9,9 +9,9 @@
 //! nalgebra has with `std` only.
 #![cfg(feature = "std")]
 
-use adrc::nalgebra::{Complex, DMatrix, Matrix4, Vector4};
+use adrc::nalgebra::{Complex, DMatrix, DVector, Matrix4, Vector4};
 use adrc::{
-    Adrc, AdrcConfig, Channel, Discretization, Eso, Margins, ObserverGains, PiConfig, PiGains,
+    Actuator, Adrc, AdrcConfig, Channel, Discretization, Eso, Margins, ObserverGains, PiConfig, PiGains,
     Plausibility, VelocityConfig,
 };
 
@@ -149,6 +149,11 @@ struct Swept {
 
 fn sweep(law: &Law, b_true: f64, n: usize) -> Swept {
     let (a, b, c) = open_loop(law, b_true);
+    sweep_response(|th| response(&a, &b, &c, th), n)
+}
+
+/// The sweep of a loop given by its frequency response `L(e^{jθ})`.
+fn sweep_response(response: impl Fn(f64) -> Complex<f64>, n: usize) -> Swept {
     // geometric from 1e-6 rad a sample to π: dense where slow loops cross
     let grid = |i: usize| 1e-6 * (std::f64::consts::PI / 1e-6).powf(i as f64 / (n - 1) as f64);
     let mut out = Swept {
@@ -162,7 +167,7 @@ fn sweep(law: &Law, b_true: f64, n: usize) -> Swept {
     let pi = std::f64::consts::PI;
     for i in 0..n {
         let th = grid(i).min(pi);
-        let v = response(&a, &b, &c, th);
+        let v = response(th);
         out.disk = out.disk.min((v + 1.0).norm());
         if let Some((t0, v0)) = prev {
             // phase crossover: Im L changes sign on the negative real side
@@ -192,7 +197,7 @@ fn sweep(law: &Law, b_true: f64, n: usize) -> Swept {
         prev = Some((th, v));
     }
     // at θ = π the response is real: a crossing when it is negative
-    let v = response(&a, &b, &c, pi);
+    let v = response(pi);
     if v.re < 0.0 {
         let k = -1.0 / v.re;
         if k > 1.0 {
@@ -613,4 +618,492 @@ fn random_channels_are_refused_or_hold() {
     }
     eprintln!("{given} given, {refused} refused");
     assert!(given >= 100, "{given} given, {refused} refused");
+}
+
+/// A declared actuator as these tests model it, from its physical values:
+/// the delay (samples) and, for a lag τ, the fraction `ε = 1 − e^{−T/τ}` of
+/// a step in the arriving command reached by the period's end and its mean
+/// `μ = 1 − ετ/T` over the period.
+#[derive(Clone, Copy, Debug)]
+struct Path {
+    delay: usize,
+    lag: Option<(f64, f64)>,
+}
+
+fn path(actuator: &Actuator<f64>, period: f64) -> Path {
+    Path {
+        delay: actuator.delay as usize,
+        lag: actuator.lag.map(|tau| {
+            let eps = 1.0 - (-period / tau).exp();
+            (eps, 1.0 - eps * tau / period)
+        }),
+    }
+}
+
+/// The loop of a channel with a declared actuator, broken at the plant's
+/// input (after the actuator path), from the running controller's
+/// recursion: state `[y, x̂₁, x̂₂, I, u_{k−1}, …, u_{k−d}, lag]`, input the
+/// plant's input `a_in`, output the actuator path's mean input over the
+/// period `ā = C x`, which is also what the observer is advanced with.
+/// `L = −C (zI − A)⁻¹ B`.
+fn delayed_open_loop(
+    law: &Law,
+    p: &Path,
+    b_true: f64,
+) -> (DMatrix<f64>, DVector<f64>, DVector<f64>) {
+    let t = law.period;
+    let tb = t / law.b;
+    let (l1, l2) = law.observer.unwrap();
+    let d = p.delay;
+    let lag = 4 + d;
+    let n = lag + usize::from(p.lag.is_some());
+    // u = −x̂₂ + kP(−y) + kI(I − T y)
+    let mut cu = DVector::zeros(n);
+    cu[0] = -law.kp - law.ki * t;
+    cu[2] = -1.0;
+    cu[3] = law.ki;
+    // the command arriving at the actuator: u_{k−d}
+    let arriving = if d == 0 {
+        cu.clone()
+    } else {
+        let mut e = DVector::zeros(n);
+        e[4 + d - 1] = 1.0;
+        e
+    };
+    // its mean over the period through the lag: L + μ(arriving − L)
+    let mean = match p.lag {
+        Some((_, mu)) => {
+            let mut m = &arriving * mu;
+            m[lag] += 1.0 - mu;
+            m
+        }
+        None => arriving.clone(),
+    };
+    let mut a = DMatrix::zeros(n, n);
+    a[(0, 0)] = 1.0;
+    // x̂₁⁺ = x̂₁ + (T/b)(x̂₂ + ā) + l₁(y − x̂₁)
+    a[(1, 0)] = l1;
+    a[(1, 1)] = 1.0 - l1;
+    a[(1, 2)] = tb;
+    for j in 0..n {
+        a[(1, j)] += tb * mean[j];
+    }
+    // x̂₂⁺ = x̂₂ + l₂(y − x̂₁)
+    a[(2, 0)] = l2;
+    a[(2, 1)] = -l2;
+    a[(2, 2)] = 1.0;
+    // I⁺ = I − T y
+    a[(3, 0)] = -t;
+    a[(3, 3)] = 1.0;
+    // the delay line: u_{k−1}⁺ = u_k, u_{k−i}⁺ = u_{k−i+1}
+    if d > 0 {
+        for j in 0..n {
+            a[(4, j)] = cu[j];
+        }
+        for i in 5..4 + d {
+            a[(i, i - 1)] = 1.0;
+        }
+    }
+    // L⁺ = L + ε(arriving − L)
+    if let Some((eps, _)) = p.lag {
+        for j in 0..n {
+            a[(lag, j)] += eps * arriving[j];
+        }
+        a[(lag, lag)] += 1.0 - eps;
+    }
+    let mut b = DVector::zeros(n);
+    b[0] = t / b_true;
+    (a, b, mean)
+}
+
+fn response_dyn(a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>, theta: f64) -> Complex<f64> {
+    let z = Complex::new(theta.cos(), theta.sin());
+    let n = a.nrows();
+    let m = DMatrix::<Complex<f64>>::identity(n, n) * z - a.map(|x| Complex::new(x, 0.0));
+    let x = m
+        .lu()
+        .solve(&b.map(|x| Complex::new(x, 0.0)))
+        .expect("z off the open loop's poles");
+    -(c.map(|x| Complex::new(x, 0.0)).transpose() * x)[(0, 0)]
+}
+
+/// The closed loop of [`delayed_open_loop`] with `extra` more samples of
+/// delay before the plant, unknown to the controller.
+fn delayed_closed_loop(law: &Law, p: &Path, b_true: f64, extra: usize) -> DMatrix<f64> {
+    let (a, b, c) = delayed_open_loop(law, p, b_true);
+    let n = a.nrows();
+    let mut m = DMatrix::zeros(n + extra, n + extra);
+    if extra == 0 {
+        m.view_mut((0, 0), (n, n))
+            .copy_from(&(a + &b * c.transpose()));
+    } else {
+        m.view_mut((0, 0), (n, n)).copy_from(&a);
+        for j in 0..n {
+            m[(n, j)] = c[j];
+        }
+        for i in n + 1..n + extra {
+            m[(i, i - 1)] = 1.0;
+        }
+        m[(0, n + extra - 1)] = b[0];
+    }
+    m
+}
+
+/// The running controller (`Adrc::step`) on an integrator plant
+/// `b_true ẏ = a(t)` whose input is the command `delay` samples late
+/// through the first-order lag `lag` (s), integrated exactly (the mean of
+/// the lagged input over each period moves `y` at the samples), from rest
+/// to a 0.5 step; settled as [`settles`] decides.
+fn settles_through(
+    cfg: &AdrcConfig<f64>,
+    period: f64,
+    b_true: f64,
+    delay: usize,
+    lag: Option<f64>,
+    steps: usize,
+) -> bool {
+    let mut ctl = Adrc::new(cfg, period).unwrap();
+    let mut queue = std::collections::VecDeque::from(vec![0.0; delay]);
+    let (mut y, mut lagged, r) = (0.0_f64, 0.0_f64, 0.5);
+    let (mut mid, mut late) = (0.0_f64, 0.0_f64);
+    for k in 0..steps {
+        let u = ctl.step(r, y).output;
+        queue.push_back(u);
+        let v = queue.pop_front().unwrap();
+        let mean = match lag {
+            // a(s) = v + (L − v)e^{−s/τ} over the period
+            Some(tau) => {
+                let decay = (-period / tau).exp();
+                let m = v + (lagged - v) * tau / period * (1.0 - decay);
+                lagged = v + (lagged - v) * decay;
+                m
+            }
+            None => v,
+        };
+        y += period / b_true * mean;
+        if !y.is_finite() || y.abs() > 1e6 {
+            return false;
+        }
+        if k >= 3 * steps / 4 {
+            late = late.max((r - y).abs());
+        } else if k >= steps / 4 && k < steps / 2 {
+            mid = mid.max((r - y).abs());
+        }
+    }
+    late < 1e-6 || late < mid
+}
+
+fn with_actuator(cfg: &AdrcConfig<f64>, delay: u32, lag: Option<f64>) -> AdrcConfig<f64> {
+    AdrcConfig {
+        actuator: Actuator { delay, lag },
+        ..*cfg
+    }
+}
+
+/// Channels drawn at random with a declared delay of 1 to 4 samples and a
+/// lag of none to 30 ms, each with the inertia range it is checked over.
+fn declared_cases(count: usize) -> Vec<(AdrcConfig<f64>, f64, f64, f64)> {
+    let mut s = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut out = Vec::new();
+    while out.len() < count {
+        let period = 0.002 * 10f64.powf(uniform());
+        let b = 0.1 * 1000f64.powf(uniform());
+        let wc = 0.003 / period * 60f64.powf(uniform());
+        let wo = wc * (2.0 + 8.0 * uniform());
+        let delay = 1 + (4.0 * uniform()) as u32;
+        let lag = (uniform() < 0.75).then(|| 0.001 + 0.029 * uniform());
+        let cfg = AdrcConfig {
+            inertia: b,
+            controller: PiGains::Bandwidth { omega_c: wc },
+            observer: ObserverGains::Bandwidth { omega_o: wo },
+            discretization: if uniform() < 0.5 {
+                Discretization::ForwardEuler
+            } else {
+                Discretization::ZeroOrderHold
+            },
+            output_limit: None,
+            plausibility: Plausibility::default(),
+            actuator: Actuator { delay, lag },
+        };
+        let (lo, hi) = if uniform() < 0.5 {
+            (b, b)
+        } else {
+            (b * (0.7 + 0.3 * uniform()), b * (1.0 + 0.5 * uniform()))
+        };
+        if Adrc::new(&cfg, period).is_ok() {
+            out.push((cfg, period, lo, hi));
+        }
+    }
+    out
+}
+
+/// The paper's gains with declared delays and lags, over their nominal
+/// inertia and +50 %.
+fn paper_declared() -> Vec<(String, AdrcConfig<f64>, f64, f64, f64)> {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let mut out = Vec::new();
+    for (name, ch) in [("angular", paper.angular), ("linear", paper.linear)] {
+        for (d, lag) in [(1, None), (2, None), (2, Some(0.01)), (4, Some(0.03))] {
+            for k in [1.0, 1.5] {
+                out.push((
+                    format!("paper {name} d {d} lag {lag:?} ×{k}"),
+                    with_actuator(&ch, d, lag),
+                    paper.period,
+                    ch.inertia,
+                    k * ch.inertia,
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// (a) With a declared actuator the margins agree with a dense sweep of the
+/// loop built from the controller's recursion with its delay line and lag
+/// as state-space matrices: never above the sweep's worst (1e-4 relative),
+/// within 1e-3 of it at a single inertia and 3 % over a range swept at 5
+/// inertias. Every delay up to the whole samples keeps the closed loop's
+/// eigenvalues inside the circle, and so does the gain just inside each
+/// gain margin.
+#[test]
+fn declared_actuator_margins_agree_with_a_dense_sweep_of_the_matrices() {
+    let mut cases = paper_declared();
+    for (i, (cfg, period, lo, hi)) in declared_cases(24).into_iter().enumerate() {
+        cases.push((format!("random {i}"), cfg, period, lo, hi));
+    }
+    let (mut given, mut refused) = (0, 0);
+    for (name, cfg, period, lo, hi) in cases {
+        let m = match cfg.margins(period, lo, hi) {
+            Ok(m) => m,
+            Err(e) => {
+                // a refusal must be right: unstable somewhere in the range
+                let law = adrc_law(&cfg, period);
+                let p = path(&cfg.actuator, period);
+                let worst = geometric(lo, hi, 5)
+                    .iter()
+                    .map(|&bt| spectral_radius(&delayed_closed_loop(&law, &p, bt, 0)))
+                    .fold(0.0, f64::max);
+                assert!(worst > 1.0 - 1e-9, "{name}: refused ({e}) at {worst}");
+                refused += 1;
+                continue;
+            }
+        };
+        given += 1;
+        show(&name, &m);
+        let law = adrc_law(&cfg, period);
+        let p = path(&cfg.actuator, period);
+        let single = lo == hi;
+        let n = 100_000;
+        let swept = |bt: f64| {
+            let (a, b, c) = delayed_open_loop(&law, &p, bt);
+            sweep_response(|th| response_dyn(&a, &b, &c, th), n)
+        };
+        let inertias = geometric(lo, hi, if single { 1 } else { 5 });
+        let all: Vec<Swept> = inertias.iter().map(|&bt| swept(bt)).collect();
+        let s = all.iter().skip(1).fold(all[0], |w, s| Swept {
+            up: w.up.min(s.up),
+            down: w.down.max(s.down),
+            phase: w.phase.min(s.phase),
+            delay: w.delay.min(s.delay),
+            disk: w.disk.min(s.disk),
+        });
+        eprintln!("  sweep: {s:?}");
+        let close = if single { 1e-3 } else { 3e-2 };
+        let check = |what: &str, mine: f64, swept: f64| {
+            assert!(
+                mine <= swept * (1.0 + 1e-4),
+                "{name}: {what} {mine} beyond the sweep's {swept}"
+            );
+            assert!(
+                mine >= swept * (1.0 - close),
+                "{name}: {what} {mine} far from the sweep's {swept}"
+            );
+        };
+        match m.gain_up {
+            Some(g) => check("gain up", g.factor, s.up),
+            None => assert!(s.up.is_infinite(), "{name}: the sweep finds a gain limit"),
+        }
+        // the lowest destabilising gain on the heaviest robot's loop
+        let down = all.last().unwrap().down;
+        match m.gain_down {
+            Some(g) => check("gain down", g.factor, 1.0 / down),
+            None => assert!(down == 0.0, "{name}: the sweep finds a gain limit down"),
+        }
+        match m.phase {
+            Some(ph) => check("phase", ph.degrees, s.phase),
+            None => assert!(s.phase.is_infinite(), "{name}: the sweep finds a crossover"),
+        }
+        check("delay", m.delay.seconds / period, s.delay);
+        check("disk", m.disk.distance, s.disk);
+        for bt in [lo, hi] {
+            for extra in 0..=(m.delay.samples as usize).min(40) {
+                let r = spectral_radius(&delayed_closed_loop(&law, &p, bt, extra));
+                assert!(r < 1.0, "{name} at {bt} with {extra} more: {r}");
+            }
+        }
+        if let Some(g) = m.gain_up {
+            let r = spectral_radius(&delayed_closed_loop(
+                &law,
+                &p,
+                lo / (g.factor * (1.0 - 1e-4)),
+                0,
+            ));
+            assert!(r < 1.0, "{name}: {r} inside the gain margin");
+            let r = spectral_radius(&delayed_closed_loop(
+                &law,
+                &p,
+                lo / (g.factor * (1.0 + 1e-3)),
+                0,
+            ));
+            assert!(r > 1.0, "{name}: {r} outside the gain margin");
+        }
+        if let Some(g) = m.gain_down {
+            let r = spectral_radius(&delayed_closed_loop(&law, &p, hi * g.factor * (1.0 - 1e-4), 0));
+            assert!(r < 1.0, "{name}: {r} inside the gain margin down");
+        }
+    }
+    eprintln!("{given} given, {refused} refused");
+    assert!(given >= 20, "{given} given, {refused} refused");
+}
+
+/// (b) The running controller with a declared actuator, on a plant that
+/// applies its input the declared samples late through the exact lag plus
+/// `extra` unannounced samples: every extra delay up to the whole samples
+/// settles at both ends of the range, and within three samples past them
+/// the closed loop's eigenvalues leave the circle and the simulation at
+/// that delay does not settle. (c) With a margin of one sample or more,
+/// a true delay of the declared one plus one holds.
+#[test]
+fn declared_delay_margin_holds_in_closed_loop_simulation() {
+    let mut cases = paper_declared();
+    for (i, (cfg, period, lo, hi)) in declared_cases(10).into_iter().enumerate() {
+        cases.push((format!("random {i}"), cfg, period, lo, hi));
+    }
+    let mut one_more = 0;
+    for (name, cfg, period, lo, hi) in cases {
+        let Ok(m) = cfg.margins(period, lo, hi) else {
+            continue;
+        };
+        let law = adrc_law(&cfg, period);
+        let p = path(&cfg.actuator, period);
+        let (d, lag) = (p.delay, cfg.actuator.lag);
+        let e = m.delay.samples as usize;
+        // long enough for the slowest mode at the margin to show its trend
+        let radius = |bt: f64, k: usize| spectral_radius(&delayed_closed_loop(&law, &p, bt, k));
+        let slowest = [lo, hi].iter().map(|&bt| radius(bt, e)).fold(0.0, f64::max);
+        assert!(slowest < 1.0, "{name}: {slowest} at {e}");
+        let steps = ((40.0 / (1.0 - slowest)) as usize).clamp(4_000, 400_000);
+        for bt in [lo, hi] {
+            assert!(
+                settles_through(&cfg, period, bt, d + e, lag, steps),
+                "{name} at {bt}: {e} more"
+            );
+            if e >= 1 {
+                assert!(
+                    settles_through(&cfg, period, bt, d + 1, lag, steps),
+                    "{name} at {bt}: one more than declared"
+                );
+                one_more += 1;
+            }
+        }
+        let past = (e + 1..=e + 3)
+            .flat_map(|k| [lo, hi].map(|bt| (k, bt)))
+            .find(|&(k, bt)| radius(bt, k) > 1.0);
+        let Some((k, bt)) = past else {
+            panic!("{name}: still stable three samples past {e}");
+        };
+        assert!(
+            !settles_through(&cfg, period, bt, d + k, lag, 20_000),
+            "{name}: settles {k} samples more, past the margin's {e}"
+        );
+    }
+    assert!(one_more >= 20, "{one_more}");
+}
+
+/// (c) on the paper's gains: declared 2 samples and a 10 ms lag, the
+/// robot's true delay 3 samples; the margin says at least one more sample
+/// holds, and it does, at the nominal inertia and +50 %.
+#[test]
+fn a_declared_delay_with_a_sample_of_margin_holds_one_more() {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    for ch in [paper.angular, paper.linear] {
+        let cfg = with_actuator(&ch, 2, Some(0.01));
+        let (lo, hi) = (ch.inertia, 1.5 * ch.inertia);
+        let m = cfg.margins(paper.period, lo, hi).unwrap();
+        assert!(m.delay.samples >= 1, "{m:?}");
+        let law = adrc_law(&cfg, paper.period);
+        let p = path(&cfg.actuator, paper.period);
+        for bt in [lo, hi] {
+            assert!(spectral_radius(&delayed_closed_loop(&law, &p, bt, 1)) < 1.0);
+            assert!(settles_through(&cfg, paper.period, bt, 3, Some(0.01), 12_000));
+        }
+    }
+}
+
+/// In f32 the margins of a declared actuator are those of the f64
+/// configuration, to the f32 rounding of the gains; the velocity
+/// controller's margins with declared actuators are its channels'.
+#[test]
+fn declared_margins_in_f32_and_for_the_velocity_controller() {
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let cfg = with_actuator(&paper.angular, 2, Some(0.01));
+    let j = cfg.inertia;
+    let m64 = cfg.margins(paper.period, j, 1.5 * j).unwrap();
+    let c32 = AdrcConfig::<f32> {
+        inertia: j as f32,
+        controller: PiGains::Explicit {
+            kp: 0.85,
+            ki: 0.1,
+        },
+        observer: ObserverGains::Explicit {
+            l: 71.34,
+            eta: 254.47,
+        },
+        discretization: cfg.discretization,
+        output_limit: None,
+        plausibility: Plausibility::default(),
+        actuator: Actuator {
+            delay: 2,
+            lag: Some(0.01),
+        },
+    };
+    assert_eq!(
+        (cfg.controller, cfg.observer),
+        (
+            PiGains::Explicit { kp: 0.85, ki: 0.1 },
+            ObserverGains::Explicit {
+                l: 71.34,
+                eta: 254.47
+            }
+        )
+    );
+    let m32 = c32.margins(0.01, j as f32, 1.5 * j as f32).unwrap();
+    let rel = |a: f32, b: f64| (f64::from(a) - b).abs() / b.abs();
+    assert!(rel(m32.delay.seconds, m64.delay.seconds) < 1e-4, "{m32:?} {m64:?}");
+    assert!(rel(m32.phase.unwrap().degrees, m64.phase.unwrap().degrees) < 1e-4);
+    assert!(rel(m32.disk.distance, m64.disk.distance) < 1e-4);
+    assert!(rel(m32.gain_db().unwrap(), m64.gain_db().unwrap()) < 1e-4);
+    assert_eq!(m32.delay.samples, m64.delay.samples);
+
+    let declared = VelocityConfig {
+        angular: cfg,
+        linear: with_actuator(&paper.linear, 1, None),
+        ..paper
+    };
+    let (ra, rl) = (
+        adrc::InertiaRange::frozen(j, 1.5 * j),
+        adrc::InertiaRange::nominal(paper.linear.inertia),
+    );
+    let both = declared.margins(&ra, &rl).unwrap();
+    assert_eq!(both.angular, m64);
+    let lin = declared.linear.margins(paper.period, paper.linear.inertia, paper.linear.inertia);
+    assert_eq!(both.linear, lin.unwrap());
+    // and they differ from the ideal declaration's
+    assert_ne!(both.angular, paper.angular.margins(paper.period, j, 1.5 * j).unwrap());
 }
