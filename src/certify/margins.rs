@@ -30,6 +30,40 @@
 //! each margin below is the worst over it, for an inertia that is constant
 //! during a run.
 //!
+//! # A declared actuator
+//! With [`Actuator`](crate::Actuator) `{ delay: d, lag: τ }` the running
+//! controller feeds its observer the mean input acting on the plant over
+//! the coming period, `āₖ = F(z) uₖ`, `F = z^{−d} R/Q` with `Q = w + ε`,
+//! `R = μw + ε` (`ε = 1 − e^{−T/τ}`, `μ = 1 − ετ/T`; `Q = R = 1` without a
+//! lag), and the plant moves by `yₖ₊₁ = yₖ + (T/b_p) āₖ`. Solving the
+//! observer for `x̂₂ = l₂(w y − (T/b)ā)/P`, `P = w² + l₁w + g`, gives the
+//! controller `u = −K_a y` with
+//!
+//! ```text
+//! K_a = [(a w + c)P + l₂w²] / (w (P − g F))
+//! ```
+//!
+//! and the loop broken at the plant input (after the actuator path, so that
+//! every margin is what is left *beyond* the declared delay and lag: an
+//! extra gain, phase or delay there multiplies `F K_a T/(b_p w)`) is
+//! `L = κ L₀` with
+//!
+//! ```text
+//! L₀ = (T/b) R [(a w + c)P + l₂w²] / (w² (P (1 + w)^d Q − g R))
+//! ```
+//!
+//! (`z^d` and `Q` cancel from the numerator). The bracket vanishes at
+//! `w = 0`, so the denominator is `w³ D_r(w)` of degree `5 + d` (`4 + d`
+//! without a lag), up to 13; the polynomials in `σ` below then reach degree
+//! `4(5 + d)`. With `d = 0` and no lag it is the loop above, and the ideal
+//! actuator keeps the degree-4 computation as it was. Stability at the
+//! lightest robot is decided for any degree by Routh's array of the
+//! polynomial mapped from the circle to the half plane (`w = 2x/(1 − x)`),
+//! formed in the `w` basis. The `w` basis loses accuracy towards `θ = π`
+//! as the degree grows (the powers of `1 + w` cancel there, by up to
+//! `3^d` in a coefficient): at the delays tested (1 to 4) the margins agree
+//! with the independent sweep to its own resolution.
+//!
 //! # How the crossings are found
 //! On the unit circle `z = e^{jθ}`, `w = 2σ e^{jφ}` with `σ = sin(θ/2)` and
 //! `φ = (θ + π)/2`, so for polynomials `A`, `B` in `w` the real part of
@@ -507,7 +541,11 @@ fn unstable() -> Error {
 
 /// The margins of `κ L₀` over `κ ∈ [k_lo, k_hi]`, for a loop known to be
 /// stable over that range (module docs).
-fn analyse<const W: usize, const L: usize>(open: &Open<W>, k_lo: f64, k_hi: f64) -> Result<Raw, Error> {
+fn analyse<const W: usize, const L: usize>(
+    open: &Open<W>,
+    k_lo: f64,
+    k_hi: f64,
+) -> Result<Raw, Error> {
     let non_finite = Error::new("gains", ErrorKind::NonFinite);
     let (n, d) = (&open.n, &open.d);
     let nn: Poly<L> = re_conj(n, n);
@@ -690,7 +728,12 @@ fn scaled<const L: usize>(p: &Poly<L>, k: f64) -> Poly<L> {
 /// Certified least `φₘ(θ)/θ` on a piece `[σ_a, σ_b]` of the band where the
 /// phase is monotone: updates the least value seen and returns a lower
 /// bound for what was not refined to 1e-7 of it.
-fn delay_bound<const W: usize>(open: &Open<W>, a: f64, b: f64, best: &mut Option<(f64, f64)>) -> f64 {
+fn delay_bound<const W: usize>(
+    open: &Open<W>,
+    a: f64,
+    b: f64,
+    best: &mut Option<(f64, f64)>,
+) -> f64 {
     let f = |s: f64| (lag(open.at(s)), theta(s));
     let (la, ta) = f(a);
     let (lb, tb) = f(b);
@@ -740,7 +783,10 @@ fn inward(x: f64) -> f64 {
 }
 
 /// The raw margins in the caller's type.
-fn finish<T: RealField + Copy, const W: usize>(open: &Open<W>, raw: &Raw) -> Result<Margins<T>, Error> {
+fn finish<T: RealField + Copy, const W: usize>(
+    open: &Open<W>,
+    raw: &Raw,
+) -> Result<Margins<T>, Error> {
     let rd = round_down::<T>;
     let gain = |g: Option<(f64, f64)>| -> Result<Option<GainMargin<T>>, Error> {
         g.map(|(f, s)| {
@@ -818,6 +864,11 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// frequencies where they occur. Exact up to the f64 rounding of the
     /// roots (module docs of `src/certify/margins.rs`), and rounded inward.
     ///
+    /// A declared [`actuator`](Self::actuator) delay and lag are part of the
+    /// loop, as the running controller compensates them: the margins are
+    /// what is left beyond them (a delay margin of 2 samples with 3
+    /// declared: up to 5 samples of true delay hold).
+    ///
     /// # Example
     /// ```
     /// use adrc::VelocityConfig;
@@ -834,9 +885,11 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// # Errors
     /// Those of the configuration at `period` (as [`Eso::new`] and the
     /// gains' resolution), an interval that is not positive, finite and
-    /// ordered, and a loop that is not stable at every inertia of it
+    /// ordered, a declared actuator that [`Adrc::new`](crate::Adrc::new)
+    /// refuses, and a loop that is not stable at every inertia of it
     /// ([`ErrorKind::OutOfRange`] with the stable interval of inertia, from
-    /// [`inertia_margins`](Self::inertia_margins)).
+    /// [`inertia_margins`](Self::inertia_margins) for the ideal actuator,
+    /// from the phase crossovers' gains for a declared one).
     pub fn margins(&self, period: T, lo: T, hi: T) -> Result<Margins<T>, Error> {
         let (lo, hi) = range(lo, hi)?;
         let eso = Eso::new(&self.eso(), period)?;
@@ -938,9 +991,7 @@ fn declared(
     // the constant term P(0)Q(0) − gR(0) = 0: the observer's integrator
     let mut d = [0.0; WD];
     d[3] = pzq[1] - g * r[1];
-    for i in 2..WD - 2 {
-        d[i + 2] = pzq[i];
-    }
+    d[4..].copy_from_slice(&pzq[2..WD - 2]);
     let mut n = [0.0; WD];
     n[..4].copy_from_slice(&n0);
     let n = mul(&n, &r).map(|x| beta * x);
@@ -1155,5 +1206,105 @@ impl<T: RealField + Copy> VelocityConfig<T, PiConfig<T>> {
                 .margins(self.period, l.0, l.1)
                 .map_err(|e| e.in_channel("linear"))?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The polynomial in `w` with roots `z_i − 1`, leading coefficient 1.
+    fn from_roots(z: &[Complex<f64>]) -> Open<WD> {
+        let mut p = [Complex::new(0.0, 0.0); WD];
+        p[0] = Complex::new(1.0, 0.0);
+        for &zi in z {
+            let r = zi - 1.0;
+            for i in (0..WD).rev() {
+                let lower = if i > 0 {
+                    p[i - 1]
+                } else {
+                    Complex::new(0.0, 0.0)
+                };
+                p[i] = lower - r * p[i];
+            }
+        }
+        Open {
+            n: [0.0; WD],
+            d: p.map(|c| c.re),
+            period: 1.0,
+        }
+    }
+
+    /// Routh's verdict against the roots a polynomial was built from, degree
+    /// 1 to 13, roots near the circle (0.97 to 1.03) and near z = 1 (slow
+    /// loops); and the degree-4 Hurwitz conditions it replaces.
+    #[test]
+    fn routh_decides_stability_at_any_degree() {
+        let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut stable, mut unstable) = (0, 0);
+        for _ in 0..20_000 {
+            let degree = 1 + (13.0 * uniform()) as usize;
+            let mut z = [Complex::new(0.0, 0.0); 13];
+            let mut n = 0;
+            while n < degree {
+                let slow = uniform() < 0.3;
+                let radius = if slow {
+                    1.0 - 1e-3 * (2.0 * uniform() - 0.9)
+                } else {
+                    0.97 + 0.06 * uniform()
+                };
+                let angle = if slow {
+                    1e-3 * uniform()
+                } else {
+                    core::f64::consts::PI * uniform()
+                };
+                let zi = Complex::from_polar(radius, angle);
+                if n + 2 <= degree && uniform() < 0.7 {
+                    z[n] = zi;
+                    z[n + 1] = zi.conj();
+                    n += 2;
+                } else {
+                    z[n] = Complex::new(zi.re.signum() * radius, 0.0);
+                    n += 1;
+                }
+            }
+            let inside = z[..n].iter().all(|r| r.norm() < 1.0);
+            let open = from_roots(&z[..n]);
+            assert_eq!(schur_stable(&open, 0.0), inside, "{:?}", &z[..n]);
+            if inside {
+                stable += 1;
+            } else {
+                unstable += 1;
+            }
+            if n == 4 {
+                let o4 = Open {
+                    n: [0.0; W4],
+                    d: core::array::from_fn(|i| open.d[i]),
+                    period: 1.0,
+                };
+                assert_eq!(schur_stable(&o4, 0.0), hurwitz4(&o4.d), "{:?}", &z[..n]);
+            }
+        }
+        assert!(stable > 2_000 && unstable > 2_000, "{stable} {unstable}");
+    }
+
+    /// The degree-4 Hurwitz conditions of `(1 − x)⁴ p(2x/(1 − x))`.
+    fn hurwitz4(p: &[f64; W4]) -> bool {
+        let mut r = [0.0; 5];
+        for (j, rj) in r.iter_mut().enumerate() {
+            for (i, &pi) in p.iter().enumerate().take(j + 1) {
+                let sign = if (j - i) % 2 == 0 { 1.0 } else { -1.0 };
+                *rj += pi * f64::from(1u32 << i) * BINOM[4 - i][j - i] * sign;
+            }
+        }
+        let d2 = r[3] * r[2] - r[4] * r[1];
+        let d3 = r[1] * d2 - r[3] * r[3] * r[0];
+        r.iter().all(|&x| x > 0.0) && d2 > 0.0 && d3 > 0.0
     }
 }
