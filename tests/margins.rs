@@ -11,8 +11,8 @@
 
 use adrc::nalgebra::{Complex, DMatrix, DVector, Matrix4, Vector4};
 use adrc::{
-    Actuator, Adrc, AdrcConfig, Channel, Discretization, Eso, Margins, ObserverGains, PiConfig, PiGains,
-    Plausibility, VelocityConfig,
+    Actuator, Adrc, AdrcConfig, Channel, Discretization, Eso, Margins, ObserverGains, PiConfig,
+    PiGains, Plausibility, VelocityConfig,
 };
 
 /// The controller's parameters as it runs, in f64: `(b, kP, kI, l₁, l₂)`.
@@ -964,7 +964,12 @@ fn declared_actuator_margins_agree_with_a_dense_sweep_of_the_matrices() {
             assert!(r > 1.0, "{name}: {r} outside the gain margin");
         }
         if let Some(g) = m.gain_down {
-            let r = spectral_radius(&delayed_closed_loop(&law, &p, hi * g.factor * (1.0 - 1e-4), 0));
+            let r = spectral_radius(&delayed_closed_loop(
+                &law,
+                &p,
+                hi * g.factor * (1.0 - 1e-4),
+                0,
+            ));
             assert!(r < 1.0, "{name}: {r} inside the gain margin down");
         }
     }
@@ -1041,7 +1046,14 @@ fn a_declared_delay_with_a_sample_of_margin_holds_one_more() {
         let p = path(&cfg.actuator, paper.period);
         for bt in [lo, hi] {
             assert!(spectral_radius(&delayed_closed_loop(&law, &p, bt, 1)) < 1.0);
-            assert!(settles_through(&cfg, paper.period, bt, 3, Some(0.01), 12_000));
+            assert!(settles_through(
+                &cfg,
+                paper.period,
+                bt,
+                3,
+                Some(0.01),
+                12_000
+            ));
         }
     }
 }
@@ -1057,10 +1069,7 @@ fn declared_margins_in_f32_and_for_the_velocity_controller() {
     let m64 = cfg.margins(paper.period, j, 1.5 * j).unwrap();
     let c32 = AdrcConfig::<f32> {
         inertia: j as f32,
-        controller: PiGains::Explicit {
-            kp: 0.85,
-            ki: 0.1,
-        },
+        controller: PiGains::Explicit { kp: 0.85, ki: 0.1 },
         observer: ObserverGains::Explicit {
             l: 71.34,
             eta: 254.47,
@@ -1085,7 +1094,10 @@ fn declared_margins_in_f32_and_for_the_velocity_controller() {
     );
     let m32 = c32.margins(0.01, j as f32, 1.5 * j as f32).unwrap();
     let rel = |a: f32, b: f64| (f64::from(a) - b).abs() / b.abs();
-    assert!(rel(m32.delay.seconds, m64.delay.seconds) < 1e-4, "{m32:?} {m64:?}");
+    assert!(
+        rel(m32.delay.seconds, m64.delay.seconds) < 1e-4,
+        "{m32:?} {m64:?}"
+    );
     assert!(rel(m32.phase.unwrap().degrees, m64.phase.unwrap().degrees) < 1e-4);
     assert!(rel(m32.disk.distance, m64.disk.distance) < 1e-4);
     assert!(rel(m32.gain_db().unwrap(), m64.gain_db().unwrap()) < 1e-4);
@@ -1102,8 +1114,13 @@ fn declared_margins_in_f32_and_for_the_velocity_controller() {
     );
     let both = declared.margins(&ra, &rl).unwrap();
     assert_eq!(both.angular, m64);
-    let lin = declared.linear.margins(paper.period, paper.linear.inertia, paper.linear.inertia);
+    let lin = declared
+        .linear
+        .margins(paper.period, paper.linear.inertia, paper.linear.inertia);
     assert_eq!(both.linear, lin.unwrap());
     // and they differ from the ideal declaration's
-    assert_ne!(both.angular, paper.angular.margins(paper.period, j, 1.5 * j).unwrap());
+    assert_ne!(
+        both.angular,
+        paper.angular.margins(paper.period, j, 1.5 * j).unwrap()
+    );
 }
