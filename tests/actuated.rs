@@ -195,6 +195,73 @@ fn the_worst_disturbance_for_one_sample_meets_the_bound() {
     println!("largest relative gap between the bound and the worst case: {worst_gap:.2e}");
 }
 
+/// Runs the controller as `run` does, without disturbance, with the
+/// measurement off by `noise[k]`: the command and the true error.
+fn noisy<T: RealField + Copy>(
+    config: &AdrcConfig<T>,
+    period: f64,
+    delay: usize,
+    lag: Option<f64>,
+    noise: &[f64],
+) -> Vec<[f64; 2]> {
+    let mut channel = Adrc::new(config, c(period)).unwrap();
+    let b = f(config.inertia);
+    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, delay).collect();
+    let (mut y, mut lagged) = (0.0_f64, 0.0_f64);
+    noise
+        .iter()
+        .map(|&n| {
+            let o = channel.step(T::zero(), c(y + n));
+            let out = [f(o.command), -y];
+            line.push_back(f(o.applied));
+            let arriving = line.pop_front().unwrap();
+            let acting = match lag {
+                None => arriving,
+                Some(tau) => {
+                    let x = period / tau;
+                    let end = 1.0 - (-x).exp();
+                    let mean = lagged + (arriving - lagged) * (1.0 - end / x);
+                    lagged += (arriving - lagged) * end;
+                    mean
+                }
+            };
+            y += period / b * acting;
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn the_worst_noise_for_one_sample_meets_the_noise_gains() {
+    let mut worst_gap = 0.0_f64;
+    for (b, wc, ratio, disc, t, d, lag) in loops() {
+        let actuator = Actuator {
+            delay: d as u32,
+            lag,
+        };
+        let cfg = config::<f64>(b, wc, ratio, disc, actuator);
+        let gains = cfg.noise_gains(t).unwrap();
+        let k = 6000;
+        let mut impulse = vec![0.0; k];
+        impulse[0] = 1.0;
+        let h = noisy(&cfg, t, d, lag, &impulse);
+        for (s, gain) in [gains.input, gains.error].into_iter().enumerate() {
+            let worst: Vec<f64> = (0..k).map(|i| h[k - 1 - i][s].signum()).collect();
+            let reached = noisy(&cfg, t, d, lag, &worst)[k - 1][s].abs();
+            assert!(
+                reached <= gain * (1.0 + 1e-9),
+                "{cfg:?}: {reached} above {gain}"
+            );
+            assert!(
+                reached >= gain * (1.0 - 1e-6),
+                "{cfg:?}: {gain} loose ({reached})"
+            );
+            worst_gap = worst_gap.max(1.0 - reached / gain);
+        }
+    }
+    println!("largest relative gap between the noise gain and the worst case: {worst_gap:.2e}");
+}
+
 #[test]
 fn the_ideal_actuator_gives_the_sampled_loops_bounds() {
     let classes = [
@@ -223,10 +290,13 @@ fn the_ideal_actuator_gives_the_sampled_loops_bounds() {
                 actuated.ultimate_bounds(class).unwrap(),
                 sampled.ultimate_bounds(class).unwrap(),
             );
+            let (na, ns) = (actuated.noise_gains().unwrap(), cfg.noise_gains(t).unwrap());
             for (x, y) in [
                 (a.estimation, s.estimation),
                 (a.tracking, s.tracking),
                 (a.effort, s.effort),
+                (na.input, ns.input),
+                (na.error, ns.error),
             ] {
                 // both are upper bounds of the same norms, each within a
                 // rounding budget of them (the modal engine's dwell windows
@@ -510,4 +580,47 @@ fn a_range_certificate_with_a_declared_actuator_holds_on_the_running_controller(
         }
     }
     println!("largest |e| against the certified peak: {closest:.3}");
+}
+
+/// The track verdict of a robot whose channels declare their actuators:
+/// given, and never more optimistic than the same robot's verdict with
+/// the actuators taken as ideal by more than the delay's cost (a slower
+/// loop needs more torque), with the robot's inertia range.
+#[test]
+fn the_track_verdict_takes_a_declared_actuator() {
+    use adrc::{InertiaRange, Load};
+    let paper = VelocityConfig::<f64>::paper_experiment();
+    let load = |jump: f64, bound: f64, b: f64| Load {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 0.5 * jump,
+            jump,
+            dwell: 1.0,
+        },
+        disturbance_bound: Some(bound),
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+        measurement_noise: 0.005,
+        inertia: Some(InertiaRange::frozen(b, 1.2 * b)),
+    };
+    let (j, m) = (paper.angular.inertia, paper.linear.inertia);
+    let ideal = paper
+        .track_compatibility(&load(1.0, 2.0, j), &load(5.0, 10.0, m))
+        .unwrap();
+    let mut delayed = paper;
+    let actuator = Actuator {
+        delay: 1,
+        lag: Some(0.01),
+    };
+    delayed.angular.actuator = actuator;
+    delayed.linear.actuator = actuator;
+    let verdict = delayed
+        .track_compatibility(&load(1.0, 2.0, j), &load(5.0, 10.0, m))
+        .unwrap();
+    let (a, b) = (
+        ideal.worst_track_torque.unwrap(),
+        verdict.worst_track_torque.unwrap(),
+    );
+    println!("worst track torque: ideal {a:.4} N·m, one sample and 10 ms {b:.4} N·m");
+    assert!(verdict.compatible);
+    assert!(b > a, "the delay costs torque: {b} against {a}");
 }

@@ -2,8 +2,9 @@
 //! (and lag) feeds its observer the input acting on the plant, so its
 //! estimate stays right through reference steps and disturbances, where an
 //! observer fed the input just computed books the delay as disturbance.
-//! `ActuatedLoop` certifies the loop with its declared actuator
-//! (`tests/actuated.rs`); the other certificates refuse a declared one.
+//! `ActuatedLoop`, the range and track certificates and the margins
+//! certify the loop with its declared actuator (`tests/actuated.rs`,
+//! `tests/margins.rs`); the certificates of the ideal loop refuse it.
 
 mod common;
 
@@ -167,7 +168,7 @@ fn a_declared_lag_is_compensated_too() {
 }
 
 #[test]
-fn a_declared_actuator_is_validated_and_refused_by_the_certificates() {
+fn a_declared_actuator_is_validated_and_refused_by_the_certificates_of_the_ideal_loop() {
     let too_long = config::<f64>(declared(MAX_DELAY as u32 + 1, None));
     let e = Adrc::new(&too_long, PERIOD).unwrap_err();
     assert_eq!(e.parameter, "delay");
@@ -180,8 +181,6 @@ fn a_declared_actuator_is_validated_and_refused_by_the_certificates() {
     for e in [
         delayed.sampled_loop(PERIOD).unwrap_err(),
         delayed.closed_loop().unwrap_err(),
-        delayed.margins(PERIOD, MASS, MASS).unwrap_err(),
-        delayed.noise_gains(PERIOD).unwrap_err(),
         delayed.inertia_margins(PERIOD).unwrap_err(),
     ] {
         assert_eq!(e.parameter, "actuator");

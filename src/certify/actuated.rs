@@ -93,6 +93,7 @@ const U: f64 = f64::EPSILON / 2.0;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatedLoop<T> {
+    gains: Gains,
     a: Mat,
     input: Vect,
     n: usize,
@@ -156,6 +157,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
         };
         let m = gains.model(gains.beta_c);
         Self {
+            gains,
             a: m.a,
             input: m.input,
             n: m.n,
@@ -225,6 +227,36 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
         class.bounds(&n, to_f64(self.period))
     }
 
+    /// Peak-to-peak gains from measurement noise, as
+    /// [`AdrcConfig::noise_gains`]: the noise enters the controller's
+    /// error, its integral and the observer's innovation, and reaches the
+    /// plant through the actuator path.
+    ///
+    /// # Errors
+    /// As [`ultimate_bounds`](Self::ultimate_bounds).
+    pub fn noise_gains(&self) -> Result<NoiseGains<T>, Error> {
+        let c = self.contraction()?;
+        let m = self.gains.model(self.gains.beta_c);
+        let n = m.n;
+        let mut start = m.b0;
+        for (s, row) in start[..n].iter_mut().zip(&m.a) {
+            *s += row[..n]
+                .iter()
+                .zip(&m.b1[..n])
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+        }
+        let rows = [m.rows[2], m.rows[1]];
+        let [u, e] = c.walk(n, &start, &rows, None)?;
+        // h₀ = c B₁ + D: −T kI − kP for the input, 0 for the error
+        let direct = (self.gains.t * self.ki + self.kp).abs();
+        let up = |x: f64| x * (1.0 + 1e-12);
+        Ok(NoiseGains {
+            input: round_up(up(direct + u.l1))?,
+            error: round_up(up(e.l1))?,
+        })
+    }
+
     /// The compatibility test, as [`SampledLoop::compatibility`]: the
     /// initial errors are of a robot at rest whose actuator path holds the
     /// initial disturbance (`p = L = 0`), the initial integral `T·e(0)`.
@@ -289,7 +321,7 @@ fn contraction<T: RealField + Copy>(a: &Mat, n: usize) -> Result<Contraction, Er
 }
 
 /// A channel's coefficients in f64, with its actuator path.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Gains {
     pub(super) t: f64,
     /// `1/b` of the controller

@@ -44,7 +44,8 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// configuration gives in `T` (`kP`, `kI`, the observer's `l₁`, `l₂`),
     /// its inertia and `period`, each taken exactly into f64. Everything
     /// after that, `Φ_d − I` included, is computed in f64, and the gains
-    /// are rounded up into `T`.
+    /// are rounded up into `T`. A declared actuator's loop is certified by
+    /// [`ActuatedLoop::noise_gains`](crate::ActuatedLoop::noise_gains).
     ///
     /// # Example
     /// ```
@@ -66,7 +67,9 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// ([`ErrorKind::BeyondPrecision`](crate::ErrorKind::BeyondPrecision):
     /// see [`SampledLoop`](crate::SampledLoop)'s precision).
     pub fn noise_gains(&self, period: T) -> Result<NoiseGains<T>, Error> {
-        self.modelled()?;
+        if !self.actuator.is_ideal() {
+            return self.actuated_loop(period)?.noise_gains();
+        }
         let sampled = self.sampled_loop(period)?;
         let lp = sampled.lp()?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
