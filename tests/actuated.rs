@@ -624,3 +624,63 @@ fn the_track_verdict_takes_a_declared_actuator() {
     assert!(verdict.compatible);
     assert!(b > a, "the delay costs torque: {b} against {a}");
 }
+
+/// The expected error of a channel with a declared actuator against a long
+/// simulation of the running controller on its delayed, lagged plant, a
+/// heavier robot than the controller's, under a random-walk disturbance
+/// and white measurement noise: within 4 % (the estimate of 400 000
+/// correlated samples scatters by about 1 %).
+#[test]
+fn the_rms_error_with_a_declared_actuator_matches_a_long_simulation() {
+    use adrc::Stochastic;
+    let (t, b, bp, q, sigma) = (0.02, 45.0, 55.0, 5.0, 0.004);
+    let (d, lag) = (2usize, Some(0.01));
+    let cfg = config::<f64>(
+        b,
+        3.0,
+        5.0,
+        Discretization::ZeroOrderHold,
+        Actuator {
+            delay: d as u32,
+            lag,
+        },
+    );
+    let inputs = Stochastic {
+        disturbance_rate: q,
+        noise_rms: sigma,
+    };
+    let expected = cfg.rms_error(t, bp, &inputs).unwrap();
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        ((seed >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let mut gauss = move || {
+        let (u, v) = (uniform(), uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    };
+    let mut channel = Adrc::new(&cfg, t).unwrap();
+    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, d).collect();
+    let (mut y, mut lagged, mut dist) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for k in 0..420_000 {
+        let o = channel.step(0.0, y + sigma * gauss());
+        if k >= 20_000 {
+            sum += y * y;
+            count += 1;
+        }
+        line.push_back(o.applied);
+        let arriving = line.pop_front().unwrap();
+        let x = t / lag.unwrap();
+        let end = 1.0 - (-x).exp();
+        let acting = lagged + (arriving - lagged) * (1.0 - end / x);
+        lagged += (arriving - lagged) * end;
+        y += t / bp * (acting + dist);
+        dist += q * t.sqrt() * gauss();
+    }
+    let simulated = (sum / count as f64).sqrt();
+    println!("RMS error: {expected:.5} expected, {simulated:.5} simulated");
+    assert!((simulated / expected - 1.0).abs() < 0.04);
+}

@@ -564,6 +564,57 @@ impl Gains {
     }
 }
 
+/// The stationary RMS of the true tracking error of a channel with a
+/// declared actuator on a robot of inertia `inertia`, under the random
+/// inputs of `stochastic.rs` (disturbance steps of variance `q²T` a
+/// period, white noise `σ` on the measurement): `q²T Σ(c_e Aᵏ B)²` plus
+/// `σ² Σ(c_e Aᵏ (B₀ + A B₁))²`, the H2 norms summed along the walk.
+pub(super) fn rms<T: RealField + Copy>(
+    cfg: &AdrcConfig<T>,
+    period: T,
+    inertia: f64,
+    q: f64,
+    sigma: f64,
+) -> Result<f64, Error> {
+    DelayLine::new(&cfg.actuator, period)?;
+    let eso = Eso::new(&cfg.eso(), period)?;
+    let (kp, ki) = cfg.controller.resolve(cfg.inertia)?;
+    let (l1, l2) = eso.discrete_gains();
+    let gains = Gains {
+        t: to_f64(period),
+        beta_c: 1.0 / to_f64(cfg.inertia),
+        kp: to_f64(kp),
+        ki: to_f64(ki),
+        l1: to_f64(l1),
+        l2: to_f64(l2),
+        delay: (cfg.actuator.delay as usize).min(MAX_DELAY),
+        lag: cfg.actuator.lag.map(to_f64),
+    };
+    let m = gains.model(1.0 / inertia);
+    let n = m.n;
+    let c = contraction::<T>(&m.a, n).map_err(|e| match e.kind {
+        ErrorKind::UnstableDiscretization { .. } => Error::new("inertia", e.kind),
+        _ => e,
+    })?;
+    let mut start = m.b0;
+    for (s, row) in start[..n].iter_mut().zip(&m.a) {
+        *s += row[..n]
+            .iter()
+            .zip(&m.b1[..n])
+            .map(|(a, b)| a * b)
+            .sum::<f64>();
+    }
+    let e = [m.rows[1]];
+    let (_, [from_d]) = c.walk_squares(n, &m.input, &e, None)?;
+    let (_, [from_n]) = c.walk_squares(n, &start, &e, None)?;
+    let var = q * q * gains.t * from_d + sigma * sigma * from_n;
+    if var.is_finite() {
+        Ok(nalgebra::ComplexField::sqrt(var))
+    } else {
+        Err(Error::new("gains", ErrorKind::NonFinite))
+    }
+}
+
 /// Validates the class; the dwell in samples (`N`), as the sampled loop's.
 fn dwell_samples<T: RealField + Copy>(
     class: &DisturbanceClass<T>,
@@ -722,12 +773,25 @@ impl Contraction {
         rows: &[Vect; K],
         window: Option<u64>,
     ) -> Result<[Norms; K], Error> {
+        self.walk_squares(n, start, rows, window).map(|(n, _)| n)
+    }
+
+    /// As [`walk`](Self::walk), with the sums of squares `Σ|c Aᵏ s₀|²`
+    /// (estimates, accurate to the propagation's rounding; their tail is
+    /// bounded by the tail's peak times its sum).
+    fn walk_squares<const K: usize>(
+        &self,
+        n: usize,
+        start: &Vect,
+        rows: &[Vect; K],
+        window: Option<u64>,
+    ) -> Result<([Norms; K], [f64; K]), Error> {
         let a = &self.a;
         // in the balanced coordinates: x = S x', c x = (c S) x'
         let mut x: Vect = core::array::from_fn(|i| start[i] / self.scale[i]);
         let rows: [Vect; K] =
             core::array::from_fn(|r| core::array::from_fn(|i| rows[r][i] * self.scale[i]));
-        let (mut l1, mut sup) = ([0.0_f64; K], [0.0_f64; K]);
+        let (mut l1, mut sup, mut squares) = ([0.0_f64; K], [0.0_f64; K], [0.0_f64; K]);
         // dwell windows: the sum of the closed ones, the open one's max
         let (mut closed, mut open) = ([0.0_f64; K], [0.0_f64; K]);
         let (mut total, mut largest) = (0.0_f64, 0.0_f64);
@@ -746,6 +810,7 @@ impl Contraction {
                         .sum::<f64>()
                         .abs();
                     l1[r] += h;
+                    squares[r] += h * h;
                     sup[r] = sup[r].max(h);
                     if let Some(w) = window {
                         // sample k ends window (k + 1)/N − 1 when N divides
@@ -813,8 +878,12 @@ impl Contraction {
             };
             Norms { l1, sup, windows }
         });
+        let squares = core::array::from_fn(|r| {
+            let cn: f64 = rows[r][..n].iter().map(|v| v.abs()).sum();
+            squares[r] + cn * tail_sup * cn * tail_l1
+        });
         if out.iter().all(Norms::finite) {
-            Ok(out)
+            Ok((out, squares))
         } else {
             Err(Error::new("gains", ErrorKind::NonFinite))
         }
@@ -825,6 +894,28 @@ impl Contraction {
 mod tests {
     use super::*;
     use crate::control::velocity::VelocityConfig;
+
+    /// With the ideal actuator the H2 sums along the walk give the RMS of
+    /// the discrete Lyapunov equation.
+    #[test]
+    fn the_rms_of_the_ideal_actuator_is_the_lyapunov_equations() {
+        let paper = VelocityConfig::<f64>::paper_experiment();
+        for cfg in [paper.angular, paper.linear] {
+            for (q, sigma, scale) in [(0.5, 0.0, 1.0), (0.0, 0.002, 1.3), (2.0, 0.01, 0.8)] {
+                let inputs = crate::certify::Stochastic {
+                    disturbance_rate: q,
+                    noise_rms: sigma,
+                };
+                let b = scale * cfg.inertia;
+                let lyapunov = cfg.rms_error(paper.period, b, &inputs).unwrap();
+                let walked = rms(&cfg, paper.period, b, q, sigma).unwrap();
+                assert!(
+                    (walked / lyapunov - 1.0).abs() < 1e-6,
+                    "{walked} against {lyapunov}"
+                );
+            }
+        }
+    }
 
     /// With the ideal actuator the range pieces of this method and of the
     /// 4×4 engine bound the same loops: they agree to their budgets.

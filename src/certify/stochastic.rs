@@ -48,7 +48,9 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// The stationary RMS of this channel's tracking error (rad/s or m/s)
     /// at `period` (s) on a robot of true inertia `inertia` (the controller
     /// keeps its own), under the random disturbance and noise of `inputs`
-    /// (module docs of `src/certify/stochastic.rs`). Rounded up.
+    /// (module docs of `src/certify/stochastic.rs`). Rounded up. With a
+    /// declared actuator the loop has its delay and lag states, and the
+    /// variance is summed along its impulse responses (`actuated.rs`).
     ///
     /// # Example
     /// ```
@@ -67,10 +69,12 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// inertia ([`ErrorKind::UnstableDiscretization`]), and a solution that
     /// overflows.
     pub fn rms_error(&self, period: T, inertia: T, inputs: &Stochastic<T>) -> Result<T, Error> {
-        self.modelled()?;
         let bp = to_f64(positive("inertia", inertia)?);
         let q = to_f64(non_negative("disturbance_rate", inputs.disturbance_rate)?);
         let sigma = to_f64(non_negative("noise_rms", inputs.noise_rms)?);
+        if !self.actuator.is_ideal() {
+            return round_up(super::actuated::rms(self, period, bp, q, sigma)?);
+        }
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l1, l2) = eso.discrete_gains();
