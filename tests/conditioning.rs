@@ -83,6 +83,7 @@ fn limits<T: RealField + Copy>(velocity: f64, acceleration: f64, jerk: f64) -> R
     ReferenceLimits {
         velocity: Some(c(velocity)),
         acceleration: Some(c(acceleration)),
+        deceleration: None,
         jerk: Some(c(jerk)),
     }
 }

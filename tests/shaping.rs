@@ -1,7 +1,9 @@
 //! Every promise of the reference shaping (`ReferenceLimits`), as property
 //! tests over random limits, periods and target sequences, in f32 and f64:
 //! the reference stays within the velocity limit, moves at most at the
-//! acceleration limit, changes its rate at most at the jerk limit, never
+//! acceleration limit while its magnitude grows and at the deceleration
+//! limit while it shrinks (crossing zero at the smaller of the two),
+//! changes its rate at most at the jerk limit, never
 //! passes a target that stays put, and lands on it exactly. Limits are
 //! ranged like every other parameter. The velocity limit and the goal are
 //! kept exactly; the rate and jerk checks allow the rounding of the
@@ -59,15 +61,27 @@ fn shaped<T: RealField + Copy>(controller: &mut VelocityController<T>, targets: 
         .collect()
 }
 
-/// Checks every promise on one run; `Err` names the first broken one.
+/// Checks every promise on one run with a symmetric acceleration limit;
+/// `Err` names the first broken one.
 fn promises<T: RealField + Copy>(
     period: f64,
     (v, a, j): (Option<f64>, Option<f64>, Option<f64>),
     segments: &[(f64, usize)],
 ) -> Result<(), String> {
+    asymmetric::<T>(period, (v, a, None, j), segments)
+}
+
+/// Checks every promise on one run with acceleration limit `a` and
+/// deceleration limit `d` (`None`: `a`).
+fn asymmetric<T: RealField + Copy>(
+    period: f64,
+    (v, a, d, j): (Option<f64>, Option<f64>, Option<f64>, Option<f64>),
+    segments: &[(f64, usize)],
+) -> Result<(), String> {
     let limits = ReferenceLimits {
         velocity: v.map(c::<T>),
         acceleration: a.map(c::<T>),
+        deceleration: d.map(c::<T>),
         jerk: j.map(c::<T>),
     };
     let mut controller = controller::<T>(period, limits).map_err(|e| e.to_string())?;
@@ -77,9 +91,10 @@ fn promises<T: RealField + Copy>(
         .collect();
     let r = shaped(&mut controller, &targets);
     // the limits as the controller holds them, in T and back
-    let (vt, at, jt) = (
+    let (vt, at, dt, jt) = (
         v.map(|x| f(c::<T>(x))),
         a.map(|x| f(c::<T>(x))),
+        d.or(a).map(|x| f(c::<T>(x))),
         j.map(|x| f(c::<T>(x))),
     );
     let t = f(c::<T>(period));
@@ -99,10 +114,31 @@ fn promises<T: RealField + Copy>(
                 return Err(format!("sample {k}: |r| = {r2} beyond {v}"));
             }
         }
-        if let Some(a) = at {
-            let step = (r2 - r1).abs();
-            if step > a * t * (1.0 + 8.0 * eps) + slack {
-                return Err(format!("sample {k}: step {step} beyond aT = {}", a * t));
+        // away from zero the acceleration limit, towards it the
+        // deceleration limit, across it both
+        let step = (r2 - r1).abs();
+        let towards = r1 * (r2 - r1) < 0.0;
+        let crosses = r1 * r2 < 0.0;
+        let bound = if crosses {
+            dt.map(|d| at.map_or(d, |a| a.min(d)))
+        } else if towards {
+            dt
+        } else {
+            at
+        };
+        if let Some(b) = bound {
+            if step > b * t * (1.0 + 8.0 * eps) + slack {
+                let what = if crosses {
+                    "across zero"
+                } else if towards {
+                    "towards zero"
+                } else {
+                    "away from zero"
+                };
+                return Err(format!(
+                    "sample {k}: step {step} {what} (from {r1}) beyond {}",
+                    b * t
+                ));
             }
         }
         if let Some(j) = jt {
@@ -140,9 +176,21 @@ fn promises<T: RealField + Copy>(
         // time to land from anywhere within the limits: reverse the rate,
         // cover the distance, brake (generous)
         let distance = (goal - start).abs();
-        let rate = at.unwrap_or(distance / t + 2.0 * vt.unwrap_or(distance) / t);
-        let land = match (at, jt) {
-            (_, Some(j)) => 4.0 * rate / j + 4.0 * (distance / j).cbrt() + distance / rate,
+        let slowest = match (at, dt) {
+            (Some(a), Some(d)) => Some(a.min(d)),
+            (a, d) => a.or(d),
+        };
+        let rate = slowest.unwrap_or(distance / t + 2.0 * vt.unwrap_or(distance) / t);
+        let land = match (slowest, jt) {
+            // braking from the deceleration limit to the acceleration
+            // limit before crossing zero adds at most (d − a)/j
+            (_, Some(j)) => {
+                let crossing = match (at, dt) {
+                    (Some(a), Some(d)) => (d - a).max(0.0) / j,
+                    _ => 0.0,
+                };
+                4.0 * rate / j + 4.0 * (distance / j).cbrt() + distance / rate + crossing
+            }
             (Some(a), None) => distance / a,
             (None, None) => 0.0,
         };
@@ -190,6 +238,89 @@ proptest! {
         prop_assert_eq!(promises::<f64>(period, (v, a, j), &segments), Ok(()));
         prop_assert_eq!(promises::<f32>(period, (v, a, j), &segments), Ok(()));
     }
+
+    #[test]
+    fn every_limit_holds_with_asymmetric_acceleration_and_deceleration(
+        period in prop_oneof![Just(1e-3), Just(0.01), Just(0.02), Just(0.1)],
+        v in limit(1e-3, 10.0),
+        a in limit(1e-2, 100.0),
+        d in limit(1e-2, 100.0),
+        j in limit(1e-1, 1e4),
+        segments in segments(),
+    ) {
+        prop_assert_eq!(asymmetric::<f64>(period, (v, a, d, j), &segments), Ok(()));
+        prop_assert_eq!(asymmetric::<f32>(period, (v, a, d, j), &segments), Ok(()));
+    }
+}
+
+/// Braking harder than it speeds up: from rest to 1 m/s at 0.5 m/s², back
+/// to −1 m/s braking at 2 m/s² and crossing zero at 0.5 m/s² again, with
+/// and without a jerk limit; the deceleration limit is what sets the
+/// braking, so it must bind somewhere.
+#[test]
+fn braking_uses_the_deceleration_limit_and_crosses_zero_at_the_acceleration_limit() {
+    for jerk in [None, Some(20.0)] {
+        let segments = [(1.0, 600), (-1.0, 800)];
+        let limits = (None, Some(0.5), Some(2.0), jerk);
+        asymmetric::<f64>(0.01, limits, &segments).unwrap();
+        asymmetric::<f32>(0.01, limits, &segments).unwrap();
+        let mut controller = controller::<f64>(
+            0.01,
+            ReferenceLimits {
+                acceleration: Some(0.5),
+                deceleration: Some(2.0),
+                jerk,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let targets: Vec<f64> = segments
+            .iter()
+            .flat_map(|&(t, n)| std::iter::repeat_n(t, n))
+            .collect();
+        let r = shaped(&mut controller, &targets);
+        assert_eq!(r[599], 1.0);
+        let steps: Vec<f64> = r.windows(2).map(|w| w[1] - w[0]).collect();
+        let fastest_braking = steps[600..]
+            .iter()
+            .zip(&r[600..])
+            .filter(|&(_, &x)| x > 0.0)
+            .fold(0.0_f64, |m, (s, _)| m.max(-s));
+        assert!(
+            (fastest_braking - 0.02).abs() < 1e-12,
+            "jerk {jerk:?}: braking step {fastest_braking}"
+        );
+        // 1 m/s shed at up to 2 m/s², then 1 m/s gained at 0.5 m/s²: far
+        // sooner than the 4 s of a symmetric 0.5 m/s²
+        let back = r.iter().rposition(|&x| x != -1.0).unwrap();
+        assert!(back < 600 + 300, "jerk {jerk:?}: at −1 m/s after {back}");
+    }
+}
+
+/// A symmetric limit written out in full is the shorthand: bit for bit the
+/// same references.
+#[test]
+fn a_deceleration_equal_to_the_acceleration_is_the_shorthand() {
+    let targets: Vec<f64> = (0..2000)
+        .map(|k| ((k / 150) as f64 * 1.7).sin() * 1.5)
+        .collect();
+    for jerk in [None, Some(5.0)] {
+        let run = |deceleration| {
+            let mut controller = controller::<f64>(
+                0.01,
+                ReferenceLimits {
+                    velocity: Some(1.2),
+                    acceleration: Some(0.8),
+                    deceleration,
+                    jerk,
+                },
+            )
+            .unwrap();
+            shaped(&mut controller, &targets)
+        };
+        assert_eq!(run(None), run(Some(0.8)));
+        assert_ne!(run(None), run(Some(1.6)));
+    }
 }
 
 /// The case that broke the acceleration limit: with a jerk limit, a small
@@ -205,6 +336,7 @@ fn a_jerk_limit_keeps_the_acceleration_limit() {
         ReferenceLimits {
             velocity: None,
             acceleration: Some(1.0),
+            deceleration: None,
             jerk: Some(1000.0),
         },
     )
@@ -217,16 +349,19 @@ fn a_jerk_limit_keeps_the_acceleration_limit() {
 /// is refused at construction, naming the limit and its channel.
 #[test]
 fn limits_out_of_range_are_refused() {
-    for (v, a, j, name) in [
-        (Some(1e-310), None, None, "velocity"),
-        (None, Some(5e-324), None, "acceleration"),
-        (None, None, Some(1e-320), "jerk"),
-        (Some(1e7), None, None, "velocity"),
-        (None, None, Some(1e10), "jerk"),
+    for (v, a, d, j, name) in [
+        (Some(1e-310), None, None, None, "velocity"),
+        (None, Some(5e-324), None, None, "acceleration"),
+        (None, Some(1.0), Some(1e-315), None, "deceleration"),
+        (None, None, Some(2e6), None, "deceleration"),
+        (None, None, None, Some(1e-320), "jerk"),
+        (Some(1e7), None, None, None, "velocity"),
+        (None, None, None, Some(1e10), "jerk"),
     ] {
         let limits = ReferenceLimits {
             velocity: v,
             acceleration: a,
+            deceleration: d,
             jerk: j,
         };
         let e = controller::<f64>(0.01, limits).unwrap_err();
@@ -240,8 +375,7 @@ fn limits_out_of_range_are_refused() {
         0.01,
         ReferenceLimits {
             velocity: Some(1e-40),
-            acceleration: None,
-            jerk: None,
+            ..Default::default()
         },
     )
     .unwrap_err();
@@ -260,7 +394,7 @@ fn a_reset_above_the_velocity_limit_comes_back_at_the_acceleration_limit() {
             ReferenceLimits {
                 velocity: Some(0.1),
                 acceleration,
-                jerk: None,
+                ..Default::default()
             },
         )
         .unwrap();

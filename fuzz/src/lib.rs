@@ -380,6 +380,7 @@ fn robot_loop<T: Num, C>(channel: impl Fn(f64) -> C) -> VelocityConfig<T, C> {
     let limits = |v: f64, a: f64, j: Option<f64>| ReferenceLimits {
         velocity: Some(T::of(v)),
         acceleration: Some(T::of(a)),
+        deceleration: None,
         jerk: j.map(T::of),
     };
     VelocityConfig {

@@ -15,7 +15,13 @@ use crate::error::{positive, within, Error};
 ///
 /// Each sample the target (the commanded velocity) is clipped to
 /// `±velocity`; the reference then moves towards it with a rate of at most
-/// `acceleration` and a rate that changes by at most `jerk·T` per sample.
+/// `acceleration` while its magnitude grows, at most `deceleration` while
+/// it shrinks (towards zero; the same as `acceleration` unless set), and a
+/// rate that changes by at most `jerk·T` per sample. A reference that
+/// crosses zero is accelerating again: it crosses at no more than the
+/// smaller of the two limits (it may land on zero at the deceleration
+/// limit), and with a jerk limit it brakes to the acceleration limit before
+/// it gets there.
 /// With a jerk limit the rate is also kept low enough that braking with that
 /// jerk stops the reference at the target: for a target that stays put the
 /// reference never passes it, and lands on it exactly (a target moved
@@ -23,19 +29,40 @@ use crate::error::{positive, within, Error};
 /// to, within the limits; from rest that never happens). The velocity limit
 /// is kept exactly, but after a [`reset`](crate::VelocityController::reset)
 /// at a speed beyond it: the reference then starts at the measurement and
-/// comes back within the limit at the acceleration limit (at once without
+/// comes back within the limit at the deceleration limit (at once without
 /// one).
+///
+/// # Example
+/// ```
+/// use adrc::ReferenceLimits;
+///
+/// // speed up at 0.8 m/s², brake at up to 2 m/s²
+/// let limits = ReferenceLimits {
+///     velocity: Some(1.2),
+///     acceleration: Some(0.8),
+///     deceleration: Some(2.0),
+///     ..Default::default()
+/// };
+/// assert_eq!(limits.jerk, None);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ReferenceLimits<T> {
-    /// Largest `|r|`.
+    /// Largest `|r|` (m/s or rad/s), within `[10⁻⁶, 10⁶]`.
     #[cfg_attr(feature = "serde", serde(default))]
     pub velocity: Option<T>,
-    /// Largest `|ṙ|`.
+    /// Largest `|ṙ|` while `|r|` grows (away from zero): m/s² or rad/s²,
+    /// within `[10⁻⁶, 10⁶]`. Also the deceleration limit unless that is
+    /// set.
     #[cfg_attr(feature = "serde", serde(default))]
     pub acceleration: Option<T>,
-    /// Largest `|r̈|`.
+    /// Largest `|ṙ|` while `|r|` shrinks (braking towards zero): m/s² or
+    /// rad/s², within `[10⁻⁶, 10⁶]`. `None` (the default): the
+    /// `acceleration` limit, so that a symmetric limit is written once.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub deceleration: Option<T>,
+    /// Largest `|r̈|` (m/s³ or rad/s³), within `[10⁻⁶, 10⁹]`.
     #[cfg_attr(feature = "serde", serde(default))]
     pub jerk: Option<T>,
 }
@@ -45,6 +72,7 @@ impl<T> Default for ReferenceLimits<T> {
         Self {
             velocity: None,
             acceleration: None,
+            deceleration: None,
             jerk: None,
         }
     }
@@ -135,7 +163,14 @@ pub struct Conditioned {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Shaper<T> {
     velocity: Option<T>,
+    /// the largest rate while `|r|` grows, and while it shrinks (the
+    /// acceleration limit unless a deceleration limit is set)
     acceleration: Option<T>,
+    deceleration: Option<T>,
+    /// with a jerk limit and a deceleration limit above the acceleration
+    /// limit: the distance braking from the one to the other may take
+    /// beyond the braking to zero of [`Shaper::brake`]
+    crossing: T,
     /// jerk limit times the period: the largest change of the rate per sample
     jerk_step: Option<T>,
     jerk: T,
@@ -158,9 +193,19 @@ impl<T: RealField + Copy> Shaper<T> {
                 .transpose()
         };
         let jerk = opt("jerk", limits.jerk, 1e9)?;
+        let acceleration = opt("acceleration", limits.acceleration, 1e6)?;
+        let deceleration = opt("deceleration", limits.deceleration, 1e6)?.or(acceleration);
+        // Braking from a + b down to a takes at most b/(jT) + 1 samples
+        // (b ≤ dec − a), each covering a·T more than braking b to zero.
+        let crossing = match (acceleration, deceleration, jerk) {
+            (Some(a), Some(d), Some(j)) if d > a => a * ((d - a) / j + period),
+            _ => T::zero(),
+        };
         Ok(Self {
             velocity: opt("velocity", limits.velocity, 1e6)?,
-            acceleration: opt("acceleration", limits.acceleration, 1e6)?,
+            acceleration,
+            deceleration,
+            crossing,
             jerk_step: jerk.map(|j| j * period),
             jerk: jerk.unwrap_or(T::zero()),
             period,
@@ -172,7 +217,51 @@ impl<T: RealField + Copy> Shaper<T> {
     }
 
     fn is_off(&self) -> bool {
-        self.velocity.is_none() && self.acceleration.is_none() && self.jerk_step.is_none()
+        self.velocity.is_none()
+            && self.acceleration.is_none()
+            && self.deceleration.is_none()
+            && self.jerk_step.is_none()
+    }
+
+    /// The largest rate from `r` towards `r + direction`: the acceleration
+    /// limit away from zero; towards it, the deceleration limit while the
+    /// reference stays on its side of zero, and no more than the
+    /// acceleration limit across it (with a jerk limit: no more than the
+    /// rate from which it can brake to the acceleration limit before zero).
+    #[inline]
+    fn rate_limit(&self, r: T, direction: T) -> Option<T> {
+        if r * direction >= T::zero() {
+            return self.acceleration;
+        }
+        let d = self.deceleration?;
+        let Some(a) = self.acceleration else {
+            return Some(d);
+        };
+        if d <= a {
+            return Some(d);
+        }
+        let within = match self.jerk_step {
+            Some(_) => a + self.brake(r.abs() - self.crossing),
+            None => r.abs() / self.period,
+        };
+        Some(within.min(d).max(a))
+    }
+
+    /// The largest rate from which braking in jerk steps, this sample
+    /// included, stops within `distance` (zero without a jerk limit).
+    #[inline]
+    fn brake(&self, distance: T) -> T {
+        let Some(step) = self.jerk_step else {
+            return T::zero();
+        };
+        // Braking from rate a in steps of jT covers at most
+        // a(a + jT)/(2j) + jT²/8, this sample included (the last term is
+        // the remainder of a not being a multiple of jT).
+        let j = self.jerk;
+        let eighth: T = convert(0.125);
+        let room = (distance - eighth * step * self.period).max(T::zero());
+        let root = (step * step + convert::<f64, T>(8.0) * j * room).sqrt();
+        (root - step) * convert::<f64, T>(0.5)
     }
 
     /// Restarts at `r` with zero rate.
@@ -190,14 +279,16 @@ impl<T: RealField + Copy> Shaper<T> {
             Some(v) => target.clamp(-v, v),
             None => target,
         };
-        if self.acceleration.is_none() && self.jerk_step.is_none() {
+        if self.acceleration.is_none() && self.deceleration.is_none() && self.jerk_step.is_none() {
             self.r = goal;
             return (goal, goal != target);
         }
         let delta = goal - self.r;
         // the rate that reaches the goal in one sample, within the limits
+        // of its direction
         let mut want = delta / self.period;
-        if let Some(a) = self.acceleration {
+        let limit = self.rate_limit(self.r, delta);
+        if let Some(a) = limit {
             want = want.clamp(-a, a);
         }
         let fresh = goal != self.goal;
@@ -211,22 +302,15 @@ impl<T: RealField + Copy> Shaper<T> {
                 // landing takes a rate of `land` this sample and zero the
                 // next: both changes within the jerk limit, and the rate
                 // itself within the acceleration limit
-                let within_acceleration = self.acceleration.is_none_or(|a| land.abs() <= a);
+                let within_acceleration = limit.is_none_or(|a| land.abs() <= a);
                 if (land - self.rate).abs() <= step && land.abs() <= step && within_acceleration {
                     // reach the goal now and stop next sample, both within
                     // the jerk limit
                     land
                 } else {
-                    // Braking from rate a in steps of jT covers at most
-                    // a(a + jT)/(2j) + jT²/8, this sample included (the
-                    // last term is the remainder of a not being a multiple
-                    // of jT): keep that within |delta|, so the reference
-                    // never passes a goal that stays put.
-                    let j = self.jerk;
-                    let eighth: T = convert(0.125);
-                    let room = (delta.abs() - eighth * step * self.period).max(T::zero());
-                    let root = (step * step + convert::<f64, T>(8.0) * j * room).sqrt();
-                    let brake = (root - step) * convert::<f64, T>(0.5);
+                    // keep braking within |delta|, so the reference never
+                    // passes a goal that stays put
+                    let brake = self.brake(delta.abs());
                     // Within a jerk step of the goal the bound above is
                     // zero (it leaves out the remainder): there any rate
                     // up to |delta|/T stops the reference at or before the
@@ -265,7 +349,7 @@ impl<T: RealField + Copy> Shaper<T> {
             r = goal;
         }
         if let Some(v) = self.velocity {
-            // a reset above the limit comes back at the acceleration
+            // a reset above the limit comes back at the deceleration
             // limit, so only a reference already within the limit is held
             // to it
             if self.r.abs() <= v {
