@@ -60,7 +60,9 @@ pub use control::eso::{Discretization, Eso, EsoConfig, ObserverGains};
 pub use control::kalman::{KalmanConfig, VelocityKalman};
 pub use control::mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use control::pi::{Pi, PiConfig, PiGains};
-pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
+pub use control::velocity::{
+    ControllerOutput, DriverReport, Velocities, VelocityConfig, VelocityController,
+};
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
 pub use design::tune::{
     Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,

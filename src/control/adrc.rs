@@ -118,6 +118,10 @@ pub struct Adrc<T> {
     observer: ObserverGains<T>,
     /// the actuator path the observer is told of
     line: DelayLine<T>,
+    /// the input the observer's last update took as acting over the
+    /// period since, while it may still be replaced by what was reported
+    /// to have acted (none after a sample that did not update it)
+    fed: Option<T>,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -140,6 +144,7 @@ impl<T: RealField + Copy> Adrc<T> {
             disturbance_max: if bound.is_finite() { bound } else { huge },
             observer: config.observer,
             line: DelayLine::new(&config.actuator, period)?,
+            fed: None,
         })
     }
 
@@ -177,8 +182,29 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
             };
             // both arguments are finite here; an update refused for
             // overflow keeps the previous estimate, which is what we want
-            let _ = self.eso.advance(proposal.measurement, acting);
+            let advanced = self.eso.advance(proposal.measurement, acting);
             self.eso.bound_disturbance(self.disturbance_max);
+            self.fed = advanced.then_some(acting);
+        } else {
+            self.fed = None;
+        }
+    }
+
+    /// Replaces the input the observer's last update took as acting by
+    /// `acting`, the one the actuator reports (see
+    /// [`Channel::correct_applied`]), and holds the integral when the
+    /// shortfall pushed the way of the error; the delay line keeps the
+    /// model.
+    fn correct_applied(&mut self, acting: T) -> bool {
+        // within the channel's bound, as a committed input is
+        let acting = crate::math::bound(acting, self.pi.output_limit());
+        match self.fed {
+            Some(was) if acting.is_finite() && self.eso.replace_input(was, acting) => {
+                self.pi.hold_if_winding(was - acting);
+                self.fed = Some(acting);
+                true
+            }
+            _ => false,
         }
     }
 
@@ -207,6 +233,8 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         let mut eso = Eso::new(&eso_config, self.eso.period())?;
         eso.reset(self.eso.output(), self.eso.disturbance());
         (self.pi, self.eso) = (pi, eso);
+        // the last update was made with the old inertia
+        self.fed = None;
         Ok(())
     }
 
@@ -219,6 +247,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         self.eso.reset(measurement, -applied);
         self.pi.reset_to(T::zero(), applied, measurement);
         self.line.fill(applied);
+        self.fed = None;
         Ok(())
     }
 }

@@ -167,6 +167,22 @@ pub trait Channel<T: nalgebra::RealField + Copy> {
     /// by the proposal's bounded output.
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T);
 
+    /// The input that really acted over the period since the last
+    /// [`commit`](Self::commit), as the actuator reports it (input units):
+    /// a channel with an observer replaces the input its last update took
+    /// as acting by it, exactly as if it had been committed, and holds its
+    /// integral when the input fell short in the direction of the error
+    /// (the conditional integration of a saturated input). Calling it again
+    /// with the same
+    /// value changes nothing more. `false` when nothing was corrected: a
+    /// channel without an observer (the default), a non-finite `acting`,
+    /// or a last sample that did not update the observer (a fault, a
+    /// reset).
+    fn correct_applied(&mut self, acting: T) -> bool {
+        let _ = acting;
+        false
+    }
+
     /// Sample period `T` (s) the channel was built for.
     fn period(&self) -> T;
 

@@ -279,6 +279,22 @@ impl<T: RealField + Copy> Eso<T> {
         }
     }
 
+    /// Replaces the input `was` of the last [`advance`](Self::advance) by
+    /// `acted`: the recursion is linear in the input, which enters only the
+    /// output estimate (by `T/b`), so this is the update that `acted` would
+    /// have made. A result that would not be finite changes nothing
+    /// (`false`).
+    #[inline]
+    pub(crate) fn replace_input(&mut self, was: T, acted: T) -> bool {
+        let x1 = self.x1 + self.t_over_b * (acted - was);
+        if x1.is_finite() {
+            self.x1 = x1;
+            true
+        } else {
+            false
+        }
+    }
+
     /// Sets the estimate: output `y` and disturbance `d` (input units).
     /// Non-finite arguments are refused (`false`) and change nothing.
     pub fn reset(&mut self, y: T, d: T) -> bool {

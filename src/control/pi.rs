@@ -163,6 +163,9 @@ pub struct Pi<T> {
     max_step: T,
     max_abs: T,
     integral: T,
+    /// the integral before the last commit, for a report that the input
+    /// fell short after all (see [`Pi::hold_if_winding`])
+    before: T,
     last: T,
     /// last accepted measurement (zero when built), and how far the next
     /// may be from it: `max_step` after an accepted sample, one more
@@ -249,6 +252,7 @@ impl<T: RealField + Copy> Pi<T> {
             max_step,
             max_abs: check("max_abs", config.plausibility.max_abs, huge)?,
             integral: T::zero(),
+            before: T::zero(),
             last: T::zero(),
             // built at rest: the first measurement is judged from zero, so
             // garbage on it cannot become the speed later samples are
@@ -381,11 +385,23 @@ impl<T: RealField + Copy> Pi<T> {
         let excess = out.command - applied;
         let zero = T::zero();
         let winding = (excess > zero && out.error > zero) || (excess < zero && out.error < zero);
+        self.before = self.integral;
         if !winding {
             self.integral = out.integral_state;
         }
         self.last = applied;
         Some(applied)
+    }
+
+    /// The input of the last commit fell short of what it was taken to be
+    /// by `shortfall` (input units): when that pushed the same way as the
+    /// error, the input was saturated after all, and the integral is held
+    /// as conditional integration would have held it.
+    #[inline]
+    pub(crate) fn hold_if_winding(&mut self, shortfall: T) {
+        if shortfall * self.last_error > T::zero() {
+            self.integral = self.before;
+        }
     }
 
     /// Whether a finite `y` lies within the plausibility limits: `|y|` within
@@ -418,6 +434,7 @@ impl<T: RealField + Copy> Pi<T> {
     /// [`check_reset`](Self::check_reset)).
     pub(crate) fn reset_to(&mut self, integral: T, applied: T, measurement: T) {
         self.integral = bound(integral, self.integral_max);
+        self.before = self.integral;
         self.last = applied;
         self.last_y = measurement;
         self.last_error = T::zero();

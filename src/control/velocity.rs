@@ -207,6 +207,28 @@ impl<T> ControllerOutput<T> {
     }
 }
 
+/// What [`VelocityController::report_applied`] made of the track torques a
+/// motor driver reported.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DriverReport<T> {
+    /// The force (N) the reported track torques apply, `2(τ_r + τ_l)/d`.
+    pub force: T,
+    /// The yaw torque (N·m) they apply, `D(τ_r − τ_l)/d`.
+    pub torque: T,
+    /// The report was refused: a track torque not finite, or beyond twice
+    /// the motor limit (a garbled frame, a unit slip). The observers keep
+    /// the mixer's model of what acted, as without a report.
+    pub refused: bool,
+    /// The linear observer took the reported force. False when refused, for
+    /// a law without an observer, and after a sample that did not update
+    /// the observer (a fault, a stop, a reset): there was nothing to
+    /// correct.
+    pub linear: bool,
+    /// The angular observer took the reported torque (see `linear`).
+    pub angular: bool,
+}
+
 /// Two velocity channels and a [`TrackMixer`]: the paper's motion controller
 /// (Fig. 2), run from the user's fixed-rate loop.
 ///
@@ -249,6 +271,18 @@ impl<T> ControllerOutput<T> {
 /// unit reads clean at rest, and lies as soon as the robot moves) stays
 /// stopped until [`reset`](Self::reset). Faults count in streaks that end
 /// after a clean quarter of the timeout.
+///
+/// # Driver feedback
+/// The observers are told that the mixer's saturated track torques acted.
+/// A motor driver that delivers less (its own current limit, thermal
+/// derating) makes them book the shortfall as disturbance, which the
+/// cancellation then asks for again, winding up through the observer as an
+/// unmodelled saturation would. A driver that reports the torque it really
+/// delivered (current-sensed, or its own status) can say so through
+/// [`report_applied`](Self::report_applied), between two steps: the
+/// observers' last update is redone with what acted. Without a report
+/// nothing changes, and a report equal to the track torques sent changes
+/// nothing either (bit for bit, with the ideal actuator).
 ///
 /// # Timing
 /// The controller is a fixed-period recursion: every call advances it by
@@ -519,6 +553,80 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
                     Err(_) => Some(output),
                 }
             }
+        }
+    }
+
+    /// The track torques `left`, `right` (N·m) the motor drivers report as
+    /// having really acted over the period since the last
+    /// [`step`](Self::step) (or [`update`](Self::update)): call it after
+    /// the step that sent them and before the next one. The torques are
+    /// mapped to the force and yaw torque they apply through the mixer's
+    /// geometry (eq. 12), and each observer's last update is redone with
+    /// those in place of the mixer's model (the input enters the update
+    /// linearly, and the command of the next step does not depend on it,
+    /// so this is exact; see [`Channel::correct_applied`]); a torque that
+    /// fell short in the direction of a channel's error holds its integral,
+    /// as a saturated mix would have. The state the watchdog resumes from
+    /// keeps the mixer's model (what was sent).
+    ///
+    /// The report is the torque that acted, not the one commanded: with a
+    /// delay or lag declared in [`Actuator`](crate::Actuator), the mean
+    /// torque the driver measured over the period, which replaces the delay
+    /// line's model of it for that period. A report that arrives a period
+    /// late describes an earlier period: leave it out rather than pass it
+    /// here. Calling this again before the next step with the same torques
+    /// changes nothing more; report track torques equal to the ones sent
+    /// (the driver did as asked) and nothing changes at all.
+    ///
+    /// A non-finite torque, or one beyond twice the motor limit, is refused
+    /// ([`DriverReport::refused`]) and changes nothing: the observers keep
+    /// the mixer's model, which is safe (it is the controller without
+    /// feedback). Never panics, never allocates.
+    ///
+    /// # Example
+    /// ```
+    /// use adrc::{Velocities, VelocityConfig, VelocityController};
+    ///
+    /// let mut controller = VelocityController::new(&VelocityConfig::<f64>::paper_experiment())?;
+    /// let reference = Velocities { linear: 0.5, angular: 0.0 };
+    /// let out = controller.step(reference, Velocities::default());
+    /// // ... send out.tracks.left and .right; during the period the driver
+    /// // delivers only 60 % of them (thermal derating), and says so
+    /// let (left, right) = (0.6 * out.tracks.left, 0.6 * out.tracks.right);
+    /// let report = controller.report_applied(left, right);
+    /// assert!(report.linear && !report.refused);
+    /// assert!((report.force - 0.6 * out.linear.applied).abs() < 1e-9);
+    /// # Ok::<(), adrc::Error>(())
+    /// ```
+    pub fn report_applied(&mut self, left: T, right: T) -> DriverReport<T> {
+        let absurd = convert::<f64, T>(2.0) * self.mixer.motor_limit();
+        let believable = |tau: T| tau.is_finite() && tau.abs() <= absurd;
+        if !(believable(left) && believable(right)) {
+            let (force, torque) = self.applied;
+            return DriverReport {
+                force,
+                torque,
+                refused: true,
+                linear: false,
+                angular: false,
+            };
+        }
+        // Track torques equal to the ones an unsaturated mix sent apply
+        // exactly what was committed: map them to that rather than round
+        // trip them, so that a driver doing as asked changes nothing (a
+        // saturated mix committed the round trip itself).
+        let (force, torque) = self.applied;
+        let (force, torque) = if (left, right) == self.mixer.tracks(force, torque) {
+            (force, torque)
+        } else {
+            self.mixer.applied(left, right)
+        };
+        DriverReport {
+            force,
+            torque,
+            refused: false,
+            linear: self.linear.correct_applied(force),
+            angular: self.angular.correct_applied(torque),
         }
     }
 
