@@ -561,3 +561,38 @@ fn a_heavy_robots_inverse_yaw_inertia_is_refused() {
     assert_eq!(err.parameter, "inertia");
     assert_eq!(controller.angular().inertia(), 18.0);
 }
+
+/// The acceleration limit alone is the symmetric shorthand, as it always
+/// was; a deceleration limit beside it is read, in TOML and JSON, and
+/// refused out of range naming the field.
+#[cfg(feature = "serde")]
+#[test]
+fn a_deceleration_limit_is_optional_beside_the_acceleration_limit() {
+    let symmetric = format!(
+        "{ROBOT_TOML}\n[conditioning]\nlinear = {{ velocity = 1.2, acceleration = 0.8 }}\n"
+    );
+    let config = toml(&symmetric).unwrap();
+    assert_eq!(config.conditioning.linear.acceleration, Some(0.8));
+    assert_eq!(config.conditioning.linear.deceleration, None);
+    let asymmetric = symmetric.replace(
+        "acceleration = 0.8",
+        "acceleration = 0.8, deceleration = 2.0",
+    );
+    let config = toml(&asymmetric).unwrap();
+    assert_eq!(config.conditioning.linear.deceleration, Some(2.0));
+    let from_json = json(&ROBOT_JSON.replacen(
+        "\"mixer\"",
+        "\"conditioning\": { \"linear\": { \"velocity\": 1.2, \"acceleration\": 0.8, \
+         \"deceleration\": 2.0 } },\n  \"mixer\"",
+        1,
+    ))
+    .unwrap();
+    assert_eq!(from_json, config);
+    VelocityController::new(&config).unwrap();
+    let err =
+        VelocityController::new(&toml(&asymmetric.replace("2.0 }", "0.0 }")).unwrap()).unwrap_err();
+    assert_eq!(
+        (err.channel, err.parameter),
+        (Some("linear"), "deceleration")
+    );
+}
