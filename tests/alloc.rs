@@ -1,4 +1,4 @@
-//! `VelocityController::step` never allocates.
+//! `VelocityController::step` and `report_applied` never allocate.
 //!
 //! The crate forbids `unsafe_code`, and `[lints.rust]` applies to the tests
 //! too, so this file cannot implement `GlobalAlloc` itself; `stats_alloc`
@@ -55,7 +55,10 @@ fn allocations_in_steps<T: RealField + Copy, L: adrc::Channel<T>>(
     let region = Region::new(GLOBAL);
     for k in 0..2_000 {
         let (r, y) = input::<T>(k);
-        black_box(controller.step(black_box(r), black_box(y)));
+        let out = controller.step(black_box(r), black_box(y));
+        // and neither does a driver's report, taken or refused
+        let derated: T = nalgebra::convert(if k % 7 == 0 { f64::NAN } else { 0.8 });
+        black_box(controller.report_applied(out.tracks.left * derated, out.tracks.right));
     }
     let change = region.change();
     change.allocations + change.reallocations + change.deallocations
