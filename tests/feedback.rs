@@ -158,8 +158,8 @@ fn a_clipping_driver_reported_keeps_the_estimate_and_recovers<T: RealField + Cop
     let (over_without, settle_without) = overshoot_and_settling(&without);
     let (over_with, settle_with) = overshoot_and_settling(&with);
     // measured (f64 and f32 alike): overshoot 0.255 m/s without the
-    // report, 0.136 with it (0.227 with a driver that delivers everything:
-    // the PI's zero); settling within 1 % takes 1.14 s without and 1.92 s
+    // report, 0.120 with it (0.227 with a driver that delivers everything:
+    // the PI's zero); settling within 1 % takes 1.14 s without and 1.88 s
     // with it (1.94 s for the full driver): the wound-up observer's extra
     // push settles sooner, at the price of the overshoot
     assert!(
@@ -203,7 +203,7 @@ fn a_reported_clip_on_a_hill_overshoots_less<T: RealField + Copy>() {
         est_without > 200.0 && est_with < 5.0,
         "{est_without} {est_with}"
     );
-    // measured: 0.381 m/s without, 0.178 with
+    // measured: 0.381 m/s without, 0.170 with (f32 and f64)
     assert!(
         with < 0.6 * without,
         "overshoot {with} with, {without} without"
@@ -314,14 +314,15 @@ fn garbled_reports_are_refused_and_repeats_count_once() {
     }
     assert_eq!(plain.step(reference, rest), garbled.step(reference, rest));
 
-    // twice the same report is once
+    // a second report in one period is refused as nothing to correct
     let mut once = garbled;
     let out = garbled.step(reference, rest);
     once.step(reference, rest);
     let (l, r) = (0.5 * out.tracks.left, 0.5 * out.tracks.right);
     once.report_applied(l, r);
     garbled.report_applied(l, r);
-    garbled.report_applied(l, r);
+    let again = garbled.report_applied(0.3 * l, r);
+    assert!(!again.linear && !again.angular && !again.refused);
     assert_eq!(once, garbled);
     assert_eq!(once.step(reference, rest), garbled.step(reference, rest));
 

@@ -69,6 +69,8 @@ pub(crate) struct DelayLine<T> {
     lag: bool,
     /// no delay and no lag: the one flag the usual step reads
     ideal: bool,
+    /// the last input given out as acting
+    last: T,
 }
 
 impl<T: RealField + Copy> DelayLine<T> {
@@ -107,6 +109,7 @@ impl<T: RealField + Copy> DelayLine<T> {
             lagged: T::zero(),
             lag: actuator.lag.is_some(),
             ideal: actuator.is_ideal(),
+            last: T::zero(),
         })
     }
 
@@ -131,12 +134,19 @@ impl<T: RealField + Copy> DelayLine<T> {
             oldest
         };
         if !self.lag {
+            self.last = arriving;
             return arriving;
         }
         let step = arriving - self.lagged;
         let mean = self.lagged + step * self.mean;
         self.lagged += step * self.end;
+        self.last = mean;
         mean
+    }
+
+    /// The input the last [`acting`](Self::acting) gave out.
+    pub(crate) fn last(&self) -> T {
+        self.last
     }
 
     /// A steady input `applied`, acting for as long as the path reaches
@@ -145,6 +155,7 @@ impl<T: RealField + Copy> DelayLine<T> {
         self.pending = [applied; MAX_DELAY];
         self.head = 0;
         self.lagged = applied;
+        self.last = applied;
     }
 }
 

@@ -118,10 +118,11 @@ pub struct Adrc<T> {
     observer: ObserverGains<T>,
     /// the actuator path the observer is told of
     line: DelayLine<T>,
-    /// the input the observer's last update took as acting over the
-    /// period since, while it may still be replaced by what was reported
-    /// to have acted (none after a sample that did not update it)
-    fed: Option<T>,
+    /// the observer's last update may still be redone with the input
+    /// reported to have acted (false after a sample that did not update
+    /// it); the input it took is the PI's last applied one, or the delay
+    /// line's last acting one
+    correctable: bool,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -144,7 +145,7 @@ impl<T: RealField + Copy> Adrc<T> {
             disturbance_max: if bound.is_finite() { bound } else { huge },
             observer: config.observer,
             line: DelayLine::new(&config.actuator, period)?,
-            fed: None,
+            correctable: false,
         })
     }
 
@@ -184,28 +185,34 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
             // overflow keeps the previous estimate, which is what we want
             let advanced = self.eso.advance(proposal.measurement, acting);
             self.eso.bound_disturbance(self.disturbance_max);
-            self.fed = advanced.then_some(acting);
+            self.correctable = advanced;
         } else {
-            self.fed = None;
+            self.correctable = false;
         }
     }
 
     /// Replaces the input the observer's last update took as acting by
     /// `acting`, the one the actuator reports (see
-    /// [`Channel::correct_applied`]), and holds the integral when the
-    /// shortfall pushed the way of the error; the delay line keeps the
-    /// model.
+    /// [`Channel::correct_applied`]), and tells the integral of the
+    /// shortfall; the delay line keeps the model.
     fn correct_applied(&mut self, acting: T) -> bool {
         // within the channel's bound, as a committed input is
         let acting = crate::math::bound(acting, self.pi.output_limit());
-        match self.fed {
-            Some(was) if acting.is_finite() && self.eso.replace_input(was, acting) => {
-                self.pi.hold_if_winding(was - acting);
-                self.fed = Some(acting);
-                true
-            }
-            _ => false,
+        if !(self.correctable && acting.is_finite()) {
+            return false;
         }
+        let was = if self.line.ideal() {
+            self.pi.last()
+        } else {
+            self.line.last()
+        };
+        if !self.eso.replace_input(was, acting) {
+            return false;
+        }
+        self.pi.fell_short(was - acting);
+        // once per sample: a repeated report changes nothing more
+        self.correctable = false;
+        true
     }
 
     fn period(&self) -> T {
@@ -234,7 +241,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         eso.reset(self.eso.output(), self.eso.disturbance());
         (self.pi, self.eso) = (pi, eso);
         // the last update was made with the old inertia
-        self.fed = None;
+        self.correctable = false;
         Ok(())
     }
 
@@ -247,7 +254,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         self.eso.reset(measurement, -applied);
         self.pi.reset_to(T::zero(), applied, measurement);
         self.line.fill(applied);
-        self.fed = None;
+        self.correctable = false;
         Ok(())
     }
 }

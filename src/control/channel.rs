@@ -170,14 +170,14 @@ pub trait Channel<T: nalgebra::RealField + Copy> {
     /// The input that really acted over the period since the last
     /// [`commit`](Self::commit), as the actuator reports it (input units):
     /// a channel with an observer replaces the input its last update took
-    /// as acting by it, exactly as if it had been committed, and holds its
-    /// integral when the input fell short in the direction of the error
-    /// (the conditional integration of a saturated input). Calling it again
-    /// with the same
-    /// value changes nothing more. `false` when nothing was corrected: a
-    /// channel without an observer (the default), a non-finite `acting`,
-    /// or a last sample that did not update the observer (a fault, a
-    /// reset).
+    /// as acting by it, exactly as if it had been committed, and its next
+    /// commit counts the shortfall as saturation (holding the integral when
+    /// it pushes the way of the error, the conditional integration of a
+    /// saturated input). Once per
+    /// sample: calling it again before the next commit changes nothing.
+    /// `false` when nothing was corrected: a channel without an observer
+    /// (the default), a non-finite `acting`, a last sample that did not
+    /// update the observer (a fault, a reset), or a repeated call.
     fn correct_applied(&mut self, acting: T) -> bool {
         let _ = acting;
         false

@@ -163,9 +163,10 @@ pub struct Pi<T> {
     max_step: T,
     max_abs: T,
     integral: T,
-    /// the integral before the last commit, for a report that the input
-    /// fell short after all (see [`Pi::hold_if_winding`])
-    before: T,
+    /// how far the input fell short of what the last commit took as
+    /// applied, when an actuator reported it (see [`Pi::fell_short`]);
+    /// zero otherwise
+    shortfall: T,
     last: T,
     /// last accepted measurement (zero when built), and how far the next
     /// may be from it: `max_step` after an accepted sample, one more
@@ -252,7 +253,7 @@ impl<T: RealField + Copy> Pi<T> {
             max_step,
             max_abs: check("max_abs", config.plausibility.max_abs, huge)?,
             integral: T::zero(),
-            before: T::zero(),
+            shortfall: T::zero(),
             last: T::zero(),
             // built at rest: the first measurement is judged from zero, so
             // garbage on it cannot become the speed later samples are
@@ -382,10 +383,12 @@ impl<T: RealField + Copy> Pi<T> {
         };
         out.applied = applied;
         out.saturated = applied != out.command;
-        let excess = out.command - applied;
+        // a shortfall the actuator reported for the last period is taken to
+        // last into this one, and counts as saturation
+        let excess = out.command - applied + self.shortfall;
         let zero = T::zero();
+        self.shortfall = zero;
         let winding = (excess > zero && out.error > zero) || (excess < zero && out.error < zero);
-        self.before = self.integral;
         if !winding {
             self.integral = out.integral_state;
         }
@@ -393,15 +396,20 @@ impl<T: RealField + Copy> Pi<T> {
         Some(applied)
     }
 
-    /// The input of the last commit fell short of what it was taken to be
-    /// by `shortfall` (input units): when that pushed the same way as the
-    /// error, the input was saturated after all, and the integral is held
-    /// as conditional integration would have held it.
+    /// The input the last commit applied (held on a fault).
     #[inline]
-    pub(crate) fn hold_if_winding(&mut self, shortfall: T) {
-        if shortfall * self.last_error > T::zero() {
-            self.integral = self.before;
-        }
+    pub(crate) fn last(&self) -> T {
+        self.last
+    }
+
+    /// The input of the last commit fell short of what it was taken to be
+    /// by `shortfall` (input units), an actuator reports: the next commit
+    /// counts it as saturation, and holds the integral when it pushes the
+    /// way of the error, as conditional integration holds it for a
+    /// saturated mix (one period late: what acts is reported only after).
+    #[inline]
+    pub(crate) fn fell_short(&mut self, shortfall: T) {
+        self.shortfall = shortfall;
     }
 
     /// Whether a finite `y` lies within the plausibility limits: `|y|` within
@@ -434,7 +442,7 @@ impl<T: RealField + Copy> Pi<T> {
     /// [`check_reset`](Self::check_reset)).
     pub(crate) fn reset_to(&mut self, integral: T, applied: T, measurement: T) {
         self.integral = bound(integral, self.integral_max);
-        self.before = self.integral;
+        self.shortfall = T::zero();
         self.last = applied;
         self.last_y = measurement;
         self.last_error = T::zero();

@@ -221,9 +221,9 @@ pub struct DriverReport<T> {
     /// the mixer's model of what acted, as without a report.
     pub refused: bool,
     /// The linear observer took the reported force. False when refused, for
-    /// a law without an observer, and after a sample that did not update
-    /// the observer (a fault, a stop, a reset): there was nothing to
-    /// correct.
+    /// a law without an observer, after a sample that did not update the
+    /// observer (a fault, a stop, a reset), and for a second report in one
+    /// period: there was nothing to correct.
     pub linear: bool,
     /// The angular observer took the reported torque (see `linear`).
     pub angular: bool,
@@ -564,9 +564,9 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// geometry (eq. 12), and each observer's last update is redone with
     /// those in place of the mixer's model (the input enters the update
     /// linearly, and the command of the next step does not depend on it,
-    /// so this is exact; see [`Channel::correct_applied`]); a torque that
-    /// fell short in the direction of a channel's error holds its integral,
-    /// as a saturated mix would have. The state the watchdog resumes from
+    /// so this is exact; see [`Channel::correct_applied`]); the next step
+    /// counts the shortfall as saturation, so that one in the direction of
+    /// a channel's error holds its integral, as a saturated mix does. The state the watchdog resumes from
     /// keeps the mixer's model (what was sent).
     ///
     /// The report is the torque that acted, not the one commanded: with a
@@ -574,9 +574,10 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// torque the driver measured over the period, which replaces the delay
     /// line's model of it for that period. A report that arrives a period
     /// late describes an earlier period: leave it out rather than pass it
-    /// here. Calling this again before the next step with the same torques
-    /// changes nothing more; report track torques equal to the ones sent
-    /// (the driver did as asked) and nothing changes at all.
+    /// here. One report per period: calling this again before the next
+    /// step changes nothing (it says so: `linear` and `angular` false);
+    /// report track torques equal to the ones sent (the driver did as
+    /// asked) and nothing changes at all.
     ///
     /// A non-finite torque, or one beyond twice the motor limit, is refused
     /// ([`DriverReport::refused`]) and changes nothing: the observers keep
