@@ -118,6 +118,11 @@ pub struct Adrc<T> {
     observer: ObserverGains<T>,
     /// the actuator path the observer is told of
     line: DelayLine<T>,
+    /// the observer's last update may still be redone with the input
+    /// reported to have acted (false after a sample that did not update
+    /// it); the input it took is the PI's last applied one, or the delay
+    /// line's last acting one
+    correctable: bool,
 }
 
 impl<T: RealField + Copy> Adrc<T> {
@@ -140,6 +145,7 @@ impl<T: RealField + Copy> Adrc<T> {
             disturbance_max: if bound.is_finite() { bound } else { huge },
             observer: config.observer,
             line: DelayLine::new(&config.actuator, period)?,
+            correctable: false,
         })
     }
 
@@ -177,9 +183,36 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
             };
             // both arguments are finite here; an update refused for
             // overflow keeps the previous estimate, which is what we want
-            let _ = self.eso.advance(proposal.measurement, acting);
+            let advanced = self.eso.advance(proposal.measurement, acting);
             self.eso.bound_disturbance(self.disturbance_max);
+            self.correctable = advanced;
+        } else {
+            self.correctable = false;
         }
+    }
+
+    /// Replaces the input the observer's last update took as acting by
+    /// `acting`, the one the actuator reports (see
+    /// [`Channel::correct_applied`]), and tells the integral of the
+    /// shortfall; the delay line keeps the model.
+    fn correct_applied(&mut self, acting: T) -> bool {
+        // within the channel's bound, as a committed input is
+        let acting = crate::math::bound(acting, self.pi.output_limit());
+        if !(self.correctable && acting.is_finite()) {
+            return false;
+        }
+        let was = if self.line.ideal() {
+            self.pi.last()
+        } else {
+            self.line.last()
+        };
+        if !self.eso.replace_input(was, acting) {
+            return false;
+        }
+        self.pi.fell_short(was - acting);
+        // once per sample: a repeated report changes nothing more
+        self.correctable = false;
+        true
     }
 
     fn period(&self) -> T {
@@ -207,6 +240,8 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         let mut eso = Eso::new(&eso_config, self.eso.period())?;
         eso.reset(self.eso.output(), self.eso.disturbance());
         (self.pi, self.eso) = (pi, eso);
+        // the last update was made with the old inertia
+        self.correctable = false;
         Ok(())
     }
 
@@ -219,6 +254,7 @@ impl<T: RealField + Copy> Channel<T> for Adrc<T> {
         self.eso.reset(measurement, -applied);
         self.pi.reset_to(T::zero(), applied, measurement);
         self.line.fill(applied);
+        self.correctable = false;
         Ok(())
     }
 }

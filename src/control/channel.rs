@@ -167,6 +167,22 @@ pub trait Channel<T: nalgebra::RealField + Copy> {
     /// by the proposal's bounded output.
     fn commit(&mut self, proposal: &mut ChannelOutput<T>, applied: T);
 
+    /// The input that really acted over the period since the last
+    /// [`commit`](Self::commit), as the actuator reports it (input units):
+    /// a channel with an observer replaces the input its last update took
+    /// as acting by it, exactly as if it had been committed, and its next
+    /// commit counts the shortfall as saturation (holding the integral when
+    /// it pushes the way of the error, the conditional integration of a
+    /// saturated input). Once per
+    /// sample: calling it again before the next commit changes nothing.
+    /// `false` when nothing was corrected: a channel without an observer
+    /// (the default), a non-finite `acting`, a last sample that did not
+    /// update the observer (a fault, a reset), or a repeated call.
+    fn correct_applied(&mut self, acting: T) -> bool {
+        let _ = acting;
+        false
+    }
+
     /// Sample period `T` (s) the channel was built for.
     fn period(&self) -> T;
 
