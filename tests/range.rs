@@ -634,3 +634,83 @@ fn an_ill_conditioned_loop_is_refused_as_such() {
         .range_compatibility(t, &query, 0.01, &range(1.05 * b))
         .unwrap();
 }
+
+/// Loops whose fifteen signals spend the walk's shared budget in the
+/// single-inertia certificate (a robot heavier than the controller's): the
+/// rest of every signal was bounded from where the walk stood, up to 52×
+/// the worst case. Such a piece is now also bounded by propagation and the
+/// smaller bound taken: within 1 % of the running controller's worst case.
+#[test]
+fn a_piece_that_spends_its_budget_stays_tight() {
+    let cases = [
+        (
+            88.609_910_283_673_93,
+            1.011_254_883_083_72,
+            5.390_128_980_059_126,
+            Discretization::ForwardEuler,
+            120.330_376_504_062_26,
+        ),
+        (
+            60.778_051_689_387_15,
+            3.841_549_552_147_946,
+            3.300_536_856_642_276_4,
+            Discretization::ForwardEuler,
+            73.604_350_787_154_36,
+        ),
+        (
+            71.243_081_119_268_37,
+            3.250_314_562_134_185,
+            5.064_364_075_712_698,
+            Discretization::ZeroOrderHold,
+            85.767_418_439_083_68,
+        ),
+    ];
+    let t = 0.01;
+    for (bc, wc, ratio, disc, b) in cases {
+        let cfg = unguarded(bandwidth(bc, wc, wc * ratio, disc));
+        let range = InertiaRange::nominal(b);
+        let rate = DisturbanceClass::BoundedRate { rate: 1.0 };
+        let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
+        let by_rate = cfg
+            .range_compatibility(t, &query(rate), 0.0, &range)
+            .unwrap();
+        let by_var = cfg
+            .range_compatibility(t, &query(var), 0.0, &range)
+            .unwrap();
+        let step = run(&cfg, t, 60_000, |_| b, |_| 1.0, |_| 0.0);
+        let sum = |f: fn(&Sample) -> f64| t * step.iter().map(|s| f(s).abs()).sum::<f64>();
+        let peak = |f: fn(&Sample) -> f64| step.iter().fold(0.0_f64, |m, s| m.max(f(s).abs()));
+        for (what, reached, bound) in [
+            ("rate |u + d|", sum(|s| s.0), by_rate.bounds.effort),
+            ("rate |e|", sum(|s| s.1), by_rate.bounds.tracking),
+            ("step |u + d|", peak(|s| s.0), by_var.bounds.effort),
+            ("step |e|", peak(|s| s.1), by_var.bounds.tracking),
+        ] {
+            eprintln!("{bc:.2} on {b:.2}: {what} reached {reached:.6e}, bound {bound:.6e}");
+            assert!(
+                reached <= bound * (1.0 + 1e-9),
+                "{what}: {reached} > {bound}"
+            );
+            assert!(bound <= 1.01 * reached, "{what}: {bound} ≫ {reached}");
+        }
+        // frozen pieces are never looser than the one piece of the range
+        let jumps = DisturbanceClass::RateAndJumps {
+            rate: 1.0,
+            jump: 1.0,
+            dwell: 0.5,
+        };
+        let (frozen, varying) = (
+            InertiaRange::frozen(b, 1.1 * b),
+            InertiaRange::varying(b, 1.1 * b),
+        );
+        let by = |r: &InertiaRange<f64>| {
+            cfg.range_compatibility(t, &query(jumps), 0.01, r)
+                .unwrap()
+                .worst_input
+                .unwrap()
+        };
+        let (f, v) = (by(&frozen), by(&varying));
+        eprintln!("{bc:.2} on {b:.2}..: frozen {f:.6e}, varying {v:.6e}");
+        assert!(f <= v, "frozen {f} looser than varying {v}");
+    }
+}

@@ -483,11 +483,20 @@ pub(super) fn pieces<T: RealField + Copy>(
         let (beta, r) = centre(lo, hi, count, i, nominal);
         *piece = gains.piece::<T>(beta, r, class, window, noise)?;
     }
+    if count > 1 {
+        // as for the ideal loop: never looser than the one-piece bounds
+        let (beta, r) = centre(lo, hi, 1, 0, nominal);
+        if let Ok(whole) = gains.piece::<T>(beta, r, class, window, noise) {
+            for piece in &mut out.list[..count] {
+                *piece = piece.min(&whole);
+            }
+        }
+    }
     Ok(out)
 }
 
 impl Gains {
-    fn piece<T: RealField + Copy>(
+    pub(super) fn piece<T: RealField + Copy>(
         &self,
         beta: f64,
         r: f64,

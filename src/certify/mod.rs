@@ -52,7 +52,9 @@ use nalgebra::{
 use crate::error::{non_negative, positive, stabilizing, Error, ErrorKind};
 use crate::math::to_f64;
 pub use crate::model::disturbance::DisturbanceClass;
-use modal::{cx, norms, sequence_norms, upper_block, Block, Loop, Norms, Time, M4, R4, V4};
+use modal::{
+    cx, norms, sequence_norms, spent_norms, upper_block, Block, Loop, Norms, Time, M4, R4, V4,
+};
 
 mod actuated;
 mod compatibility;

@@ -72,7 +72,7 @@ mod tests;
 mod track;
 mod walk;
 
-pub(crate) use sampled::sequence_norms;
+pub(crate) use sampled::{sequence_norms, spent_norms};
 pub(crate) use signal::{upper_block, Block, Loop, Time};
 pub(crate) use walk::{norms, Norms};
 

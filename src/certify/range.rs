@@ -153,6 +153,19 @@ pub(crate) struct Piece {
 }
 
 /// The pieces of a range, without allocation.
+impl Piece {
+    /// Each bound the smaller of two pieces' bounds of the same quantities.
+    pub(crate) fn min(&self, other: &Self) -> Self {
+        let m = |a: [f64; 3], b: [f64; 3]| core::array::from_fn(|i| a[i].min(b[i]));
+        Self {
+            disturbance: m(self.disturbance, other.disturbance),
+            noise: m(self.noise, other.noise),
+            effort: m(self.effort, other.effort),
+            error: m(self.error, other.error),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Pieces {
     pub(crate) list: [Piece; MAX_PIECES],
@@ -275,6 +288,16 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         for (i, piece) in out.list[..n].iter_mut().enumerate() {
             let (beta_m, r) = centre(lo, hi, n, i, nominal);
             *piece = g.piece(beta_m, r, class, window, noise)?;
+        }
+        if n > 1 {
+            // the one-piece bounds hold for any inertia of the range, so
+            // for one that stays in a piece too: never looser than them
+            let (beta_m, r) = centre(lo, hi, 1, 0, nominal);
+            if let Ok(whole) = g.piece(beta_m, r, class, window, noise) {
+                for piece in &mut out.list[..n] {
+                    *piece = piece.min(&whole);
+                }
+            }
         }
         Ok(out)
     }
@@ -422,13 +445,12 @@ impl Fixed {
         if !signals.iter().all(|s| s.finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
-        let n = sequence_norms(&lp, signals, window.map(|n| (n, 3)))
-            .ok_or_else(refuse)?
-            .map(|n| Norms {
-                l1: n.l1 * inflate,
-                sup: n.sup * inflate,
-                windows: n.windows * inflate,
-            });
+        let (n, spent) = spent_norms(&lp, signals, window.map(|n| (n, 3))).ok_or_else(refuse)?;
+        let n = n.map(|n| Norms {
+            l1: n.l1 * inflate,
+            sup: n.sup * inflate,
+            windows: n.windows * inflate,
+        });
         if !n.iter().all(Norms::finite) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
@@ -463,11 +485,33 @@ impl Fixed {
         ];
         let unit = |i: usize| through([0.0, n[12 + i].sup, n[9 + i].sup]);
         let units = [unit(0), unit(1), unit(2)];
-        Ok(Piece {
+        let piece = Piece {
             disturbance: through(dist),
             noise: through(noisy),
             effort: units.map(|u| u[2]),
             error: units.map(|u| u[1]),
+        };
+        if !spent {
+            return Ok(piece);
+        }
+        // fifteen signals share the walk's budget, and one that spends it
+        // leaves the rest of every signal bounded from where the walk
+        // stood, which can be loose by a large factor; the propagation
+        // engine bounds the same quantities, and the smaller of two upper
+        // bounds is one
+        let gains = super::actuated::Gains {
+            t,
+            beta_c: self.beta_c,
+            kp,
+            ki,
+            l1: self.l1,
+            l2: self.l2,
+            delay: 0,
+            lag: None,
+        };
+        Ok(match gains.piece::<U>(beta, r, class, window, noise) {
+            Ok(other) => piece.min(&other),
+            Err(_) => piece,
         })
     }
 }

@@ -25,9 +25,19 @@ const MAX_HORIZON: f64 = 4.0e15;
 /// `None` when the slowest mode is too slow for an exact horizon in f64.
 pub(crate) fn sequence_norms<const K: usize>(
     lp: &Loop,
-    mut signals: [Signal; K],
+    signals: [Signal; K],
     window: Option<(u64, usize)>,
 ) -> Option<[Norms; K]> {
+    spent_norms(lp, signals, window).map(|(n, _)| n)
+}
+
+/// As [`sequence_norms`], and whether the walk spent its budget, so that
+/// the rest was bounded from where it stood (sound, and looser).
+pub(crate) fn spent_norms<const K: usize>(
+    lp: &Loop,
+    mut signals: [Signal; K],
+    window: Option<(u64, usize)>,
+) -> Option<([Norms; K], bool)> {
     let windowed = window.map_or(0, |(_, n)| n.min(K));
     let dwell = window.map(|(n, _)| n);
     let (a, d) = (&lp.a, &lp.d);
@@ -80,10 +90,12 @@ pub(crate) fn sequence_norms<const K: usize>(
         }
         next_w += 1;
     }
+    let mut spent = false;
     while k < k_end {
         points += 1;
         if points + tracks.iter().map(|t| t.work).sum::<u32>() > lp.max_points() {
             k_end = k;
+            spent = true;
             break;
         }
         let mut next = ((k as f64) * ratio) as u64;
@@ -237,7 +249,7 @@ pub(crate) fn sequence_norms<const K: usize>(
     let b_end = lp.basis_at(k_end);
     let dwell = dwell.map(|n| n as f64);
     let tails = lp.tails(k_end as f64);
-    Some(core::array::from_fn(|i| {
+    let norms = core::array::from_fn(|i| {
         let s = &signals[i];
         tracks[i].finish(
             lp,
@@ -248,7 +260,8 @@ pub(crate) fn sequence_norms<const K: usize>(
             i < windowed,
             (windows_open, dwell.map_or(0.0, |n| next_w as f64 * n - 1.0)),
         )
-    }))
+    });
+    Some((norms, spent))
 }
 
 /// The grid interval `(k0, k1]` for one signal; `sup_only` as in the
