@@ -120,6 +120,10 @@ pub enum ErrorKind {
         best: f64,
         /// What the request requires, in the same unit.
         required: f64,
+        /// For `Motors`: where the motors go in the tuning that asks the
+        /// least of them, per channel and term, and the largest load that
+        /// some tuning carries; `None` for the other constraints.
+        budget: Option<MotorBudget>,
     },
     /// A logged run does not excite the channel enough to identify it
     /// ([`Identifier`](crate::Identifier)): the parameter names what is
@@ -252,7 +256,14 @@ impl fmt::Display for Error {
                 constraint,
                 best,
                 required,
-            } => infeasible(f, p, constraint, best, required),
+                budget,
+            } => {
+                infeasible(f, p, constraint, best, required)?;
+                match budget {
+                    Some(b) => write!(f, "; in the tuning that asks the least of them, {b}"),
+                    None => Ok(()),
+                }
+            }
             ErrorKind::NotExcited { reason } => {
                 write!(f, "the data do not identify the channel (`{p}`): {reason}")
             }
@@ -304,6 +315,105 @@ fn infeasible(
              {unit}); lower the requirement, narrow the inertia range or raise the loop rate",
             required - best
         ),
+    }
+}
+
+/// One channel's part of the motors' certified worst case, as shares of
+/// the motor limit (`W/limit`, the terms of `W_F/F_max + W_τ/τ̄max`), each
+/// term the worst over the channel's inertia range. Kept in f32 so that
+/// the error stays small (it is returned by value, without allocation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ChannelBudget {
+    /// The channel's limit: the yaw torque `τ̄max` (N·m) or the force
+    /// `F_max` (N) of the two tracks together (eq. 14).
+    pub limit: f32,
+    /// The disturbance's bound `sup |d|` itself, which the controller must
+    /// cancel whatever its gains (share).
+    pub bound: f32,
+    /// The further input the disturbance's jumps and drift take while the
+    /// observer catches up, from rest (share).
+    pub transient: f32,
+    /// The measurement noise's part (share).
+    pub noise: f32,
+    /// The initial errors' part (share).
+    pub initial: f32,
+}
+
+impl ChannelBudget {
+    /// The disturbance's whole part: `bound + transient` (share).
+    #[must_use]
+    pub fn disturbance(&self) -> f32 {
+        self.bound + self.transient
+    }
+
+    /// All of it: disturbance, noise and initial errors (share).
+    #[must_use]
+    pub fn total(&self) -> f32 {
+        self.disturbance() + self.noise + self.initial
+    }
+}
+
+/// Where the motors go when no tuning keeps them from saturating: each
+/// channel's terms in the tuning that asks the least of them, and the
+/// largest factor on the disturbance classes that a tuning of the grid
+/// carries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MotorBudget {
+    /// The angular channel (shares of `τ̄max`).
+    pub angular: ChannelBudget,
+    /// The linear channel (shares of `F_max`).
+    pub linear: ChannelBudget,
+    /// A factor `s` on both channels' disturbances (bounds, jumps and rates
+    /// alike; the noise and initial errors as requested) that the motors
+    /// carry without saturating, rounded down: in an infeasible request's
+    /// error, the largest of any tuning of the grid that meets the noise
+    /// share; in a [`Tuning`](crate::Tuning), that tuning's. Each term is
+    /// the worst over the range taken apart, so it is on the safe side of
+    /// the certificate. 0 when the noise and initial errors alone take the
+    /// motors.
+    pub load_scale: f32,
+}
+
+impl fmt::Display for MotorBudget {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let pc = |x: f32| 100.0 * x;
+        for (i, (name, unit, limit, c)) in [
+            ("angular", "N·m", "yaw torque", &self.angular),
+            ("linear", "N", "force", &self.linear),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i > 0 {
+                write!(f, "; ")?;
+            }
+            write!(
+                f,
+                "the {name} channel's disturbance takes {:.0} % of the motors before any \
+                 noise or initial error ({:.1} {unit} of the {:.1} {unit} {limit}: its bound \
+                 {:.0} %, its jumps and drift while the observer catches up {:.0} %), its \
+                 noise {:.1} % and its initial errors {:.1} %",
+                pc(c.disturbance()),
+                c.disturbance() * c.limit,
+                c.limit,
+                pc(c.bound),
+                pc(c.transient),
+                pc(c.noise),
+                pc(c.initial),
+            )?;
+        }
+        if self.load_scale > 0.0 {
+            write!(
+                f,
+                "; the motors would carry {:.3} times these disturbances (bounds, jumps and \
+                 rates alike) with the same noise and initial errors",
+                self.load_scale
+            )
+        } else {
+            write!(f, "; the noise and initial errors alone take the motors")
+        }
     }
 }
 

@@ -63,9 +63,10 @@ pub use control::pi::{Pi, PiConfig, PiGains};
 pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
 pub use design::tune::{
-    Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,
+    Bandwidths, ChannelRequest, Goal, MarginRequirements, Noise, Tuning, TuningReport,
+    TuningRequest,
 };
-pub use error::{Constraint, Error, ErrorKind};
+pub use error::{ChannelBudget, Constraint, Error, ErrorKind, MotorBudget};
 pub use model::disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,
 };

@@ -5,7 +5,7 @@
 
 use adrc::{
     ChannelRequest, Constraint, Discretization, DisturbanceClass, ErrorKind, Goal, InertiaRange,
-    Load, MarginRequirements, Margins, PlantConfig, Plausibility, SaturatedScalarPlant,
+    Load, MarginRequirements, Margins, Noise, PlantConfig, Plausibility, SaturatedScalarPlant,
     TuningRequest, Velocities, VelocityConfig, VelocityController,
 };
 
@@ -298,6 +298,7 @@ fn unreachable_margins_say_what_to_change() {
             constraint: Constraint::PhaseMargin,
             best,
             required,
+            budget: None,
         } => assert!(best < required && required == 89.0, "{e}"),
         k => panic!("{k:?}"),
     }
@@ -313,6 +314,7 @@ fn unreachable_margins_say_what_to_change() {
             constraint: Constraint::DelayMargin,
             best,
             required,
+            budget: None,
         } => assert!(best < required && (required - 10.01).abs() < 1e-9, "{e}"),
         k => panic!("{k:?}"),
     }
@@ -330,6 +332,7 @@ fn unreachable_margins_say_what_to_change() {
             constraint: Constraint::GainMargin,
             best,
             required,
+            budget: None,
         } => assert!(best < required && required == 12.0, "{e}"),
         k => panic!("{k:?}"),
     }
@@ -389,7 +392,7 @@ fn infeasible_requests_name_their_constraint() {
     r.linear.load.disturbance_bound = Some(90.0);
     let e = kind(r);
     assert!(
-        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best, required } if best >= required),
+        matches!(e.kind, ErrorKind::Infeasible { constraint: Constraint::Motors, best, required, budget: Some(_) } if best >= required),
         "{e:?}"
     );
     // a load that names its own range: which one is meant?
@@ -430,6 +433,7 @@ fn infeasible_requests_name_their_constraint() {
             constraint: Constraint::ErrorTarget,
             best: b,
             required,
+            budget: None,
         } => {
             assert!(b > 0.5 * best.certificate.linear.peak_error, "{b}");
             assert_eq!(required, 0.5 * best.certificate.linear.peak_error);
@@ -688,4 +692,230 @@ fn the_rms_goal_minimises_the_expected_error() {
     assert!(worst.rms_track_speed_error.is_none());
     // and the worst case is the worst-case goal's to win
     assert!(worst.track_speed_error <= rms.track_speed_error);
+}
+
+/// The 120-180 kg crawler: 35 N·m motors on 0.18 m sprockets, tracks
+/// 0.62 m apart, 50 Hz; friction jumps of up to 120 N·m in yaw and 80 N in
+/// surge, at least 1 s apart, drifting by a tenth of that per second;
+/// encoders of 0.02 m/s RMS and a gyro of 0.01 rad/s RMS, bounded at 3σ
+/// for the worst case. Yaw inertia 18-27 kg·m²: a radius of gyration of
+/// 0.39 m, about that of a 1 m × 0.7 m body, growing with the mass.
+fn crawler(goal: Goal<f64>) -> TuningRequest<f64> {
+    let load = |jump: f64, noise: Noise<f64>| Load {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 0.1 * jump,
+            jump,
+            dwell: 1.0,
+        },
+        disturbance_bound: Some(jump),
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+        measurement_noise: noise.bound().unwrap(),
+        inertia: None,
+    };
+    TuningRequest {
+        period: 0.02,
+        discretization: Discretization::ZeroOrderHold,
+        mixer: adrc::MixerConfig {
+            sprocket_diameter: 0.18,
+            track_spacing: 0.62,
+            torque_limit: 35.0,
+            policy: adrc::SaturationPolicy::YawPriority,
+        },
+        conditioning: Default::default(),
+        angular: ChannelRequest {
+            inertia: InertiaRange::frozen(18.0, 27.0),
+            load: load(120.0, GYRO),
+        },
+        linear: ChannelRequest {
+            inertia: InertiaRange::frozen(120.0, 180.0),
+            load: load(80.0, ENCODERS),
+        },
+        noise_share: 0.1,
+        goal,
+        margins: MarginRequirements::default(),
+    }
+}
+
+const GYRO: Noise<f64> = Noise::Rms {
+    sigma: 0.01,
+    bound_sigmas: 3.0,
+};
+const ENCODERS: Noise<f64> = Noise::Rms {
+    sigma: 0.02,
+    bound_sigmas: 3.0,
+};
+
+/// Mean time between the crawler's friction jumps in the simulation (s):
+/// the gaps are uniform from the class's dwell of 1 s to 3 s.
+const MEAN_GAP: f64 = 2.0;
+
+/// The crawler's random inputs for the RMS goal, those of the simulation
+/// (`crawler_run`): friction that jumps by a height uniform in `±J`, once
+/// per `MEAN_GAP` on average, is a compound Poisson process whose
+/// increments over `t` have variance `(J²/3)·t/MEAN_GAP`, a random walk of
+/// level `J/√(3·MEAN_GAP)` (the clamp to `±J` only slows it).
+fn crawler_rms() -> Goal<f64> {
+    let level = |jump: f64| jump / (3.0 * MEAN_GAP).sqrt();
+    Goal::SmallestRms {
+        angular: adrc::Stochastic {
+            disturbance_rate: level(120.0),
+            noise_rms: GYRO.rms().unwrap(),
+        },
+        linear: adrc::Stochastic {
+            disturbance_rate: level(80.0),
+            noise_rms: ENCODERS.rms().unwrap(),
+        },
+    }
+}
+
+/// `config` on the crawler of yaw inertia `j` and mass `m` for 120 s: a
+/// drive at 0.5 m/s with turns of ±0.3 rad/s every 5 s, friction that jumps
+/// at random (1 to 3 s apart, by up to 120 N·m and 80 N, within ±120 N·m
+/// and ±80 N), Gaussian sensor noise of the request's RMS, the track
+/// torques saturated by the mixer. The RMS after the first 2 s of the true
+/// errors `[e_ω, e_v, e_left, e_right]` (rad/s, then m/s: each track's
+/// speed error `e_v ∓ (D/2)e_ω`), and the samples with a track saturated.
+#[cfg(feature = "sim")]
+fn crawler_run(config: &VelocityConfig<f64>, j: f64, m: f64, seed: u64) -> ([f64; 4], usize) {
+    use adrc::sim::Rng;
+    let mut config = *config;
+    for ch in [&mut config.angular, &mut config.linear] {
+        ch.plausibility = Plausibility {
+            max_step: Some(f64::MAX),
+            max_abs: None,
+        };
+    }
+    let mut controller = VelocityController::new(&config).unwrap();
+    let (mut yaw, mut surge) = (plant(j), plant(m));
+    let mut rng = Rng::new(seed);
+    let t = config.period;
+    let n = (120.0 / t) as usize;
+    let (mut friction, mut next_jump) = ([0.0_f64; 2], 1.0);
+    let half = 0.5 * config.mixer.track_spacing;
+    let (mut sq, mut count, mut saturated) = ([0.0_f64; 4], 0usize, 0usize);
+    for k in 0..n {
+        let time = t * k as f64;
+        if time >= next_jump {
+            for (f, size) in friction.iter_mut().zip([120.0, 80.0]) {
+                *f = (*f + rng.range(-size, size)).clamp(-size, size);
+            }
+            next_jump += rng.range(1.0, 2.0 * MEAN_GAP - 1.0);
+        }
+        let turn = if (time / 5.0) as u64 % 2 == 0 {
+            0.3
+        } else {
+            -0.3
+        };
+        let reference = Velocities {
+            linear: 0.5,
+            angular: turn,
+        };
+        let out = controller.step(
+            reference,
+            Velocities {
+                linear: surge.output() + 0.02 * rng.normal(),
+                angular: yaw.output() + 0.01 * rng.normal(),
+            },
+        );
+        saturated += usize::from(out.tracks.left_saturated || out.tracks.right_saturated);
+        yaw.advance(out.tracks.torque, time, t, |_| friction[0]);
+        surge.advance(out.tracks.force, time, t, |_| friction[1]);
+        if time >= 2.0 {
+            let (ew, ev) = (turn - yaw.output(), 0.5 - surge.output());
+            for (s, e) in sq.iter_mut().zip([ew, ev, ev - half * ew, ev + half * ew]) {
+                *s += e * e;
+            }
+            count += 1;
+        }
+    }
+    (sq.map(|s| (s / count as f64).sqrt()), saturated)
+}
+
+/// The crawler tuned for the smallest RMS error: its margins are met, it
+/// says that the motors' worst case is not certified, it settles with one
+/// sample of unannounced delay (and with 10 ms of motor lag on top) at the
+/// ends of its ranges, and in the same simulation each of its tracks
+/// follows its speed at least as well as with the hand tuning ω_c 3 /
+/// ω_o 15 of both channels (the RMS over three runs at each corner of the
+/// ranges).
+#[cfg(feature = "sim")]
+#[test]
+fn the_crawler_tunes_for_rms_and_tracks_as_well_as_the_hand_tuning() {
+    let req = crawler(crawler_rms());
+    let tuning = req.tune().unwrap();
+    let cfg = tuning.config;
+    eprintln!(
+        "{:?} {:?}\n{}",
+        tuning.angular,
+        tuning.linear,
+        tuning.report()
+    );
+    let (j, m) = (req.angular.inertia, req.linear.inertia);
+    assert_eq!(tuning.margins, cfg.margins(&j, &m).unwrap());
+    for margins in [tuning.margins.angular, tuning.margins.linear] {
+        meets(&margins, &req.margins, cfg.period);
+    }
+    // the worst case is beyond the motors, and the tuning says so
+    assert!(!tuning.motors_certified());
+    assert!(tuning.motor_share >= 1.0);
+    let report = tuning.report().to_string();
+    assert!(
+        report.contains("NOT certified: that the motors never saturate"),
+        "{report}"
+    );
+    // the hand tuning, in the same configuration otherwise
+    let mut hand = cfg;
+    for ch in [&mut hand.angular, &mut hand.linear] {
+        ch.controller = adrc::PiGains::Bandwidth { omega_c: 3.0 };
+        ch.observer = adrc::ObserverGains::Bandwidth { omega_o: 15.0 };
+    }
+    for (jt, mt) in [
+        (j.min, m.min),
+        (j.max, m.max),
+        (j.min, m.max),
+        (j.max, m.min),
+    ] {
+        let (mut tuned, mut theirs) = ([0.0_f64; 4], [0.0_f64; 4]);
+        let mut saturated = [0; 2];
+        for seed in 1..=3 {
+            let (a, sa) = crawler_run(&cfg, jt, mt, seed);
+            let (b, sb) = crawler_run(&hand, jt, mt, seed);
+            for c in 0..4 {
+                // the RMS over the three runs
+                tuned[c] += a[c] * a[c] / 3.0;
+                theirs[c] += b[c] * b[c] / 3.0;
+            }
+            saturated[0] += sa;
+            saturated[1] += sb;
+        }
+        let (tuned, theirs) = (tuned.map(f64::sqrt), theirs.map(f64::sqrt));
+        eprintln!(
+            "J {jt} kg·m², m {mt} kg: RMS e_ω, e_v, left, right: tuned {:.4} rad/s, {:.4} m/s, \
+             {:.4} m/s, {:.4} m/s ({} samples saturated); hand {:.4}, {:.4}, {:.4}, {:.4} \
+             ({} saturated)",
+            tuned[0],
+            tuned[1],
+            tuned[2],
+            tuned[3],
+            saturated[0],
+            theirs[0],
+            theirs[1],
+            theirs[2],
+            theirs[3],
+            saturated[1]
+        );
+        assert!(
+            tuned[2] <= theirs[2] && tuned[3] <= theirs[3],
+            "at J {jt}, m {mt}: tuned {tuned:?} against hand {theirs:?}"
+        );
+        // one sample of delay the controller is not told of, and the lag
+        for (delay, lag) in [(1, 0.0), (1, 0.01)] {
+            let late = late_errors(&cfg, jt, mt, delay, lag);
+            assert!(
+                late[0] < 1e-3 && late[1] < 1e-3,
+                "{delay} samples, lag {lag}: {late:?}"
+            );
+        }
+    }
 }

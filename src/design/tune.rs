@@ -34,6 +34,15 @@
 //! - the noise takes at most `noise_share` of the motor:
 //!   `N_F/F_max + N_τ/τ̄max ≤ noise_share`, `N` the noise's part of `W`.
 //!
+//! These two constraints hold for [`Goal::SmallestError`] and
+//! [`Goal::MeetError`] only: [`Goal::SmallestRms`] reports the worst case
+//! rather than requiring it, and its tuning says plainly when the motors'
+//! worst case is not certified ([`Tuning::report`]). When the motors cannot
+//! carry any tuning, the error gives each channel's terms (disturbance
+//! bound, its transient, noise, initial errors) as shares of the motors in
+//! units, and the largest factor on the disturbances that some tuning
+//! carries ([`MotorBudget`]).
+//!
 //! Among feasible pairs, [`Goal::SmallestError`] takes the smallest
 //! certified worst track-speed error `|e_v| + (D/2)|e_ω|` (m/s, `D` the
 //! track spacing) and [`Goal::MeetError`] the least motor share
@@ -59,7 +68,9 @@ use crate::control::eso::{Discretization, ObserverGains};
 use crate::control::mixer::{MixerConfig, TrackMixer};
 use crate::control::pi::PiGains;
 use crate::control::velocity::VelocityConfig;
-use crate::error::{non_negative, positive, Constraint, Error, ErrorKind};
+use crate::error::{
+    non_negative, positive, ChannelBudget, Constraint, Error, ErrorKind, MotorBudget,
+};
 use crate::math::to_f64;
 
 /// Steps of `ω_c T` on the grid.
@@ -84,7 +95,78 @@ pub struct ChannelRequest<T> {
     pub inertia: InertiaRange<T>,
     /// The disturbance, noise and initial errors it must withstand; its
     /// `inertia` must be `None` (the range above is the one certified).
+    /// Its `measurement_noise` is a bound, not an RMS: from a datasheet's
+    /// RMS, take [`Noise::bound`] of a [`Noise::Rms`].
     pub load: Load<T>,
+}
+
+/// A sensor's measurement noise, as a datasheet states it: a bound, or an
+/// RMS with the multiple of it that is taken as the bound. The worst-case
+/// certificates take a bound ([`Load::measurement_noise`]) and the RMS
+/// goal an RMS ([`Stochastic::noise_rms`]); this is the one place where
+/// one is turned into the other, so that an RMS is never read as a bound.
+///
+/// ```
+/// use adrc::Noise;
+///
+/// // a gyro of 0.01 rad/s RMS, bounded at 4 σ for the certificates
+/// let gyro = Noise::Rms { sigma: 0.01, bound_sigmas: 4.0 };
+/// assert_eq!(gyro.bound()?, 0.04);
+/// assert_eq!(gyro.rms(), Some(0.01));
+/// # Ok::<(), adrc::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+pub enum Noise<T> {
+    /// A bound on `|n|` (rad/s or m/s) that the noise never exceeds.
+    Bound(T),
+    /// Noise of RMS `sigma` (rad/s or m/s), taken as bounded by
+    /// `bound_sigmas·sigma`. Gaussian noise has no bound: 3σ is exceeded by
+    /// 0.3 % of samples and 4σ by 0.006 %, so the certificates then hold
+    /// for the samples within it; choose the multiple with that in mind.
+    Rms {
+        /// The RMS (rad/s or m/s).
+        sigma: T,
+        /// The multiple of `sigma` taken as the bound (at least 1, at most
+        /// 10).
+        bound_sigmas: T,
+    },
+}
+
+impl<T: RealField + Copy> Noise<T> {
+    /// The bound the worst-case certificates take (rad/s or m/s).
+    ///
+    /// # Errors
+    /// A negative or non-finite value, and a `bound_sigmas` outside
+    /// `[1, 10]` ([`ErrorKind::OutOfRange`]: a bound below the RMS cannot
+    /// be, and one beyond 10σ is most likely a bound given as an RMS).
+    pub fn bound(&self) -> Result<T, Error> {
+        match *self {
+            Noise::Bound(b) => non_negative("measurement_noise", b),
+            Noise::Rms {
+                sigma,
+                bound_sigmas,
+            } => {
+                let sigma = non_negative("sigma", sigma)?;
+                let k = crate::error::within("bound_sigmas", bound_sigmas, 1.0, 10.0)?;
+                Ok(sigma * k)
+            }
+        }
+    }
+
+    /// The RMS (rad/s or m/s), for [`Stochastic::noise_rms`]; `None` for a
+    /// bound, which says nothing of it.
+    #[must_use]
+    pub fn rms(&self) -> Option<T> {
+        match *self {
+            Noise::Bound(_) => None,
+            Noise::Rms { sigma, .. } => Some(sigma),
+        }
+    }
 }
 
 /// What the tuner optimises.
@@ -109,8 +191,11 @@ pub enum Goal<T> {
     /// under random disturbances and noise
     /// ([`AdrcConfig::rms_error`]), the worst of each channel's RMS at the
     /// ends of its inertia range and at the controller's own inertia. The
-    /// worst-case certificate still constrains the choice (the motors, the
-    /// noise share) and is reported alongside.
+    /// margins constrain the choice; the worst case (every channel's worst
+    /// input at once against the motors, and the noise's worst-case share
+    /// of them) does not: it is a valid verification and a poor objective
+    /// for design, so it is reported instead ([`Tuning::motors_certified`],
+    /// [`Tuning::report`]).
     SmallestRms {
         /// The angular channel's random inputs.
         angular: Stochastic<T>,
@@ -218,7 +303,10 @@ pub struct TuningRequest<T> {
     /// The linear channel (speed, m/s; mass `m`).
     pub linear: ChannelRequest<T>,
     /// The largest share of the motor limit that measurement noise may take
-    /// (`0..1`; 0.1 leaves 90 % for the disturbance and the manoeuvres).
+    /// in the worst case (`0..1`; 0.1 leaves 90 % for the disturbance and
+    /// the manoeuvres). A constraint of the worst-case goals; under
+    /// [`Goal::SmallestRms`] the noise's worst-case share is reported
+    /// ([`Tuning::noise_share`]), not required.
     pub noise_share: T,
     /// What to optimise.
     pub goal: Goal<T>,
@@ -267,9 +355,126 @@ pub struct Tuning<T> {
     /// The robustness margins of `config` over both inertia ranges: gains
     /// are never handed back without them.
     pub margins: VelocityMargins<T>,
-    /// Grid points whose margin certificate refused them with an error
-    /// (they are skipped, not chosen).
+    /// Grid points that a certificate refused with an error rather than
+    /// judged (skipped, not chosen): by the margins, or over the range by
+    /// the small-gain certificate (a piece too wide, a loop too
+    /// ill-conditioned or beyond the float type's precision) or the RMS
+    /// error. Points the search never needed over their range are not
+    /// counted.
     pub refused: usize,
+    /// Where the motors' certified worst case goes in this tuning, per
+    /// channel and term, and the largest factor on the disturbances it
+    /// would still carry without saturating (0 when it does not carry
+    /// them at 1: see [`Tuning::report`]).
+    pub budget: MotorBudget,
+    /// The margins the tuning was required to have (the request's).
+    pub requirements: MarginRequirements<T>,
+}
+
+impl<T: RealField + Copy> Tuning<T> {
+    /// Whether the motors' worst case is certified: every channel's worst
+    /// input added as if they came at once stays below the motor limit, so
+    /// the motors never saturate and the certified error bounds hold. Always
+    /// true for [`Goal::SmallestError`] and [`Goal::MeetError`], which
+    /// require it; [`Goal::SmallestRms`] reports it.
+    #[must_use]
+    pub fn motors_certified(&self) -> bool {
+        self.certificate.compatible
+    }
+
+    /// What the tuning guarantees and what it does not, in words with
+    /// units: its margins, whether the motors' worst case is certified (and
+    /// where it goes when it is not), the certified error bounds, and the
+    /// expected error for the RMS goal.
+    ///
+    /// ```
+    /// # use adrc::*;
+    /// # let paper = VelocityConfig::<f64>::paper_experiment();
+    /// # let load = |jump: f64, noise: f64| Load {
+    /// #     class: DisturbanceClass::RateAndJumps { rate: 0.1 * jump, jump, dwell: 1.0 },
+    /// #     disturbance_bound: Some(jump), initial_error: 0.1,
+    /// #     initial_estimation_error: [0.0; 2], measurement_noise: noise, inertia: None,
+    /// # };
+    /// # let request = TuningRequest {
+    /// #     period: paper.period, discretization: Discretization::ZeroOrderHold,
+    /// #     mixer: paper.mixer, conditioning: paper.conditioning,
+    /// #     angular: ChannelRequest { inertia: InertiaRange::frozen(0.2, 0.3), load: load(1.0, 0.005) },
+    /// #     linear: ChannelRequest { inertia: InertiaRange::frozen(7.7, 11.0), load: load(5.0, 0.02) },
+    /// #     noise_share: 0.1, goal: Goal::SmallestError, margins: MarginRequirements::default(),
+    /// # };
+    /// let tuning = request.tune()?;
+    /// assert!(tuning.motors_certified());
+    /// let text = format!("{}", tuning.report());
+    /// assert!(text.contains("never saturate"));
+    /// # Ok::<(), adrc::Error>(())
+    /// ```
+    #[must_use]
+    pub fn report(&self) -> TuningReport<'_, T> {
+        TuningReport(self)
+    }
+}
+
+/// [`Tuning::report`]: a tuning's guarantees in words (no allocation).
+#[derive(Debug, Clone, Copy)]
+pub struct TuningReport<'a, T>(&'a Tuning<T>);
+
+impl<T: RealField + Copy> core::fmt::Display for TuningReport<'_, T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let t = self.0;
+        let r = &t.requirements;
+        let lag_ms = 1000.0 * to_f64(r.actuator_lag);
+        writeln!(
+            f,
+            "Certified: at every inertia of both ranges, the margins required ({} sample(s) \
+             of extra delay plus {lag_ms:.1} ms of actuator lag, {:.1}° of phase, {:.1} dB \
+             of gain each way).",
+            r.delay_samples,
+            to_f64(r.phase_degrees),
+            to_f64(r.gain_db),
+        )?;
+        let share = 100.0 * to_f64(t.motor_share);
+        if t.motors_certified() {
+            writeln!(
+                f,
+                "Certified: the motors never saturate; the worst case, every channel's worst \
+                 input at once, takes {share:.1} % of them (noise {:.1} %).",
+                100.0 * to_f64(t.noise_share)
+            )?;
+            writeln!(
+                f,
+                "Certified: |e_ω| ≤ {:.4} rad/s, |e_v| ≤ {:.4} m/s, each track's speed error \
+                 ≤ {:.4} m/s, for every disturbance of the classes and noise within its bound.",
+                to_f64(t.certificate.angular.peak_error),
+                to_f64(t.certificate.linear.peak_error),
+                to_f64(t.track_speed_error)
+            )?;
+        } else {
+            writeln!(
+                f,
+                "NOT certified: that the motors never saturate. The worst case, every \
+                 channel's worst input added as if all came at once, takes {share:.1} % of \
+                 them; {}.",
+                t.budget
+            )?;
+            writeln!(
+                f,
+                "NOT certified: the worst-case error bounds (|e_ω| ≤ {:.4} rad/s, |e_v| ≤ \
+                 {:.4} m/s) hold only while the motors do not saturate.",
+                to_f64(t.certificate.angular.peak_error),
+                to_f64(t.certificate.linear.peak_error),
+            )?;
+        }
+        match t.rms_track_speed_error {
+            Some(rms) => write!(
+                f,
+                "Expected (not a bound): RMS(e_v) + (D/2)·RMS(e_ω) = {:.4} m/s under the \
+                 random disturbances and noise of the goal, the worst at each range's ends \
+                 and the controller's own inertia, with the loop linear (motors unsaturated).",
+                to_f64(rms)
+            ),
+            None => Ok(()),
+        }
+    }
 }
 
 /// A channel's certified figures for one grid point, in f64.
@@ -281,6 +486,12 @@ struct Figures {
     share: f64,
     /// the noise's part of it
     noise: f64,
+    /// the disturbance bound's part (`sup |d|` over the limit)
+    bound: f64,
+    /// the disturbance's transient part, the worst over the range
+    transient: f64,
+    /// the initial errors' part, the worst over the range
+    initial: f64,
     /// the RMS error under the goal's random inputs (0 for other goals)
     rms: f64,
 }
@@ -395,11 +606,14 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 to_f64(positive("linear", linear)?),
             ],
         };
+        // the worst case (the motors, the noise's share of them) constrains
+        // the worst-case goals; the RMS goal reports it (`Tuning::report`)
+        let motors_bind = !matches!(self.goal, Goal::SmallestRms { .. });
         // a pair's score, and whether its figures meet every constraint
         let judge = |a: &Figures, l: &Figures| {
             let share = a.share + l.share;
-            let feasible = share < 1.0
-                && a.noise + l.noise <= share_max
+            let feasible = (share < 1.0 || !motors_bind)
+                && (a.noise + l.noise <= share_max || !motors_bind)
                 && a.error <= target[0]
                 && l.error <= target[1];
             let score = match self.goal {
@@ -432,6 +646,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                         share: f.share * slack,
                         noise: f.noise * slack,
                         rms: f.rms * slack,
+                        ..*f
                     };
                     let (score, feasible) = judge(&lower(&a.nominal), &lower(&l.nominal));
                     if feasible && next.is_none_or(|(s, _, _)| score < s) {
@@ -460,6 +675,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     constraint,
                     best,
                     required,
+                    budget: None,
                 },
             )
         };
@@ -480,11 +696,27 @@ impl<T: RealField + Copy> TuningRequest<T> {
             }
             let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
             let mut least_error = [f64::INFINITY; 2];
+            // the pair that asks the least of the motors, and the largest
+            // factor on the disturbances some pair carries: the
+            // disturbance's terms scale with its class and bound, the
+            // others do not
+            let mut thriftiest: Option<(Figures, Figures)> = None;
+            let mut load_scale = 0.0_f64;
             for a in all[0][..ang.front.len].iter().flatten() {
                 for l in all[1][..lin.front.len].iter().flatten() {
                     let share = a.share + l.share;
+                    if share < least_share {
+                        thriftiest = Some((*a, *l));
+                    }
                     least_share = least_share.min(share);
-                    if share < 1.0 {
+                    if a.noise + l.noise <= share_max {
+                        let room = 1.0 - (a.noise + a.initial + l.noise + l.initial);
+                        let disturbance = a.bound + a.transient + l.bound + l.transient;
+                        if room > 0.0 && disturbance > 0.0 {
+                            load_scale = load_scale.max(room / disturbance);
+                        }
+                    }
+                    if share < 1.0 || !motors_bind {
                         least_noise = least_noise.min(a.noise + l.noise);
                         if a.noise + l.noise <= share_max {
                             least_error[0] = least_error[0].min(a.error);
@@ -493,10 +725,20 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     }
                 }
             }
-            if least_share >= 1.0 {
-                return Err(infeasible(Constraint::Motors, least_share, 1.0));
+            if least_share >= 1.0 && motors_bind {
+                let mut e = infeasible(Constraint::Motors, least_share, 1.0);
+                if let (Some((a, l)), ErrorKind::Infeasible { budget, .. }) =
+                    (thriftiest, &mut e.kind)
+                {
+                    *budget = Some(MotorBudget {
+                        angular: channel_budget(&a, t_max),
+                        linear: channel_budget(&l, f_max),
+                        load_scale: f32_down(load_scale, 1e3),
+                    });
+                }
+                return Err(e);
             }
-            if least_noise > share_max {
+            if least_noise > share_max && motors_bind {
                 return Err(infeasible(Constraint::Noise, least_noise, share_max));
             }
             let (ch, best, required) = if least_error[0] > target[0] {
@@ -506,7 +748,13 @@ impl<T: RealField + Copy> TuningRequest<T> {
             };
             return Err(infeasible(Constraint::ErrorTarget, best, required).in_channel(ch));
         };
-        let (a, l) = (ang.front.list[i], lin.front.list[j]);
+        let (mut a, mut l) = (ang.front.list[i], lin.front.list[j]);
+        if !motors_bind {
+            // nothing couples the channels under the RMS goal: each is
+            // refined on its own from the grid's best
+            a = self.refine(&mut ang, a)?;
+            l = self.refine(&mut lin, l)?;
+        }
         // the chosen pair was certified over its ranges in the search
         let (Some(fa), Some(fl)) = (a.range.flatten(), l.range.flatten()) else {
             return Err(Error::new("goal", ErrorKind::NonFinite));
@@ -533,11 +781,20 @@ impl<T: RealField + Copy> TuningRequest<T> {
         let t = to_f64(period);
         let period_slack = (1.0 - a.omega_o.max(l.omega_o) * t / 1.9)
             .min(1.0 - a.omega_c.max(l.omega_c) * t / 0.8);
+        // the RMS goal does not hold the motors to their worst case: its
+        // slack cannot bind
+        let motor_slack = if motors_bind {
+            1.0 - motor_share
+        } else {
+            f64::INFINITY
+        };
         let mut slacks = [
-            (Constraint::Motors, 1.0 - motor_share),
+            (Constraint::Motors, motor_slack),
             (
                 Constraint::Noise,
-                if share_max > 0.0 {
+                if !motors_bind {
+                    f64::INFINITY
+                } else if share_max > 0.0 {
                     1.0 - (fa.noise + fl.noise) / share_max
                 } else {
                     0.0
@@ -609,6 +866,16 @@ impl<T: RealField + Copy> TuningRequest<T> {
             binding,
             margins,
             refused: ang.refused + lin.refused,
+            budget: MotorBudget {
+                angular: channel_budget(&fa, t_max),
+                linear: channel_budget(&fl, f_max),
+                load_scale: f32_down(
+                    (1.0 - (fa.noise + fa.initial + fl.noise + fl.initial)).max(0.0)
+                        / (fa.bound + fa.transient + fl.bound + fl.transient),
+                    1e3,
+                ),
+            },
+            requirements: self.margins,
         })
     }
 
@@ -712,7 +979,10 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 let (omega_c, omega_o) = (wct / t, wct * ratio / t);
                 let cfg = self.channel(ch, omega_c, omega_o);
                 let nominal = InertiaRange::nominal(cfg.inertia);
-                if let Some(nominal) = self.figures(&side, &cfg, &nominal)? {
+                let mut refused = false;
+                let nominal = self.figures(&side, &cfg, &nominal, &mut refused)?;
+                side.refused += usize::from(refused);
+                if let Some(nominal) = nominal {
                     if screen {
                         let m = match cfg.margins(self.period, lo, hi) {
                             Ok(m) => to_f64_margins(&m),
@@ -771,10 +1041,66 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 constraint,
                 best: value,
                 required: req,
+                budget: None,
             };
             return Err(Error::new("margins", kind));
         }
         Ok(side)
+    }
+
+    /// The RMS goal's refinement of one channel around the grid's best `c`:
+    /// a pattern search in `(ln ω_c, ln ω_o/ω_c)`, from half a grid step,
+    /// halving the step until it is below 1 %, each point held to what a
+    /// grid point is (the margins over the range, certified over the range,
+    /// within the grid's bounds) and taken only when its RMS is smaller.
+    fn refine(&self, side: &mut Side<'_, T>, c: Candidate) -> Result<Candidate, Error> {
+        let Some(Some(mut best)) = c.range else {
+            return Ok(c);
+        };
+        let t = to_f64(self.period);
+        let required = self.margins.check(t)?;
+        let (lo, hi) = (side.request.inertia.min, side.request.inertia.max);
+        let mut at = c;
+        let mut step = 0.5 * cx::ln(400.0) / (OMEGA_STEPS - 1) as f64;
+        let (min_ratio, max_ratio) = (RATIOS[0], RATIOS[RATIOS.len() - 1]);
+        while step > 0.01 {
+            let mut moved = false;
+            for (dc, dr) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+                let omega_c = at.omega_c * cx::exp(dc * step);
+                let ratio = at.omega_o / at.omega_c * cx::exp(dr * step);
+                let omega_o = omega_c * ratio;
+                if !(0.002..=0.8).contains(&(omega_c * t))
+                    || omega_o * t >= 1.9
+                    || !(min_ratio..=max_ratio).contains(&ratio)
+                {
+                    continue;
+                }
+                let cfg = self.channel(side.request, omega_c, omega_o);
+                match cfg.margins(self.period, lo, hi) {
+                    Ok(m) if shortfall(&to_f64_margins(&m), &required).is_none() => {}
+                    Ok(_) | Err(_) => continue,
+                }
+                let mut refused = false;
+                let Some(f) = self.figures(side, &cfg, &side.request.inertia, &mut refused)? else {
+                    continue;
+                };
+                if f.rms < best.rms {
+                    best = f;
+                    at = Candidate {
+                        omega_c,
+                        omega_o,
+                        range: Some(Some(f)),
+                        ..at
+                    };
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                step *= 0.5;
+            }
+        }
+        Ok(at)
     }
 
     /// Grid point `i`'s figures over its channel's range (computed once);
@@ -785,18 +1111,22 @@ impl<T: RealField + Copy> TuningRequest<T> {
         }
         let c = side.front.list[i];
         let cfg = self.channel(side.request, c.omega_c, c.omega_o);
-        let f = self.figures(side, &cfg, &side.request.inertia)?;
+        let mut refused = false;
+        let f = self.figures(side, &cfg, &side.request.inertia, &mut refused)?;
+        side.refused += usize::from(refused);
         side.front.list[i].range = Some(f);
         Ok(f)
     }
 
     /// A configuration's certified figures over `range`; `None` when it is
-    /// unstable or not certifiable there.
+    /// unstable or not certifiable there, with `refused` set when a
+    /// certificate refused a loop that is not known to be unstable.
     fn figures(
         &self,
         side: &Side<'_, T>,
         cfg: &AdrcConfig<T>,
         range: &InertiaRange<T>,
+        refused: &mut bool,
     ) -> Result<Option<Figures>, Error> {
         let load = &side.request.load;
         let pieces = match cfg.pieces(self.period, &load.class, load.measurement_noise, range) {
@@ -804,17 +1134,26 @@ impl<T: RealField + Copy> TuningRequest<T> {
             Err(e) => {
                 return match e.kind {
                     ErrorKind::UnstableDiscretization { .. }
-                    | ErrorKind::RangeTooWide { .. }
                     | ErrorKind::TooFastForPeriod { .. }
-                    | ErrorKind::BeyondPrecision { .. }
-                    | ErrorKind::IllConditioned { .. }
                     | ErrorKind::NotHurwitz => Ok(None),
+                    ErrorKind::RangeTooWide { .. }
+                    | ErrorKind::BeyondPrecision { .. }
+                    | ErrorKind::IllConditioned { .. } => {
+                        *refused = true;
+                        Ok(None)
+                    }
                     _ => Err(e),
                 }
             }
         };
         let c = range_verdict::<f64>(&pieces, side.limit, Some(side.d), side.initial)?;
-        let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
+        let [e0, x1, x2] = side.initial;
+        let (mut noise, mut transient, mut initial) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for p in pieces.iter() {
+            noise = noise.max(p.noise[2]);
+            transient = transient.max(p.disturbance[2]);
+            initial = initial.max(p.effort[0] * e0 + p.effort[1] * x1 + p.effort[2] * x2);
+        }
         // the expected error: the worst of the range's ends and the
         // controller's own inertia (so the nominal figure bounds the
         // range's from below, as the search needs)
@@ -823,7 +1162,10 @@ impl<T: RealField + Copy> TuningRequest<T> {
             for b in [range.min, cfg.inertia, range.max] {
                 match cfg.rms_error(self.period, b, &inputs) {
                     Ok(r) => rms = rms.max(to_f64(r)),
-                    Err(_) => return Ok(None),
+                    Err(_) => {
+                        *refused = true;
+                        return Ok(None);
+                    }
                 }
             }
         }
@@ -831,6 +1173,9 @@ impl<T: RealField + Copy> TuningRequest<T> {
             error: c.peak_error,
             share: c.worst_input.unwrap_or(f64::INFINITY) / side.limit,
             noise: noise / side.limit,
+            bound: side.d / side.limit,
+            transient: transient / side.limit,
+            initial: initial / side.limit,
             rms,
         }))
     }
@@ -862,5 +1207,32 @@ fn to_f64_margins<T: RealField + Copy>(m: &Margins<T>) -> Margins<f64> {
             distance: to_f64(m.disk.distance),
             frequency: to_f64(m.disk.frequency),
         },
+    }
+}
+
+/// A channel's part of the motors' worst case, in the error's f32.
+fn channel_budget(f: &Figures, limit: f64) -> ChannelBudget {
+    // shares rounded to nearest: they are reported, not relied on
+    ChannelBudget {
+        limit: limit as f32,
+        bound: f.bound as f32,
+        transient: f.transient as f32,
+        noise: f.noise as f32,
+        initial: f.initial as f32,
+    }
+}
+
+/// `x ≥ 0` rounded down to a multiple of `1/scale`, then to the largest
+/// f32 not above it (0 for a non-finite or negative `x`).
+fn f32_down(x: f64, scale: f64) -> f32 {
+    if !(x.is_finite() && x > 0.0) {
+        return 0.0;
+    }
+    let x = cx::floor(x * scale) / scale;
+    let y = x as f32;
+    if f64::from(y) > x {
+        f32::from_bits(y.to_bits() - 1)
+    } else {
+        y
     }
 }
