@@ -407,8 +407,8 @@ impl fmt::Display for MotorBudget {
         if self.load_scale > 0.0 {
             write!(
                 f,
-                "; the motors would carry {:.3} times these disturbances (bounds, jumps and \
-                 rates alike) with the same noise and initial errors",
+                "; with the disturbances scaled by {:.3} (bounds, jumps and rates alike) and \
+                 the same noise and initial errors, the motors would carry them",
                 self.load_scale
             )
         } else {

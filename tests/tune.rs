@@ -919,3 +919,153 @@ fn the_crawler_tunes_for_rms_and_tracks_as_well_as_the_hand_tuning() {
         }
     }
 }
+
+/// `req` with both channels' disturbances (bounds, jumps and rates) scaled
+/// by `s`.
+fn scaled(req: &TuningRequest<f64>, s: f64) -> TuningRequest<f64> {
+    let mut r = *req;
+    for ch in [&mut r.angular, &mut r.linear] {
+        if let DisturbanceClass::RateAndJumps { rate, jump, dwell } = ch.load.class {
+            ch.load.class = DisturbanceClass::RateAndJumps {
+                rate: s * rate,
+                jump: s * jump,
+                dwell,
+            };
+        }
+        ch.load.disturbance_bound = ch.load.disturbance_bound.map(|d| s * d);
+    }
+    r
+}
+
+/// The crawler for the smallest worst-case error: the motors cannot carry
+/// it, and the error says, per channel and term, in units and shares, what
+/// takes them, and the largest load some tuning carries: the request with
+/// its disturbances scaled by that factor is tuned, and one scaled by 10 %
+/// more is not (the factor is not loose by more than that).
+#[test]
+fn an_infeasible_crawler_is_told_what_takes_its_motors() {
+    let req = crawler(Goal::SmallestError);
+    let e = req.tune().unwrap_err();
+    eprintln!("{e}");
+    let ErrorKind::Infeasible {
+        constraint: Constraint::Motors,
+        best,
+        required,
+        budget: Some(budget),
+    } = e.kind
+    else {
+        panic!("{e:?}")
+    };
+    assert!(best >= required && required == 1.0, "{e}");
+    // the limits and the bounds' shares from the request itself
+    let (t_max, f_max) = (2.0 * 0.62 * 35.0 / 0.18, 4.0 * 35.0 / 0.18);
+    let close = |x: f32, y: f64| (f64::from(x) - y).abs() <= 1e-6 * y.abs();
+    assert!(close(budget.angular.limit, t_max), "{budget:?}");
+    assert!(close(budget.linear.limit, f_max), "{budget:?}");
+    assert!(close(budget.angular.bound, 120.0 / t_max), "{budget:?}");
+    assert!(close(budget.linear.bound, 80.0 / f_max), "{budget:?}");
+    // each term is the worst over the range taken apart: together at least
+    // the worst of their sum, the share reported
+    let total = f64::from(budget.angular.total() + budget.linear.total());
+    assert!(total >= best * (1.0 - 1e-6), "{total} < {best}");
+    let text = e.to_string();
+    for words in [
+        "the angular channel's disturbance takes",
+        "the linear channel's disturbance takes",
+        "N·m of the 241.1 N·m yaw torque",
+        "N of the 777.8 N force",
+        "before any noise or initial error",
+    ] {
+        assert!(text.contains(words), "{words:?} not in {text}");
+    }
+    let s = f64::from(budget.load_scale);
+    assert!(s > 0.0 && s < 1.0, "{budget:?}");
+    let lighter = scaled(&req, s).tune().unwrap();
+    assert!(lighter.motors_certified() && lighter.motor_share < 1.0);
+    let e = scaled(&req, 1.1 * s).tune().unwrap_err();
+    assert!(
+        matches!(
+            e.kind,
+            ErrorKind::Infeasible {
+                constraint: Constraint::Motors,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+/// A range of ratio 5 without margin requirements: some grid points are
+/// stable over it but too wide for the small-gain certificate, and those
+/// the search meets are counted as refused. The count is at most that of
+/// the whole grid (module docs of the tuner: `ω_c T` on 16 geometric
+/// steps from 0.002 to 0.8, `ω_o/ω_c ∈ {2, 3, 4, 6, 10}`, `ω_o T < 1.9`,
+/// each channel built for its range's harmonic mean) refused by the
+/// public range certificate.
+#[test]
+fn range_certificate_refusals_are_counted() {
+    let mut req = request(Goal::SmallestError);
+    req.margins = MarginRequirements::none();
+    let (j, m) = (0.2, 7.7);
+    req.angular.inertia = InertiaRange::frozen(j, 5.0 * j);
+    req.linear.inertia = InertiaRange::frozen(m, 5.0 * m);
+    let tuning = req.tune().unwrap();
+    let mut grid = 0;
+    let mixer = adrc::TrackMixer::new(&req.mixer).unwrap();
+    for (ch, limit) in [
+        (&req.angular, mixer.torque_limit()),
+        (&req.linear, mixer.force_limit()),
+    ] {
+        let (lo, hi) = (ch.inertia.min, ch.inertia.max);
+        for k in 0..16 {
+            let wct = 0.002 * 400f64.powf(k as f64 / 15.0);
+            for ratio in [2.0, 3.0, 4.0, 6.0, 10.0] {
+                if wct * ratio >= 1.9 {
+                    continue;
+                }
+                let cfg = adrc::AdrcConfig {
+                    inertia: 2.0 * lo * hi / (lo + hi),
+                    controller: adrc::PiGains::Bandwidth {
+                        omega_c: wct / req.period,
+                    },
+                    observer: adrc::ObserverGains::Bandwidth {
+                        omega_o: wct * ratio / req.period,
+                    },
+                    discretization: req.discretization,
+                    output_limit: None,
+                    plausibility: Plausibility::default(),
+                    actuator: Default::default(),
+                };
+                let query = adrc::SaturationQuery {
+                    class: ch.load.class,
+                    disturbance_bound: ch.load.disturbance_bound,
+                    input_limit: limit,
+                    initial_error: ch.load.initial_error,
+                    initial_estimation_error: ch.load.initial_estimation_error,
+                };
+                let r = cfg.range_compatibility(
+                    req.period,
+                    &query,
+                    ch.load.measurement_noise,
+                    &ch.inertia,
+                );
+                if let Err(e) = r {
+                    if matches!(
+                        e.kind,
+                        ErrorKind::RangeTooWide { .. }
+                            | ErrorKind::BeyondPrecision { .. }
+                            | ErrorKind::IllConditioned { .. }
+                    ) {
+                        grid += 1;
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("refused {} of the grid's {grid}", tuning.refused);
+    assert!(
+        tuning.refused >= 1 && tuning.refused <= grid,
+        "{} of {grid}",
+        tuning.refused
+    );
+}
