@@ -9,8 +9,20 @@
 
 use adrc::{
     ChannelRequest, ConditioningConfig, Discretization, DisturbanceClass, Goal, InertiaRange, Load,
-    MarginRequirements, Margins, MixerConfig, SaturationPolicy, TuningRequest, VelocityConfig,
-    VelocityController,
+    MarginRequirements, Margins, MixerConfig, Noise, SaturationPolicy, TuningRequest,
+    VelocityConfig, VelocityController,
+};
+
+/// The gyro's noise as its datasheet gives it: an RMS (rad/s), and the
+/// multiple of it the certificates take as a bound.
+const GYRO: Noise<f64> = Noise::Rms {
+    sigma: 0.0025,
+    bound_sigmas: 4.0,
+};
+/// The encoders' speed noise (m/s RMS), bounded at 4σ.
+const ENCODERS: Noise<f64> = Noise::Rms {
+    sigma: 0.005,
+    bound_sigmas: 4.0,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -41,9 +53,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 disturbance_bound: Some(15.0),
                 initial_error: 0.2, // rad/s
                 initial_estimation_error: [0.0, 0.0],
-                // a bound on the gyro's error (rad/s), not its RMS: take
-                // three or four times the RMS of a datasheet
-                measurement_noise: 0.01,
+                // a bound on the gyro's error (rad/s), never its RMS: the
+                // datasheet's 0.0025 rad/s RMS taken as bounded at 4σ
+                measurement_noise: GYRO.bound()?,
                 inertia: None,
             },
         },
@@ -59,8 +71,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 disturbance_bound: Some(60.0),
                 initial_error: 0.2, // m/s
                 initial_estimation_error: [0.0, 0.0],
-                // a bound on the encoders' speed error (m/s), not its RMS
-                measurement_noise: 0.02,
+                // a bound on the encoders' speed error (m/s): 0.005 m/s
+                // RMS at 4σ
+                measurement_noise: ENCODERS.bound()?,
                 inertia: None,
             },
         },
@@ -106,6 +119,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("Robustness margins, the worst over the ranges (loop broken at the motors):");
     print_margins("angular", &tuning.margins.angular);
     print_margins("linear", &tuning.margins.linear);
+    println!("In short:\n{}", tuning.report());
     Ok(())
 }
 

@@ -802,7 +802,7 @@ fn crawler_run(config: &VelocityConfig<f64>, j: f64, m: f64, seed: u64) -> ([f64
             }
             next_jump += rng.range(1.0, 2.0 * MEAN_GAP - 1.0);
         }
-        let turn = if (time / 5.0) as u64 % 2 == 0 {
+        let turn = if ((time / 5.0) as u64).is_multiple_of(2) {
             0.3
         } else {
             -0.3

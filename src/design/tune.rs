@@ -612,10 +612,9 @@ impl<T: RealField + Copy> TuningRequest<T> {
         // a pair's score, and whether its figures meet every constraint
         let judge = |a: &Figures, l: &Figures| {
             let share = a.share + l.share;
-            let feasible = (share < 1.0 || !motors_bind)
-                && (a.noise + l.noise <= share_max || !motors_bind)
-                && a.error <= target[0]
-                && l.error <= target[1];
+            let worst_case = share < 1.0 && a.noise + l.noise <= share_max;
+            let feasible =
+                (worst_case || !motors_bind) && a.error <= target[0] && l.error <= target[1];
             let score = match self.goal {
                 Goal::SmallestError => l.error + half_spacing * a.error,
                 Goal::MeetError { .. } => share,
