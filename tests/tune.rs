@@ -856,6 +856,8 @@ fn the_crawler_tunes_for_rms_and_tracks_as_well_as_the_hand_tuning() {
     for margins in [tuning.margins.angular, tuning.margins.linear] {
         meets(&margins, &req.margins, cfg.period);
     }
+    // the angular channel is refined up to its phase margin
+    assert_eq!(tuning.binding, Constraint::PhaseMargin);
     // the worst case is beyond the motors, and the tuning says so
     assert!(!tuning.motors_certified());
     assert!(tuning.motor_share >= 1.0);
@@ -1010,62 +1012,196 @@ fn range_certificate_refusals_are_counted() {
     req.angular.inertia = InertiaRange::frozen(j, 5.0 * j);
     req.linear.inertia = InertiaRange::frozen(m, 5.0 * m);
     let tuning = req.tune().unwrap();
-    let mut grid = 0;
+    let mut recounted = 0;
     let mixer = adrc::TrackMixer::new(&req.mixer).unwrap();
     for (ch, limit) in [
         (&req.angular, mixer.torque_limit()),
         (&req.linear, mixer.force_limit()),
     ] {
-        let (lo, hi) = (ch.inertia.min, ch.inertia.max);
-        for k in 0..16 {
-            let wct = 0.002 * 400f64.powf(k as f64 / 15.0);
-            for ratio in [2.0, 3.0, 4.0, 6.0, 10.0] {
-                if wct * ratio >= 1.9 {
-                    continue;
-                }
-                let cfg = adrc::AdrcConfig {
-                    inertia: 2.0 * lo * hi / (lo + hi),
-                    controller: adrc::PiGains::Bandwidth {
-                        omega_c: wct / req.period,
-                    },
-                    observer: adrc::ObserverGains::Bandwidth {
-                        omega_o: wct * ratio / req.period,
-                    },
-                    discretization: req.discretization,
-                    output_limit: None,
-                    plausibility: Plausibility::default(),
-                    actuator: Default::default(),
-                };
-                let query = adrc::SaturationQuery {
-                    class: ch.load.class,
-                    disturbance_bound: ch.load.disturbance_bound,
-                    input_limit: limit,
-                    initial_error: ch.load.initial_error,
-                    initial_estimation_error: ch.load.initial_estimation_error,
-                };
-                let r = cfg.range_compatibility(
-                    req.period,
-                    &query,
-                    ch.load.measurement_noise,
-                    &ch.inertia,
-                );
-                if let Err(e) = r {
-                    if matches!(
-                        e.kind,
-                        ErrorKind::RangeTooWide { .. }
-                            | ErrorKind::BeyondPrecision { .. }
-                            | ErrorKind::IllConditioned { .. }
-                    ) {
-                        grid += 1;
-                    }
+        for cfg in grid(&req, ch) {
+            let query = adrc::SaturationQuery {
+                class: ch.load.class,
+                disturbance_bound: ch.load.disturbance_bound,
+                input_limit: limit,
+                initial_error: ch.load.initial_error,
+                initial_estimation_error: ch.load.initial_estimation_error,
+            };
+            let r =
+                cfg.range_compatibility(req.period, &query, ch.load.measurement_noise, &ch.inertia);
+            if let Err(e) = r {
+                if matches!(
+                    e.kind,
+                    ErrorKind::RangeTooWide { .. }
+                        | ErrorKind::BeyondPrecision { .. }
+                        | ErrorKind::IllConditioned { .. }
+                ) {
+                    recounted += 1;
                 }
             }
         }
     }
-    eprintln!("refused {} of the grid's {grid}", tuning.refused);
+    eprintln!("refused {} of the grid's {recounted}", tuning.refused);
     assert!(
-        tuning.refused >= 1 && tuning.refused <= grid,
-        "{} of {grid}",
+        tuning.refused >= 1 && tuning.refused <= recounted,
+        "{} of {recounted}",
         tuning.refused
+    );
+}
+
+/// The tuner's grid for one channel of `req` (module docs of the tuner:
+/// `ω_c T` on 16 geometric steps from 0.002 to 0.8, `ω_o/ω_c ∈ {2, 3, 4,
+/// 6, 10}`, `ω_o T < 1.9`, each built for its range's harmonic mean).
+fn grid(req: &TuningRequest<f64>, ch: &ChannelRequest<f64>) -> Vec<adrc::AdrcConfig<f64>> {
+    let (lo, hi) = (ch.inertia.min, ch.inertia.max);
+    let mut out = Vec::new();
+    for k in 0..16 {
+        let wct = 0.002 * 400f64.powf(k as f64 / 15.0);
+        for ratio in [2.0, 3.0, 4.0, 6.0, 10.0] {
+            if wct * ratio >= 1.9 {
+                continue;
+            }
+            out.push(adrc::AdrcConfig {
+                inertia: 2.0 * lo * hi / (lo + hi),
+                controller: adrc::PiGains::Bandwidth {
+                    omega_c: wct / req.period,
+                },
+                observer: adrc::ObserverGains::Bandwidth {
+                    omega_o: wct * ratio / req.period,
+                },
+                discretization: req.discretization,
+                output_limit: None,
+                plausibility: Plausibility::default(),
+                actuator: Default::default(),
+            });
+        }
+    }
+    out
+}
+
+/// The RMS goal on the crawler: no grid point with the margins has a
+/// smaller expected error than the tuning (recomputed through the public
+/// margins and `rms_error`, the worst at the range's ends and the
+/// controller's inertia), channel by channel; the refinement may only
+/// improve on the grid.
+#[test]
+fn no_grid_point_with_the_margins_beats_the_rms_tuning() {
+    let req = crawler(crawler_rms());
+    let tuning = req.tune().unwrap();
+    let Goal::SmallestRms { angular, linear } = req.goal else {
+        unreachable!()
+    };
+    let expected =
+        |cfg: &adrc::AdrcConfig<f64>, r: InertiaRange<f64>, s: &adrc::Stochastic<f64>| {
+            [r.min, cfg.inertia, r.max]
+                .iter()
+                .map(|&b| cfg.rms_error(req.period, b, s).unwrap())
+                .fold(0.0, f64::max)
+        };
+    for (ch, cfg, inputs) in [
+        (&req.angular, &tuning.config.angular, &angular),
+        (&req.linear, &tuning.config.linear, &linear),
+    ] {
+        let mine = expected(cfg, ch.inertia, inputs);
+        let mut best = f64::INFINITY;
+        for g in grid(&req, ch) {
+            let Ok(m) = g.margins(req.period, ch.inertia.min, ch.inertia.max) else {
+                continue;
+            };
+            let ok = m.delay.seconds
+                >= f64::from(req.margins.delay_samples) * req.period + req.margins.actuator_lag
+                && m.phase
+                    .is_none_or(|p| p.degrees >= req.margins.phase_degrees)
+                && m.gain_db().is_none_or(|d| d >= req.margins.gain_db);
+            if ok {
+                best = best.min(expected(&g, ch.inertia, inputs));
+            }
+        }
+        eprintln!("expected error: tuned {mine:.6}, the grid's best {best:.6}");
+        assert!(
+            best.is_finite() && mine <= best * (1.0 + 1e-12),
+            "{mine} > {best}"
+        );
+    }
+}
+
+/// The crawler in f32: the RMS goal tunes it with the margins, reports the
+/// motors' worst case as not certified, and its bandwidths are those of
+/// f64 within 2 %; the worst-case goal is refused
+/// with the same budget.
+#[test]
+fn the_crawler_tunes_in_f32() {
+    let r = crawler(crawler_rms());
+    let f = |x: f64| x as f32;
+    let ch32 = |c: ChannelRequest<f64>| {
+        let DisturbanceClass::RateAndJumps { rate, jump, dwell } = c.load.class else {
+            unreachable!()
+        };
+        ChannelRequest {
+            inertia: InertiaRange::frozen(f(c.inertia.min), f(c.inertia.max)),
+            load: Load {
+                class: DisturbanceClass::RateAndJumps {
+                    rate: f(rate),
+                    jump: f(jump),
+                    dwell: f(dwell),
+                },
+                disturbance_bound: c.load.disturbance_bound.map(f),
+                initial_error: f(c.load.initial_error),
+                initial_estimation_error: c.load.initial_estimation_error.map(f),
+                measurement_noise: f(c.load.measurement_noise),
+                inertia: None,
+            },
+        }
+    };
+    let Goal::SmallestRms { angular, linear } = r.goal else {
+        unreachable!()
+    };
+    let st = |s: adrc::Stochastic<f64>| adrc::Stochastic {
+        disturbance_rate: f(s.disturbance_rate),
+        noise_rms: f(s.noise_rms),
+    };
+    let r32 = TuningRequest {
+        period: 0.02_f32,
+        discretization: r.discretization,
+        mixer: adrc::MixerConfig {
+            sprocket_diameter: 0.18_f32,
+            track_spacing: 0.62,
+            torque_limit: 35.0,
+            policy: r.mixer.policy,
+        },
+        conditioning: Default::default(),
+        angular: ch32(r.angular),
+        linear: ch32(r.linear),
+        noise_share: 0.1,
+        goal: Goal::SmallestRms {
+            angular: st(angular),
+            linear: st(linear),
+        },
+        margins: MarginRequirements::default(),
+    };
+    let (t64, t32) = (r.tune().unwrap(), r32.tune().unwrap());
+    assert!(!t32.motors_certified());
+    let near = |a: f32, b: f64| (f64::from(a) - b).abs() <= 0.02 * b;
+    for (a, b) in [(t32.angular, t64.angular), (t32.linear, t64.linear)] {
+        assert!(
+            near(a.omega_c, b.omega_c) && near(a.omega_o, b.omega_o),
+            "{a:?} {b:?}"
+        );
+    }
+    let e = TuningRequest {
+        goal: Goal::SmallestError,
+        ..r32
+    }
+    .tune()
+    .unwrap_err();
+    assert!(
+        matches!(
+            e.kind,
+            ErrorKind::Infeasible {
+                constraint: Constraint::Motors,
+                budget: Some(_),
+                ..
+            }
+        ),
+        "{e}"
     );
 }

@@ -10,9 +10,9 @@
 //! extra delay plus 10 ms of actuator lag counted as delay, 45° of phase
 //! margin and 6 dB of gain margin each way) at every inertia of its
 //! channel's range ([`AdrcConfig::margins`]); the points that miss them are
-//! left out before anything is optimised, and a point whose margin
-//! certificate refuses it with an error is left out and counted
-//! ([`Tuning::refused`]). The tuning handed back carries its margins. When
+//! left out before anything is optimised, and a point that a certificate
+//! refuses with an error (its margins, or over its range the small-gain
+//! bound or the RMS error) is left out and counted ([`Tuning::refused`]). The tuning handed back carries its margins. When
 //! no point of a channel has them, [`ErrorKind::Infeasible`] names the
 //! channel, the requirement, the best margin there is and what was
 //! required.
@@ -50,7 +50,11 @@
 //! target. [`Goal::SmallestRms`] takes the smallest expected track-speed
 //! error `RMS(e_v) + (D/2)·RMS(e_ω)` under random disturbances and noise
 //! ([`AdrcConfig::rms_error`], a discrete Lyapunov equation), each channel's
-//! RMS the worst at its range's ends and its own inertia. The chosen pair is
+//! RMS the worst at its range's ends and its own inertia; nothing couples
+//! the channels under that goal, so each channel's best grid point is then
+//! refined by a pattern search in `(ln ω_c, ln ω_o/ω_c)` (from half a grid
+//! step down to 1 %, within the grid's bounds, every point held to the
+//! margins and certified over its range). The chosen pair is
 //! certified again through
 //! [`VelocityConfig::track_compatibility`], and the constraint with the
 //! least slack there is reported as binding.
@@ -350,7 +354,9 @@ pub struct Tuning<T> {
     /// For [`Goal::SmallestRms`], the expected track-speed error
     /// `RMS(e_v) + (D/2)·RMS(e_ω)` (m/s) it minimised; `None` otherwise.
     pub rms_track_speed_error: Option<T>,
-    /// The constraint with the least slack.
+    /// The constraint with the least slack; under [`Goal::SmallestRms`], a
+    /// margin requirement within 1 % of what a channel has, where the
+    /// refinement stopped (the worst case is not a constraint there).
     pub binding: Constraint,
     /// The robustness margins of `config` over both inertia ranges: gains
     /// are never handed back without them.
@@ -842,6 +848,33 @@ impl<T: RealField + Copy> TuningRequest<T> {
             }
         }
         let margins = config.margins(&self.angular.inertia, &self.linear.inertia)?;
+        if !motors_bind {
+            // the refinement stops where a margin requirement does: the
+            // requirement within 1 % of its limit binds
+            let required = self.margins.check(t)?;
+            for m in [&margins.angular, &margins.linear] {
+                let m = to_f64_margins(m);
+                let values = [
+                    (Constraint::DelayMargin, m.delay.seconds, required[0]),
+                    (
+                        Constraint::PhaseMargin,
+                        m.phase.map_or(f64::INFINITY, |p| p.degrees),
+                        required[1],
+                    ),
+                    (
+                        Constraint::GainMargin,
+                        m.gain_db().unwrap_or(f64::INFINITY),
+                        required[2],
+                    ),
+                ];
+                if let Some((c, _, _)) = values
+                    .into_iter()
+                    .find(|&(_, v, r)| r > 0.0 && v <= 1.01 * r)
+                {
+                    binding = c;
+                }
+            }
+        }
         Ok(Tuning {
             config,
             angular: Bandwidths {
