@@ -372,7 +372,7 @@ pub struct MotorBudget {
     /// share; in a [`Tuning`](crate::Tuning), that tuning's. Each term is
     /// the worst over the range taken apart, so it is on the safe side of
     /// the certificate. 0 when the noise and initial errors alone take the
-    /// motors.
+    /// motors; infinite when there is no disturbance.
     pub load_scale: f32,
 }
 
@@ -404,7 +404,9 @@ impl fmt::Display for MotorBudget {
                 pc(c.initial),
             )?;
         }
-        if self.load_scale > 0.0 {
+        if self.load_scale == f32::INFINITY {
+            write!(f, "; there is no disturbance to scale")
+        } else if self.load_scale > 0.0 {
             write!(
                 f,
                 "; with the disturbances scaled by {:.3} (bounds, jumps and rates alike) and \

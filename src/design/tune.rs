@@ -369,9 +369,9 @@ pub struct Tuning<T> {
     /// counted.
     pub refused: usize,
     /// Where the motors' certified worst case goes in this tuning, per
-    /// channel and term, and the largest factor on the disturbances it
-    /// would still carry without saturating (0 when it does not carry
-    /// them at 1: see [`Tuning::report`]).
+    /// channel and term, and a factor on the disturbances it would carry
+    /// without saturating (below 1 when the motors' worst case is not
+    /// certified: see [`Tuning::report`]).
     pub budget: MotorBudget,
     /// The margins the tuning was required to have (the request's).
     pub requirements: MarginRequirements<T>,
@@ -1255,8 +1255,12 @@ fn channel_budget(f: &Figures, limit: f64) -> ChannelBudget {
 }
 
 /// `x ≥ 0` rounded down to a multiple of `1/scale`, then to the largest
-/// f32 not above it (0 for a non-finite or negative `x`).
+/// f32 not above it (0 for NaN or a negative `x`, infinity for infinity:
+/// no disturbance to scale).
 fn f32_down(x: f64, scale: f64) -> f32 {
+    if x == f64::INFINITY {
+        return f32::INFINITY;
+    }
     if !(x.is_finite() && x > 0.0) {
         return 0.0;
     }
