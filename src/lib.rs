@@ -62,9 +62,10 @@ pub use control::mixer::{MixOutput, MixerConfig, SaturationPolicy, TrackMixer};
 pub use control::pi::{Pi, PiConfig, PiGains};
 pub use control::velocity::{ControllerOutput, Velocities, VelocityConfig, VelocityController};
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
+pub use design::noise::Noise;
+pub use design::report::TuningReport;
 pub use design::tune::{
-    Bandwidths, ChannelRequest, Goal, MarginRequirements, Noise, Tuning, TuningReport,
-    TuningRequest,
+    Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,
 };
 pub use error::{ChannelBudget, Constraint, Error, ErrorKind, MotorBudget};
 pub use model::disturbance::{

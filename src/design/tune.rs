@@ -61,6 +61,8 @@
 
 use nalgebra::{convert, RealField};
 
+#[cfg(doc)]
+use super::noise::Noise;
 use crate::certify::modal::cx;
 use crate::certify::{
     range_verdict, InertiaRange, Load, Margins, Stochastic, TrackCompatibility, VelocityMargins,
@@ -102,75 +104,6 @@ pub struct ChannelRequest<T> {
     /// Its `measurement_noise` is a bound, not an RMS: from a datasheet's
     /// RMS, take [`Noise::bound`] of a [`Noise::Rms`].
     pub load: Load<T>,
-}
-
-/// A sensor's measurement noise, as a datasheet states it: a bound, or an
-/// RMS with the multiple of it that is taken as the bound. The worst-case
-/// certificates take a bound ([`Load::measurement_noise`]) and the RMS
-/// goal an RMS ([`Stochastic::noise_rms`]); this is the one place where
-/// one is turned into the other, so that an RMS is never read as a bound.
-///
-/// ```
-/// use adrc::Noise;
-///
-/// // a gyro of 0.01 rad/s RMS, bounded at 4 σ for the certificates
-/// let gyro = Noise::Rms { sigma: 0.01, bound_sigmas: 4.0 };
-/// assert_eq!(gyro.bound()?, 0.04);
-/// assert_eq!(gyro.rms(), Some(0.01));
-/// # Ok::<(), adrc::Error>(())
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(rename_all = "snake_case", deny_unknown_fields)
-)]
-pub enum Noise<T> {
-    /// A bound on `|n|` (rad/s or m/s) that the noise never exceeds.
-    Bound(T),
-    /// Noise of RMS `sigma` (rad/s or m/s), taken as bounded by
-    /// `bound_sigmas·sigma`. Gaussian noise has no bound: 3σ is exceeded by
-    /// 0.3 % of samples and 4σ by 0.006 %, so the certificates then hold
-    /// for the samples within it; choose the multiple with that in mind.
-    Rms {
-        /// The RMS (rad/s or m/s).
-        sigma: T,
-        /// The multiple of `sigma` taken as the bound (at least 1, at most
-        /// 10).
-        bound_sigmas: T,
-    },
-}
-
-impl<T: RealField + Copy> Noise<T> {
-    /// The bound the worst-case certificates take (rad/s or m/s).
-    ///
-    /// # Errors
-    /// A negative or non-finite value, and a `bound_sigmas` outside
-    /// `[1, 10]` ([`ErrorKind::OutOfRange`]: a bound below the RMS cannot
-    /// be, and one beyond 10σ is most likely a bound given as an RMS).
-    pub fn bound(&self) -> Result<T, Error> {
-        match *self {
-            Noise::Bound(b) => non_negative("measurement_noise", b),
-            Noise::Rms {
-                sigma,
-                bound_sigmas,
-            } => {
-                let sigma = non_negative("sigma", sigma)?;
-                let k = crate::error::within("bound_sigmas", bound_sigmas, 1.0, 10.0)?;
-                Ok(sigma * k)
-            }
-        }
-    }
-
-    /// The RMS (rad/s or m/s), for [`Stochastic::noise_rms`]; `None` for a
-    /// bound, which says nothing of it.
-    #[must_use]
-    pub fn rms(&self) -> Option<T> {
-        match *self {
-            Noise::Bound(_) => None,
-            Noise::Rms { sigma, .. } => Some(sigma),
-        }
-    }
 }
 
 /// What the tuner optimises.
@@ -375,112 +308,6 @@ pub struct Tuning<T> {
     pub budget: MotorBudget,
     /// The margins the tuning was required to have (the request's).
     pub requirements: MarginRequirements<T>,
-}
-
-impl<T: RealField + Copy> Tuning<T> {
-    /// Whether the motors' worst case is certified: every channel's worst
-    /// input added as if they came at once stays below the motor limit, so
-    /// the motors never saturate and the certified error bounds hold. Always
-    /// true for [`Goal::SmallestError`] and [`Goal::MeetError`], which
-    /// require it; [`Goal::SmallestRms`] reports it.
-    #[must_use]
-    pub fn motors_certified(&self) -> bool {
-        self.certificate.compatible
-    }
-
-    /// What the tuning guarantees and what it does not, in words with
-    /// units: its margins, whether the motors' worst case is certified (and
-    /// where it goes when it is not), the certified error bounds, and the
-    /// expected error for the RMS goal.
-    ///
-    /// ```
-    /// # use adrc::*;
-    /// # let paper = VelocityConfig::<f64>::paper_experiment();
-    /// # let load = |jump: f64, noise: f64| Load {
-    /// #     class: DisturbanceClass::RateAndJumps { rate: 0.1 * jump, jump, dwell: 1.0 },
-    /// #     disturbance_bound: Some(jump), initial_error: 0.1,
-    /// #     initial_estimation_error: [0.0; 2], measurement_noise: noise, inertia: None,
-    /// # };
-    /// # let request = TuningRequest {
-    /// #     period: paper.period, discretization: Discretization::ZeroOrderHold,
-    /// #     mixer: paper.mixer, conditioning: paper.conditioning,
-    /// #     angular: ChannelRequest { inertia: InertiaRange::frozen(0.2, 0.3), load: load(1.0, 0.005) },
-    /// #     linear: ChannelRequest { inertia: InertiaRange::frozen(7.7, 11.0), load: load(5.0, 0.02) },
-    /// #     noise_share: 0.1, goal: Goal::SmallestError, margins: MarginRequirements::default(),
-    /// # };
-    /// let tuning = request.tune()?;
-    /// assert!(tuning.motors_certified());
-    /// let text = format!("{}", tuning.report());
-    /// assert!(text.contains("never saturate"));
-    /// # Ok::<(), adrc::Error>(())
-    /// ```
-    #[must_use]
-    pub fn report(&self) -> TuningReport<'_, T> {
-        TuningReport(self)
-    }
-}
-
-/// [`Tuning::report`]: a tuning's guarantees in words (no allocation).
-#[derive(Debug, Clone, Copy)]
-pub struct TuningReport<'a, T>(&'a Tuning<T>);
-
-impl<T: RealField + Copy> core::fmt::Display for TuningReport<'_, T> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let t = self.0;
-        let r = &t.requirements;
-        let lag_ms = 1000.0 * to_f64(r.actuator_lag);
-        writeln!(
-            f,
-            "Certified: at every inertia of both ranges, the margins required ({} sample(s) \
-             of extra delay plus {lag_ms:.1} ms of actuator lag, {:.1}° of phase, {:.1} dB \
-             of gain each way).",
-            r.delay_samples,
-            to_f64(r.phase_degrees),
-            to_f64(r.gain_db),
-        )?;
-        let share = 100.0 * to_f64(t.motor_share);
-        if t.motors_certified() {
-            writeln!(
-                f,
-                "Certified: the motors never saturate; the worst case, every channel's worst \
-                 input at once, takes {share:.1} % of them (noise {:.1} %).",
-                100.0 * to_f64(t.noise_share)
-            )?;
-            writeln!(
-                f,
-                "Certified: |e_ω| ≤ {:.4} rad/s, |e_v| ≤ {:.4} m/s, each track's speed error \
-                 ≤ {:.4} m/s, for every disturbance of the classes and noise within its bound.",
-                to_f64(t.certificate.angular.peak_error),
-                to_f64(t.certificate.linear.peak_error),
-                to_f64(t.track_speed_error)
-            )?;
-        } else {
-            writeln!(
-                f,
-                "NOT certified: that the motors never saturate. The worst case, every \
-                 channel's worst input added as if all came at once, takes {share:.1} % of \
-                 them; {}.",
-                t.budget
-            )?;
-            writeln!(
-                f,
-                "NOT certified: the worst-case error bounds (|e_ω| ≤ {:.4} rad/s, |e_v| ≤ \
-                 {:.4} m/s) hold only while the motors do not saturate.",
-                to_f64(t.certificate.angular.peak_error),
-                to_f64(t.certificate.linear.peak_error),
-            )?;
-        }
-        match t.rms_track_speed_error {
-            Some(rms) => write!(
-                f,
-                "Expected (not a bound): RMS(e_v) + (D/2)·RMS(e_ω) = {:.4} m/s under the \
-                 random disturbances and noise of the goal, the worst at each range's ends \
-                 and the controller's own inertia, with the loop linear (motors unsaturated).",
-                to_f64(rms)
-            ),
-            None => Ok(()),
-        }
-    }
 }
 
 /// A channel's certified figures for one grid point, in f64.
