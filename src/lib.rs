@@ -64,10 +64,12 @@ pub use control::velocity::{
     ControllerOutput, DriverReport, Velocities, VelocityConfig, VelocityController,
 };
 pub use design::identify::{DisturbanceModel, Identified, Identifier};
+pub use design::noise::Noise;
+pub use design::report::TuningReport;
 pub use design::tune::{
     Bandwidths, ChannelRequest, Goal, MarginRequirements, Tuning, TuningRequest,
 };
-pub use error::{Constraint, Error, ErrorKind};
+pub use error::{ChannelBudget, Constraint, Error, ErrorKind, MotorBudget};
 pub use model::disturbance::{
     Constant, Disturbance, FrictionJumps, Profile, PulseTrain, Ramp, Sine, Step, Sum,
 };

@@ -10,9 +10,9 @@
 //! extra delay plus 10 ms of actuator lag counted as delay, 45° of phase
 //! margin and 6 dB of gain margin each way) at every inertia of its
 //! channel's range ([`AdrcConfig::margins`]); the points that miss them are
-//! left out before anything is optimised, and a point whose margin
-//! certificate refuses it with an error is left out and counted
-//! ([`Tuning::refused`]). The tuning handed back carries its margins. When
+//! left out before anything is optimised, and a point that a certificate
+//! refuses with an error (its margins, or over its range the small-gain
+//! bound or the RMS error) is left out and counted ([`Tuning::refused`]). The tuning handed back carries its margins. When
 //! no point of a channel has them, [`ErrorKind::Infeasible`] names the
 //! channel, the requirement, the best margin there is and what was
 //! required.
@@ -34,6 +34,15 @@
 //! - the noise takes at most `noise_share` of the motor:
 //!   `N_F/F_max + N_τ/τ̄max ≤ noise_share`, `N` the noise's part of `W`.
 //!
+//! These two constraints hold for [`Goal::SmallestError`] and
+//! [`Goal::MeetError`] only: [`Goal::SmallestRms`] reports the worst case
+//! rather than requiring it, and its tuning says plainly when the motors'
+//! worst case is not certified ([`Tuning::report`]). When the motors cannot
+//! carry any tuning, the error gives each channel's terms (disturbance
+//! bound, its transient, noise, initial errors) as shares of the motors in
+//! units, and the largest factor on the disturbances that some tuning
+//! carries ([`MotorBudget`]).
+//!
 //! Among feasible pairs, [`Goal::SmallestError`] takes the smallest
 //! certified worst track-speed error `|e_v| + (D/2)|e_ω|` (m/s, `D` the
 //! track spacing) and [`Goal::MeetError`] the least motor share
@@ -41,13 +50,19 @@
 //! target. [`Goal::SmallestRms`] takes the smallest expected track-speed
 //! error `RMS(e_v) + (D/2)·RMS(e_ω)` under random disturbances and noise
 //! ([`AdrcConfig::rms_error`], a discrete Lyapunov equation), each channel's
-//! RMS the worst at its range's ends and its own inertia. The chosen pair is
+//! RMS the worst at its range's ends and its own inertia; nothing couples
+//! the channels under that goal, so each channel's best grid point is then
+//! refined by a pattern search in `(ln ω_c, ln ω_o/ω_c)` (from half a grid
+//! step down to 1 %, within the grid's bounds, every point held to the
+//! margins and certified over its range). The chosen pair is
 //! certified again through
 //! [`VelocityConfig::track_compatibility`], and the constraint with the
 //! least slack there is reported as binding.
 
 use nalgebra::{convert, RealField};
 
+#[cfg(doc)]
+use super::noise::Noise;
 use crate::certify::modal::cx;
 use crate::certify::{
     range_verdict, InertiaRange, Load, Margins, Stochastic, TrackCompatibility, VelocityMargins,
@@ -59,7 +74,9 @@ use crate::control::eso::{Discretization, ObserverGains};
 use crate::control::mixer::{MixerConfig, TrackMixer};
 use crate::control::pi::PiGains;
 use crate::control::velocity::VelocityConfig;
-use crate::error::{non_negative, positive, Constraint, Error, ErrorKind};
+use crate::error::{
+    non_negative, positive, ChannelBudget, Constraint, Error, ErrorKind, MotorBudget,
+};
 use crate::math::to_f64;
 
 /// Steps of `ω_c T` on the grid.
@@ -84,6 +101,8 @@ pub struct ChannelRequest<T> {
     pub inertia: InertiaRange<T>,
     /// The disturbance, noise and initial errors it must withstand; its
     /// `inertia` must be `None` (the range above is the one certified).
+    /// Its `measurement_noise` is a bound, not an RMS: from a datasheet's
+    /// RMS, take [`Noise::bound`] of a [`Noise::Rms`].
     pub load: Load<T>,
 }
 
@@ -109,8 +128,11 @@ pub enum Goal<T> {
     /// under random disturbances and noise
     /// ([`AdrcConfig::rms_error`]), the worst of each channel's RMS at the
     /// ends of its inertia range and at the controller's own inertia. The
-    /// worst-case certificate still constrains the choice (the motors, the
-    /// noise share) and is reported alongside.
+    /// margins constrain the choice; the worst case (every channel's worst
+    /// input at once against the motors, and the noise's worst-case share
+    /// of them) does not: it is a valid verification and a poor objective
+    /// for design, so it is reported instead ([`Tuning::motors_certified`],
+    /// [`Tuning::report`]).
     SmallestRms {
         /// The angular channel's random inputs.
         angular: Stochastic<T>,
@@ -218,7 +240,10 @@ pub struct TuningRequest<T> {
     /// The linear channel (speed, m/s; mass `m`).
     pub linear: ChannelRequest<T>,
     /// The largest share of the motor limit that measurement noise may take
-    /// (`0..1`; 0.1 leaves 90 % for the disturbance and the manoeuvres).
+    /// in the worst case (`0..1`; 0.1 leaves 90 % for the disturbance and
+    /// the manoeuvres). A constraint of the worst-case goals; under
+    /// [`Goal::SmallestRms`] the noise's worst-case share is reported
+    /// ([`Tuning::noise_share`]), not required.
     pub noise_share: T,
     /// What to optimise.
     pub goal: Goal<T>,
@@ -262,14 +287,27 @@ pub struct Tuning<T> {
     /// For [`Goal::SmallestRms`], the expected track-speed error
     /// `RMS(e_v) + (D/2)·RMS(e_ω)` (m/s) it minimised; `None` otherwise.
     pub rms_track_speed_error: Option<T>,
-    /// The constraint with the least slack.
+    /// The constraint with the least slack; under [`Goal::SmallestRms`], a
+    /// margin requirement within 1 % of what a channel has, where the
+    /// refinement stopped (the worst case is not a constraint there).
     pub binding: Constraint,
     /// The robustness margins of `config` over both inertia ranges: gains
     /// are never handed back without them.
     pub margins: VelocityMargins<T>,
-    /// Grid points whose margin certificate refused them with an error
-    /// (they are skipped, not chosen).
+    /// Grid points that a certificate refused with an error rather than
+    /// judged (skipped, not chosen): by the margins, or over the range by
+    /// the small-gain certificate (a piece too wide, a loop too
+    /// ill-conditioned or beyond the float type's precision) or the RMS
+    /// error. Points the search never needed over their range are not
+    /// counted.
     pub refused: usize,
+    /// Where the motors' certified worst case goes in this tuning, per
+    /// channel and term, and a factor on the disturbances it would carry
+    /// without saturating (below 1 when the motors' worst case is not
+    /// certified: see [`Tuning::report`]).
+    pub budget: MotorBudget,
+    /// The margins the tuning was required to have (the request's).
+    pub requirements: MarginRequirements<T>,
 }
 
 /// A channel's certified figures for one grid point, in f64.
@@ -281,6 +319,12 @@ struct Figures {
     share: f64,
     /// the noise's part of it
     noise: f64,
+    /// the disturbance bound's part (`sup |d|` over the limit)
+    bound: f64,
+    /// the disturbance's transient part, the worst over the range
+    transient: f64,
+    /// the initial errors' part, the worst over the range
+    initial: f64,
     /// the RMS error under the goal's random inputs (0 for other goals)
     rms: f64,
 }
@@ -395,13 +439,15 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 to_f64(positive("linear", linear)?),
             ],
         };
+        // the worst case (the motors, the noise's share of them) constrains
+        // the worst-case goals; the RMS goal reports it (`Tuning::report`)
+        let motors_bind = !matches!(self.goal, Goal::SmallestRms { .. });
         // a pair's score, and whether its figures meet every constraint
         let judge = |a: &Figures, l: &Figures| {
             let share = a.share + l.share;
-            let feasible = share < 1.0
-                && a.noise + l.noise <= share_max
-                && a.error <= target[0]
-                && l.error <= target[1];
+            let worst_case = share < 1.0 && a.noise + l.noise <= share_max;
+            let feasible =
+                (worst_case || !motors_bind) && a.error <= target[0] && l.error <= target[1];
             let score = match self.goal {
                 Goal::SmallestError => l.error + half_spacing * a.error,
                 Goal::MeetError { .. } => share,
@@ -432,6 +478,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                         share: f.share * slack,
                         noise: f.noise * slack,
                         rms: f.rms * slack,
+                        ..*f
                     };
                     let (score, feasible) = judge(&lower(&a.nominal), &lower(&l.nominal));
                     if feasible && next.is_none_or(|(s, _, _)| score < s) {
@@ -460,6 +507,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     constraint,
                     best,
                     required,
+                    budget: None,
                 },
             )
         };
@@ -480,11 +528,27 @@ impl<T: RealField + Copy> TuningRequest<T> {
             }
             let (mut least_share, mut least_noise) = (f64::INFINITY, f64::INFINITY);
             let mut least_error = [f64::INFINITY; 2];
+            // the pair that asks the least of the motors, and the largest
+            // factor on the disturbances some pair carries: the
+            // disturbance's terms scale with its class and bound, the
+            // others do not
+            let mut thriftiest: Option<(Figures, Figures)> = None;
+            let mut load_scale = 0.0_f64;
             for a in all[0][..ang.front.len].iter().flatten() {
                 for l in all[1][..lin.front.len].iter().flatten() {
                     let share = a.share + l.share;
+                    if share < least_share {
+                        thriftiest = Some((*a, *l));
+                    }
                     least_share = least_share.min(share);
-                    if share < 1.0 {
+                    if a.noise + l.noise <= share_max {
+                        let room = 1.0 - (a.noise + a.initial + l.noise + l.initial);
+                        let disturbance = a.bound + a.transient + l.bound + l.transient;
+                        if room > 0.0 && disturbance > 0.0 {
+                            load_scale = load_scale.max(room / disturbance);
+                        }
+                    }
+                    if share < 1.0 || !motors_bind {
                         least_noise = least_noise.min(a.noise + l.noise);
                         if a.noise + l.noise <= share_max {
                             least_error[0] = least_error[0].min(a.error);
@@ -493,10 +557,20 @@ impl<T: RealField + Copy> TuningRequest<T> {
                     }
                 }
             }
-            if least_share >= 1.0 {
-                return Err(infeasible(Constraint::Motors, least_share, 1.0));
+            if least_share >= 1.0 && motors_bind {
+                let mut e = infeasible(Constraint::Motors, least_share, 1.0);
+                if let (Some((a, l)), ErrorKind::Infeasible { budget, .. }) =
+                    (thriftiest, &mut e.kind)
+                {
+                    *budget = Some(MotorBudget {
+                        angular: channel_budget(&a, t_max),
+                        linear: channel_budget(&l, f_max),
+                        load_scale: f32_down(load_scale, 1e3),
+                    });
+                }
+                return Err(e);
             }
-            if least_noise > share_max {
+            if least_noise > share_max && motors_bind {
                 return Err(infeasible(Constraint::Noise, least_noise, share_max));
             }
             let (ch, best, required) = if least_error[0] > target[0] {
@@ -506,7 +580,13 @@ impl<T: RealField + Copy> TuningRequest<T> {
             };
             return Err(infeasible(Constraint::ErrorTarget, best, required).in_channel(ch));
         };
-        let (a, l) = (ang.front.list[i], lin.front.list[j]);
+        let (mut a, mut l) = (ang.front.list[i], lin.front.list[j]);
+        if !motors_bind {
+            // nothing couples the channels under the RMS goal: each is
+            // refined on its own from the grid's best
+            a = self.refine(&mut ang, a)?;
+            l = self.refine(&mut lin, l)?;
+        }
         // the chosen pair was certified over its ranges in the search
         let (Some(fa), Some(fl)) = (a.range.flatten(), l.range.flatten()) else {
             return Err(Error::new("goal", ErrorKind::NonFinite));
@@ -533,11 +613,20 @@ impl<T: RealField + Copy> TuningRequest<T> {
         let t = to_f64(period);
         let period_slack = (1.0 - a.omega_o.max(l.omega_o) * t / 1.9)
             .min(1.0 - a.omega_c.max(l.omega_c) * t / 0.8);
+        // the RMS goal does not hold the motors to their worst case: its
+        // slack cannot bind
+        let motor_slack = if motors_bind {
+            1.0 - motor_share
+        } else {
+            f64::INFINITY
+        };
         let mut slacks = [
-            (Constraint::Motors, 1.0 - motor_share),
+            (Constraint::Motors, motor_slack),
             (
                 Constraint::Noise,
-                if share_max > 0.0 {
+                if !motors_bind {
+                    f64::INFINITY
+                } else if share_max > 0.0 {
                     1.0 - (fa.noise + fl.noise) / share_max
                 } else {
                     0.0
@@ -586,6 +675,33 @@ impl<T: RealField + Copy> TuningRequest<T> {
             }
         }
         let margins = config.margins(&self.angular.inertia, &self.linear.inertia)?;
+        if !motors_bind {
+            // the refinement stops where a margin requirement does: the
+            // requirement within 1 % of its limit binds
+            let required = self.margins.check(t)?;
+            for m in [&margins.angular, &margins.linear] {
+                let m = to_f64_margins(m);
+                let values = [
+                    (Constraint::DelayMargin, m.delay.seconds, required[0]),
+                    (
+                        Constraint::PhaseMargin,
+                        m.phase.map_or(f64::INFINITY, |p| p.degrees),
+                        required[1],
+                    ),
+                    (
+                        Constraint::GainMargin,
+                        m.gain_db().unwrap_or(f64::INFINITY),
+                        required[2],
+                    ),
+                ];
+                if let Some((c, _, _)) = values
+                    .into_iter()
+                    .find(|&(_, v, r)| r > 0.0 && v <= 1.01 * r)
+                {
+                    binding = c;
+                }
+            }
+        }
         Ok(Tuning {
             config,
             angular: Bandwidths {
@@ -609,6 +725,16 @@ impl<T: RealField + Copy> TuningRequest<T> {
             binding,
             margins,
             refused: ang.refused + lin.refused,
+            budget: MotorBudget {
+                angular: channel_budget(&fa, t_max),
+                linear: channel_budget(&fl, f_max),
+                load_scale: f32_down(
+                    (1.0 - (fa.noise + fa.initial + fl.noise + fl.initial)).max(0.0)
+                        / (fa.bound + fa.transient + fl.bound + fl.transient),
+                    1e3,
+                ),
+            },
+            requirements: self.margins,
         })
     }
 
@@ -712,7 +838,10 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 let (omega_c, omega_o) = (wct / t, wct * ratio / t);
                 let cfg = self.channel(ch, omega_c, omega_o);
                 let nominal = InertiaRange::nominal(cfg.inertia);
-                if let Some(nominal) = self.figures(&side, &cfg, &nominal)? {
+                let mut refused = false;
+                let nominal = self.figures(&side, &cfg, &nominal, &mut refused)?;
+                side.refused += usize::from(refused);
+                if let Some(nominal) = nominal {
                     if screen {
                         let m = match cfg.margins(self.period, lo, hi) {
                             Ok(m) => to_f64_margins(&m),
@@ -771,10 +900,66 @@ impl<T: RealField + Copy> TuningRequest<T> {
                 constraint,
                 best: value,
                 required: req,
+                budget: None,
             };
             return Err(Error::new("margins", kind));
         }
         Ok(side)
+    }
+
+    /// The RMS goal's refinement of one channel around the grid's best `c`:
+    /// a pattern search in `(ln ω_c, ln ω_o/ω_c)`, from half a grid step,
+    /// halving the step until it is below 1 %, each point held to what a
+    /// grid point is (the margins over the range, certified over the range,
+    /// within the grid's bounds) and taken only when its RMS is smaller.
+    fn refine(&self, side: &mut Side<'_, T>, c: Candidate) -> Result<Candidate, Error> {
+        let Some(Some(mut best)) = c.range else {
+            return Ok(c);
+        };
+        let t = to_f64(self.period);
+        let required = self.margins.check(t)?;
+        let (lo, hi) = (side.request.inertia.min, side.request.inertia.max);
+        let mut at = c;
+        let mut step = 0.5 * cx::ln(400.0) / (OMEGA_STEPS - 1) as f64;
+        let (min_ratio, max_ratio) = (RATIOS[0], RATIOS[RATIOS.len() - 1]);
+        while step > 0.01 {
+            let mut moved = false;
+            for (dc, dr) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+                let omega_c = at.omega_c * cx::exp(dc * step);
+                let ratio = at.omega_o / at.omega_c * cx::exp(dr * step);
+                let omega_o = omega_c * ratio;
+                if !(0.002..=0.8).contains(&(omega_c * t))
+                    || omega_o * t >= 1.9
+                    || !(min_ratio..=max_ratio).contains(&ratio)
+                {
+                    continue;
+                }
+                let cfg = self.channel(side.request, omega_c, omega_o);
+                match cfg.margins(self.period, lo, hi) {
+                    Ok(m) if shortfall(&to_f64_margins(&m), &required).is_none() => {}
+                    Ok(_) | Err(_) => continue,
+                }
+                let mut refused = false;
+                let Some(f) = self.figures(side, &cfg, &side.request.inertia, &mut refused)? else {
+                    continue;
+                };
+                if f.rms < best.rms {
+                    best = f;
+                    at = Candidate {
+                        omega_c,
+                        omega_o,
+                        range: Some(Some(f)),
+                        ..at
+                    };
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                step *= 0.5;
+            }
+        }
+        Ok(at)
     }
 
     /// Grid point `i`'s figures over its channel's range (computed once);
@@ -785,18 +970,22 @@ impl<T: RealField + Copy> TuningRequest<T> {
         }
         let c = side.front.list[i];
         let cfg = self.channel(side.request, c.omega_c, c.omega_o);
-        let f = self.figures(side, &cfg, &side.request.inertia)?;
+        let mut refused = false;
+        let f = self.figures(side, &cfg, &side.request.inertia, &mut refused)?;
+        side.refused += usize::from(refused);
         side.front.list[i].range = Some(f);
         Ok(f)
     }
 
     /// A configuration's certified figures over `range`; `None` when it is
-    /// unstable or not certifiable there.
+    /// unstable or not certifiable there, with `refused` set when a
+    /// certificate refused a loop that is not known to be unstable.
     fn figures(
         &self,
         side: &Side<'_, T>,
         cfg: &AdrcConfig<T>,
         range: &InertiaRange<T>,
+        refused: &mut bool,
     ) -> Result<Option<Figures>, Error> {
         let load = &side.request.load;
         let pieces = match cfg.pieces(self.period, &load.class, load.measurement_noise, range) {
@@ -804,17 +993,26 @@ impl<T: RealField + Copy> TuningRequest<T> {
             Err(e) => {
                 return match e.kind {
                     ErrorKind::UnstableDiscretization { .. }
-                    | ErrorKind::RangeTooWide { .. }
                     | ErrorKind::TooFastForPeriod { .. }
-                    | ErrorKind::BeyondPrecision { .. }
-                    | ErrorKind::IllConditioned { .. }
                     | ErrorKind::NotHurwitz => Ok(None),
+                    ErrorKind::RangeTooWide { .. }
+                    | ErrorKind::BeyondPrecision { .. }
+                    | ErrorKind::IllConditioned { .. } => {
+                        *refused = true;
+                        Ok(None)
+                    }
                     _ => Err(e),
                 }
             }
         };
         let c = range_verdict::<f64>(&pieces, side.limit, Some(side.d), side.initial)?;
-        let noise = pieces.iter().map(|p| p.noise[2]).fold(0.0, f64::max);
+        let [e0, x1, x2] = side.initial;
+        let (mut noise, mut transient, mut initial) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for p in pieces.iter() {
+            noise = noise.max(p.noise[2]);
+            transient = transient.max(p.disturbance[2]);
+            initial = initial.max(p.effort[0] * e0 + p.effort[1] * x1 + p.effort[2] * x2);
+        }
         // the expected error: the worst of the range's ends and the
         // controller's own inertia (so the nominal figure bounds the
         // range's from below, as the search needs)
@@ -823,7 +1021,10 @@ impl<T: RealField + Copy> TuningRequest<T> {
             for b in [range.min, cfg.inertia, range.max] {
                 match cfg.rms_error(self.period, b, &inputs) {
                     Ok(r) => rms = rms.max(to_f64(r)),
-                    Err(_) => return Ok(None),
+                    Err(_) => {
+                        *refused = true;
+                        return Ok(None);
+                    }
                 }
             }
         }
@@ -831,6 +1032,9 @@ impl<T: RealField + Copy> TuningRequest<T> {
             error: c.peak_error,
             share: c.worst_input.unwrap_or(f64::INFINITY) / side.limit,
             noise: noise / side.limit,
+            bound: side.d / side.limit,
+            transient: transient / side.limit,
+            initial: initial / side.limit,
             rms,
         }))
     }
@@ -862,5 +1066,36 @@ fn to_f64_margins<T: RealField + Copy>(m: &Margins<T>) -> Margins<f64> {
             distance: to_f64(m.disk.distance),
             frequency: to_f64(m.disk.frequency),
         },
+    }
+}
+
+/// A channel's part of the motors' worst case, in the error's f32.
+fn channel_budget(f: &Figures, limit: f64) -> ChannelBudget {
+    // shares rounded to nearest: they are reported, not relied on
+    ChannelBudget {
+        limit: limit as f32,
+        bound: f.bound as f32,
+        transient: f.transient as f32,
+        noise: f.noise as f32,
+        initial: f.initial as f32,
+    }
+}
+
+/// `x ≥ 0` rounded down to a multiple of `1/scale`, then to the largest
+/// f32 not above it (0 for NaN or a negative `x`, infinity for infinity:
+/// no disturbance to scale).
+fn f32_down(x: f64, scale: f64) -> f32 {
+    if x == f64::INFINITY {
+        return f32::INFINITY;
+    }
+    if !(x.is_finite() && x > 0.0) {
+        return 0.0;
+    }
+    let x = cx::floor(x * scale) / scale;
+    let y = x as f32;
+    if f64::from(y) > x {
+        f32::from_bits(y.to_bits() - 1)
+    } else {
+        y
     }
 }
