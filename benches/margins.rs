@@ -43,6 +43,7 @@ fn request(margins: MarginRequirements<f64>) -> TuningRequest<f64> {
         noise_share: 0.1,
         goal: Goal::SmallestError,
         margins,
+        actuator: Default::default(),
     }
 }
 

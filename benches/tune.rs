@@ -47,6 +47,7 @@ fn request(pieces: usize) -> TuningRequest<f64> {
         noise_share: 0.1,
         goal: Goal::SmallestError,
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     }
 }
 

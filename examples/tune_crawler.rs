@@ -77,6 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         noise_share: 0.1,
         goal,
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     };
     let start = Instant::now();
     let tuning = request.tune()?;

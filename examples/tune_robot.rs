@@ -82,6 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // the defaults: one sample of delay plus 10 ms of motor lag, 45°,
         // 6 dB each way, at every mass and inertia of the ranges
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     };
     let tuning = request.tune()?;
     let c = &tuning.certificate;

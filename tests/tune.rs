@@ -51,6 +51,7 @@ fn request(goal: Goal<f64>) -> TuningRequest<f64> {
         noise_share: 0.1,
         goal,
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     }
 }
 
@@ -482,6 +483,7 @@ fn tuning_is_deterministic_and_works_in_f32() {
         noise_share: 0.1,
         goal: Goal::SmallestError,
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     };
     let t32 = r32.tune().unwrap();
     assert!(t32.certificate.compatible);
@@ -603,6 +605,7 @@ fn random_robots_hold_their_stated_delay_margins() {
             noise_share: 0.1,
             goal: Goal::SmallestError,
             margins: MarginRequirements::default(),
+            actuator: Default::default(),
         };
         let tuning = match req.tune() {
             Ok(t) => t,
@@ -734,6 +737,7 @@ fn crawler(goal: Goal<f64>) -> TuningRequest<f64> {
         noise_share: 0.1,
         goal,
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     }
 }
 
@@ -1177,6 +1181,7 @@ fn the_crawler_tunes_in_f32() {
             linear: st(linear),
         },
         margins: MarginRequirements::default(),
+        actuator: Default::default(),
     };
     let (t64, t32) = (r.tune().unwrap(), r32.tune().unwrap());
     assert!(!t32.motors_certified());
@@ -1204,4 +1209,57 @@ fn the_crawler_tunes_in_f32() {
         ),
         "{e}"
     );
+}
+
+/// A request that declares its actuator (two samples of delay and a 10 ms
+/// motor lag) is tuned for the loop with it: its margins are beyond the
+/// declared path and meet the requirements, and on a plant with that
+/// delay and lag, and with one more sample nobody declared, it settles at
+/// both ends of its ranges, where the tuning for the ideal actuator
+/// oscillates.
+#[test]
+fn a_declared_actuator_is_tuned_for() {
+    use adrc::Actuator;
+    let actuator = Actuator {
+        delay: 2,
+        lag: Some(0.01),
+    };
+    let req = TuningRequest {
+        actuator,
+        ..request(Goal::SmallestError)
+    };
+    let started = std::time::Instant::now();
+    let tuning = req.tune().unwrap();
+    eprintln!(
+        "declared: {:?} {:?} in {:?}\n{:?}",
+        tuning.angular,
+        tuning.linear,
+        started.elapsed(),
+        tuning.margins
+    );
+    assert_eq!(tuning.config.angular.actuator, actuator);
+    assert_eq!(tuning.config.linear.actuator, actuator);
+    meets(&tuning.margins.angular, &req.margins, req.period);
+    meets(&tuning.margins.linear, &req.margins, req.period);
+    let (j, m) = (req.angular.inertia, req.linear.inertia);
+    for (jt, mt) in [(j.min, m.min), (j.max, m.max)] {
+        for delay in [2, 3] {
+            let late = late_errors(&tuning.config, jt, mt, delay, 0.01);
+            assert!(
+                late[0] < 1e-3 && late[1] < 1e-3,
+                "{delay} samples, lag 10 ms: {late:?}"
+            );
+        }
+    }
+    // the tuning for the ideal actuator, on the same delayed plant
+    let ideal = request(Goal::SmallestError).tune().unwrap();
+    let blind = late_errors(&ideal.config, j.min, m.min, 3, 0.01);
+    eprintln!(
+        "ideal tuning with 3 samples and 10 ms it was not told of: {blind:?}; certified \
+         track-speed error {} (declared) against {} (ideal)",
+        tuning.track_speed_error, ideal.track_speed_error
+    );
+    // the tuning for the ideal actuator does not hold there: declaring the
+    // delay is what makes the difference
+    assert!(blind[0] > 0.1, "{blind:?}");
 }

@@ -186,7 +186,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     }
 
     fn radius(&self) -> f64 {
-        radius(&self.a)
+        radius(&self.a, self.n)
     }
 
     /// Spectral radius of the closed-loop matrix (its eigenvalues in f64,
@@ -286,10 +286,30 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     }
 }
 
-/// The largest eigenvalue modulus of `a` (NaN when it cannot be found).
-fn radius(a: &Mat) -> f64 {
-    let m = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::from_fn(|i, j| a[i][j]);
-    spectrum(&m).map_or(f64::NAN, |s| s.spectral_radius())
+/// The largest eigenvalue modulus of the loop `a` of order `n` (NaN when
+/// it cannot be found), from its own `n × n` matrix: the QR iteration can
+/// stall on the unused rows and columns of zeros.
+fn radius(a: &Mat, n: usize) -> f64 {
+    // balanced first: the same eigenvalues, better found
+    let (a, _) = balance(a, n);
+    macro_rules! of {
+        ($n:literal) => {{
+            let m = SMatrix::<f64, $n, $n>::from_fn(|i, j| a[i][j]);
+            spectrum(&m).map_or(f64::NAN, |s| s.spectral_radius())
+        }};
+    }
+    match n {
+        4 => of!(4),
+        5 => of!(5),
+        6 => of!(6),
+        7 => of!(7),
+        8 => of!(8),
+        9 => of!(9),
+        10 => of!(10),
+        11 => of!(11),
+        12 => of!(12),
+        _ => of!(13),
+    }
 }
 
 /// A proven contraction of the loop `a` of order `n`, or the refusal: not
@@ -298,10 +318,7 @@ fn contraction<T: RealField + Copy>(a: &Mat, n: usize) -> Result<Contraction, Er
     if !a.iter().flatten().all(|v| v.is_finite()) {
         return Err(Error::new("gains", ErrorKind::NonFinite));
     }
-    let rho = radius(a);
-    if !rho.is_finite() {
-        return Err(Error::new("gains", ErrorKind::NonFinite));
-    }
+    let rho = radius(a, n);
     if rho >= 1.0 {
         return Err(Error::new(
             "gains",
@@ -310,14 +327,22 @@ fn contraction<T: RealField + Copy>(a: &Mat, n: usize) -> Result<Contraction, Er
             },
         ));
     }
-    realisable::<T>(rho)?;
-    Contraction::of(a, n).ok_or(Error::new(
+    let c = Contraction::of(a, n).ok_or(Error::new(
         "gains",
         ErrorKind::Unmodelled {
             reason: "the loop with its actuator decays too slowly for its certificate \
                      (no power of its matrix within 262 144 samples contracts)",
         },
-    ))
+    ))?;
+    // where the eigenvalues cannot be found, the contraction bounds them:
+    // ρ ≤ q^(1/m)
+    let rho = if rho.is_finite() {
+        rho
+    } else {
+        cx::exp(cx::ln(c.q) / c.m as f64)
+    };
+    realisable::<T>(rho)?;
+    Ok(c)
 }
 
 /// A channel's coefficients in f64, with its actuator path.

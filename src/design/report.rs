@@ -37,6 +37,7 @@ impl<T: RealField + Copy> Tuning<T> {
     /// #     angular: ChannelRequest { inertia: InertiaRange::frozen(0.2, 0.3), load: load(1.0, 0.005) },
     /// #     linear: ChannelRequest { inertia: InertiaRange::frozen(7.7, 11.0), load: load(5.0, 0.02) },
     /// #     noise_share: 0.1, goal: Goal::SmallestError, margins: MarginRequirements::default(),
+    /// #     actuator: Default::default(),
     /// # };
     /// let tuning = request.tune()?;
     /// assert!(tuning.motors_certified());

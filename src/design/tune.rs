@@ -67,6 +67,7 @@ use crate::certify::modal::cx;
 use crate::certify::{
     range_verdict, InertiaRange, Load, Margins, Stochastic, TrackCompatibility, VelocityMargins,
 };
+use crate::control::actuator::Actuator;
 use crate::control::adrc::AdrcConfig;
 use crate::control::channel::Plausibility;
 use crate::control::conditioning::ConditioningConfig;
@@ -251,6 +252,13 @@ pub struct TuningRequest<T> {
     /// default when left out ([`MarginRequirements::default`]).
     #[cfg_attr(feature = "serde", serde(default))]
     pub margins: MarginRequirements<T>,
+    /// The actuator path of both channels, when it is known (a step test
+    /// or an identification log gives the delay): the tuning is designed
+    /// and certified for the loop with it, and the required margins are
+    /// beyond it. Default: the ideal actuator, which the default margins
+    /// then stand in for.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub actuator: Actuator<T>,
 }
 
 /// The bandwidths of one tuned channel.
@@ -761,7 +769,7 @@ impl<T: RealField + Copy> TuningRequest<T> {
             discretization: self.discretization,
             output_limit: None,
             plausibility: Plausibility::default(),
-            actuator: Default::default(),
+            actuator: self.actuator,
         }
     }
 

@@ -293,5 +293,6 @@ pub fn request(
         noise_share: 0.1,
         goal: Goal::SmallestError,
         margins: crate::MarginRequirements::default(),
+        actuator: Default::default(),
     }
 }
