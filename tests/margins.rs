@@ -1124,3 +1124,45 @@ fn declared_margins_in_f32_and_for_the_velocity_controller() {
         paper.angular.margins(paper.period, j, 1.5 * j).unwrap()
     );
 }
+
+/// With a declared actuator, the stable interval of `inertia_margins`
+/// against the eigenvalues of the closed loop built from the controller's
+/// recursion: stable just inside each end, unstable just past it.
+#[test]
+fn the_stable_interval_of_a_declared_actuator_brackets_the_eigenvalues() {
+    let mut checked = 0;
+    let mut cases: Vec<(AdrcConfig<f64>, f64)> = declared_cases(30)
+        .into_iter()
+        .map(|(cfg, t, _, _)| (cfg, t))
+        .collect();
+    cases.extend(
+        paper_declared()
+            .into_iter()
+            .map(|(_, cfg, t, _, _)| (cfg, t)),
+    );
+    for (cfg, t) in cases {
+        let Ok(m) = cfg.inertia_margins(t) else {
+            // refused: the nominal loop itself is not stable
+            let law = adrc_law(&cfg, t);
+            let p = path(&cfg.actuator, t);
+            let rho = spectral_radius(&delayed_closed_loop(&law, &p, cfg.inertia, 0));
+            assert!(rho >= 1.0 - 1e-9, "{cfg:?} refused at ρ = {rho}");
+            continue;
+        };
+        let law = adrc_law(&cfg, t);
+        let p = path(&cfg.actuator, t);
+        let rho = |b: f64| spectral_radius(&delayed_closed_loop(&law, &p, b, 0));
+        let (lo, hi) = (m.sampled.min, m.sampled.max);
+        assert!(rho(cfg.inertia) < 1.0);
+        if lo > 0.0 {
+            assert!(rho(lo * 1.001) < 1.0, "{cfg:?}: inside {lo}");
+            assert!(rho(lo * 0.99) > 1.0, "{cfg:?}: past {lo}");
+        }
+        if let Some(hi) = hi {
+            assert!(rho(hi * 0.999) < 1.0, "{cfg:?}: inside {hi}");
+            assert!(rho(hi * 1.01) > 1.0, "{cfg:?}: past {hi}");
+        }
+        checked += 1;
+    }
+    assert!(checked >= 30, "{checked} intervals checked");
+}

@@ -104,9 +104,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let db = |g: Option<adrc::GainMargin<f64>>| {
             g.map_or_else(|| "unlimited".to_owned(), |g| format!("{:.1} dB", g.db))
         };
+        // with a declared actuator the margins are beyond it
+        let samples = |d: u32| {
+            if d == 1 {
+                "1 sample".to_owned()
+            } else {
+                format!("{d} samples")
+            }
+        };
+        let beyond = match (ch.actuator.delay, ch.actuator.lag) {
+            (0, None) => String::new(),
+            (d, None) => format!(" beyond the declared {} of delay", samples(d)),
+            (d, Some(lag)) => format!(
+                " beyond the declared {} of delay and {:.1} ms of lag",
+                samples(d),
+                1e3 * lag
+            ),
+        };
         println!(
-            "    margins: delay {:.1} ms ({} whole samples of extra input delay), phase {}, \
-             gain {} up and {} down, disk {:.3}.",
+            "    margins{beyond}: delay {:.1} ms ({} whole samples of extra input delay), \
+             phase {}, gain {} up and {} down, disk {:.3}.",
             1e3 * r.delay.seconds,
             r.delay.samples,
             r.phase

@@ -452,3 +452,40 @@ fn usage_and_io_errors_exit_2() {
     let out = adrc(&["tune", "--no-such-flag"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A request that declares its actuator path is tuned for it, and `check`
+/// certifies the configuration with it, its margins beyond the declared
+/// delay and lag.
+#[test]
+fn a_declared_actuator_is_tuned_and_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let request = dir.path().join("request.toml");
+    let base = std::fs::read_to_string(data("request.toml")).unwrap();
+    std::fs::write(
+        &request,
+        format!("actuator = {{ delay = 1, lag = 0.015 }}\n{base}"),
+    )
+    .unwrap();
+    let request = request.to_str().unwrap();
+    let tuned = adrc(&["tune", request]);
+    assert!(tuned.status.success(), "{}", text(&tuned.stderr));
+    let out = text(&tuned.stdout);
+    assert!(
+        out.contains("[angular.actuator]") && out.contains("lag = 0.015"),
+        "{out}"
+    );
+    let config = dir.path().join("config.toml");
+    std::fs::write(&config, &tuned.stdout).unwrap();
+    let checked = adrc(&["check", config.to_str().unwrap(), "--load", request]);
+    let stdout = text(&checked.stdout);
+    assert!(
+        checked.status.success(),
+        "{stdout}{}",
+        text(&checked.stderr)
+    );
+    assert!(
+        stdout.contains("margins beyond the declared 1 sample of delay and 15.0 ms of lag"),
+        "{stdout}"
+    );
+    assert_eq!(guarantee(&stdout), guarantee(&text(&tuned.stderr)));
+}

@@ -941,6 +941,30 @@ impl<T: RealField + Copy> AdrcConfig<T> {
         }
     }
 
+    /// The interval `(min, max)` of constant true inertia over which the
+    /// loop with its declared actuator is stable, rounded inward by 1e-9
+    /// relative ([`stable_interval`]).
+    pub(crate) fn declared_stable(&self, period: T) -> Result<(f64, Option<f64>), Error> {
+        let eso = Eso::new(&self.eso(), period)?;
+        DelayLine::new(&self.actuator, period)?;
+        let (kp, ki) = self.controller.resolve(self.inertia)?;
+        let (l1, l2) = eso.discrete_gains();
+        let [b, t, kp, ki, l1, l2] = [self.inertia, period, kp, ki, l1, l2].map(to_f64);
+        let (a, c, g) = (kp + ki * t, ki * t, l2 * t / b);
+        let n0 = [c * g, a * g + c * l1, a * l1 + c + l2, a];
+        let delay = self.actuator.delay as usize;
+        let open = declared(n0, t / b, l1, g, delay, self.lag_coefficients(period), t);
+        match stable_interval::<WD, SD>(&open, b) {
+            Some((min, max)) => Ok((min * (1.0 + 1e-9), max.map(|m| m * (1.0 - 1e-9)))),
+            None => Err(Error::new(
+                "gains",
+                ErrorKind::UnstableDiscretization {
+                    spectral_radius: to_f64(self.actuated_loop(period)?.spectral_radius()),
+                },
+            )),
+        }
+    }
+
     /// The declared lag over one period as the running controller computes
     /// it, in its own float type: `(ε, μ)`, the fraction of a step in the
     /// arriving command reached by the period's end and its mean over the

@@ -93,6 +93,12 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// range becomes its largest value), so every inertia strictly inside
     /// the returned interval is stable.
     ///
+    /// With a declared [`actuator`](Self::actuator), `sampled` is the
+    /// interval of the loop with it, between the nearest gains at which a
+    /// pole crosses the unit circle (the phase crossovers of the loop of
+    /// `src/certify/margins.rs`, moved inward by 1e-9), and `continuous`
+    /// remains that of the paper's continuous loop, which has no actuator.
+    ///
     /// # Example
     /// ```
     /// use adrc::VelocityConfig;
@@ -109,7 +115,22 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// not stable ([`ErrorKind::NotHurwitz`] or
     /// [`ErrorKind::UnstableDiscretization`]).
     pub fn inertia_margins(&self, period: T) -> Result<InertiaMargins<T>, Error> {
-        self.modelled()?;
+        if !self.actuator.is_ideal() {
+            // the continuous loop has no actuator path; the sampled one is
+            // the loop with it
+            let ideal = Self {
+                actuator: Default::default(),
+                ..*self
+            };
+            let (min, max) = self.declared_stable(period)?;
+            return Ok(InertiaMargins {
+                continuous: ideal.inertia_margins(period)?.continuous,
+                sampled: InertiaMargin {
+                    min: round_up(min)?,
+                    max: max.map(round_down).transpose()?,
+                },
+            });
+        }
         let eso = Eso::new(&self.eso(), period)?;
         let (kp, ki) = self.controller.resolve(self.inertia)?;
         let (l, eta) = (eso.l(), eso.eta());
@@ -143,7 +164,6 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// As [`inertia_margins`](Self::inertia_margins), and an interval that
     /// is not positive, finite and ordered.
     pub fn stable_over(&self, period: T, lo: T, hi: T) -> Result<bool, Error> {
-        self.modelled()?;
         let lo = positive("lo", lo)?;
         let hi = positive("hi", hi)?;
         if lo > hi {
