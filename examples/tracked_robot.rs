@@ -16,13 +16,14 @@ use adrc::sim::{
     lab_loads, request, skid_loads, Actuators, Candidate, Identification, IdentificationProtocol,
     LabCase, LabProtocol, LabResults, Metric, SkidCandidate, SkidCase, SkidProtocol, SkidResults,
 };
-use adrc::Tuning;
+use adrc::{Actuator, Tuning, TuningRequest};
 use plotters::prelude::*;
 
 /// The row of the tuner's configuration.
 const CERTIFIED: &str = "ADRC, certified tuning";
 /// The row of the tuning certified over the clean-up's mass range.
 const CERTIFIED_GROWN: &str = "ADRC, certified over +50 %";
+const CERTIFIED_TOLD: &str = "ADRC, tuned with delay";
 
 /// The paper's values of Tables 2-4 per row name: cases A-C and average.
 fn paper_lab(name: &str, metric: Metric) -> Option<[f64; 4]> {
@@ -54,10 +55,12 @@ struct LabStudy {
     id: Identification,
     tuned: Tuning<f64>,
     grown: Tuning<f64>,
+    /// the tuning told of the real actuators' delay and lag
+    told: Tuning<f64>,
     lab: LabResults,
     clean: LabResults,
     /// the same runs through real actuators: one period of delay and a
-    /// 15 ms motor lag, which no controller is told of
+    /// 15 ms motor lag, which only the tuning told of it knows
     delayed: LabResults,
 }
 
@@ -75,8 +78,23 @@ fn lab_study(threads: usize) -> LabStudy {
             .expect("a certified tuning")
     };
     let (tuned, grown) = (tune(0.0), tune(0.5));
+    let real = Actuators::typical();
+    let told = TuningRequest {
+        actuator: Actuator {
+            delay: real.delay,
+            lag: Some(real.lag),
+        },
+        ..request(
+            &ident,
+            id.ranges(3.0, 0.01, 0.0).expect("identified ranges"),
+            lab_loads(),
+        )
+    }
+    .tune()
+    .expect("a certified tuning told of the delay");
     let mut candidates = LabProtocol::paper_candidates();
     candidates.push(Candidate::new(CERTIFIED, tuned.config));
+    candidates.push(Candidate::new(CERTIFIED_TOLD, told.config));
     let lab = LabProtocol::paper()
         .run_all(&candidates, &LabCase::ALL, &[1, 2, 3], threads)
         .expect("valid configurations");
@@ -102,6 +120,7 @@ fn lab_study(threads: usize) -> LabStudy {
         id,
         tuned,
         grown,
+        told,
         lab,
         clean,
         delayed,
@@ -222,6 +241,7 @@ fn main() {
         id,
         tuned,
         grown,
+        told,
         lab,
         clean,
         delayed,
@@ -231,7 +251,11 @@ fn main() {
         "Identified through the sensors: m = {:.3} kg, J = {:.4} kg·m² (the body alone: 7.7, 0.2)",
         id.linear.inertia, id.angular.inertia
     );
-    for (what, t) in [("as identified", &tuned), ("over +50 % mass", &grown)] {
+    for (what, t) in [
+        ("as identified", &tuned),
+        ("over +50 % mass", &grown),
+        ("told of one period of delay and a 15 ms lag", &told),
+    ] {
         println!(
             "certified tuning {what}: ω_c, ω_o = {:.2}, {:.1} rad/s (angular), {:.2}, {:.1} rad/s \
              (linear); track-speed error ≤ {:.3} m/s, motors ≤ {:.1} %, binding {:?}; {}",
@@ -337,7 +361,7 @@ fn main() {
 
     println!(
         "\nThe same runs through real actuators: one period (10 ms) of delay and a 15 ms motor \
-         lag, which no controller is told of"
+         lag, which only the tuning told of it knows"
     );
     println!(
         "{:<30} {:>22} {:>22} {:>22}",
