@@ -6,10 +6,11 @@
 //! `cargo bench --bench range`
 //!
 //! Cases: the paper's linear channel (7.7 kg) carrying up to 50 % more,
-//! frozen (11 pieces of 4 %) and varying (one piece); and the nominal
-//! sampled test it reduces to with the controller's own inertia.
+//! frozen (11 pieces of 4 %, and 64 pieces) and varying (one piece); the
+//! nominal sampled test it reduces to with the controller's own inertia;
+//! and the paper robot's track verdict at its nominal inertias.
 
-use adrc::{DisturbanceClass, InertiaRange, SaturationQuery, VelocityConfig};
+use adrc::{DisturbanceClass, InertiaRange, Load, SaturationQuery, VelocityConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -47,6 +48,41 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             black_box(
                 ch.range_compatibility(t, black_box(&query), 0.01, &varying)
+                    .unwrap(),
+            )
+        })
+    });
+    let pieces_64 = InertiaRange {
+        pieces: 64,
+        ..frozen
+    };
+    g.bench_function("frozen_64_pieces", |b| {
+        b.iter(|| {
+            black_box(
+                ch.range_compatibility(t, black_box(&query), 0.01, &pieces_64)
+                    .unwrap(),
+            )
+        })
+    });
+    // the controller-level verdict of the paper's robot, nominal inertias
+    let load = |jump: f64, bound: f64| Load {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 0.5 * jump,
+            jump,
+            dwell: 1.0,
+        },
+        disturbance_bound: Some(bound),
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+        measurement_noise: 0.005,
+        inertia: None,
+    };
+    let (angular, linear) = (load(1.0, 2.0), load(5.0, 10.0));
+    g.bench_function("track_verdict_nominal", |b| {
+        b.iter(|| {
+            black_box(
+                config
+                    .track_compatibility(black_box(&angular), &linear)
                     .unwrap(),
             )
         })

@@ -714,3 +714,44 @@ fn a_piece_that_spends_its_budget_stays_tight() {
         assert!(f <= v, "frozen {f} looser than varying {v}");
     }
 }
+
+/// A range of many pieces: its verdict is never looser than the largest of
+/// its pieces certified one by one.
+#[test]
+fn a_range_is_never_looser_than_its_pieces_one_by_one() {
+    let jumps = DisturbanceClass::RateAndJumps {
+        rate: 2.0,
+        jump: 5.0,
+        dwell: 0.5,
+    };
+    let q = SaturationQuery {
+        disturbance_bound: Some(10.0),
+        initial_error: 0.1,
+        ..query(jumps)
+    };
+    for (cfg, t, lo, hi) in cases() {
+        for n in [5, 16, 64] {
+            let range = InertiaRange {
+                min: lo,
+                max: hi,
+                pieces: n,
+            };
+            let Ok(whole) = cfg.range_compatibility(t, &q, 0.01, &range) else {
+                continue;
+            };
+            let at = |i: usize| lo * (hi / lo).powf(i as f64 / n as f64);
+            let mut worst = 0.0_f64;
+            let mut peak = 0.0_f64;
+            for i in 0..n {
+                let piece = InertiaRange::varying(at(i), at(i + 1));
+                let c = cfg.range_compatibility(t, &q, 0.01, &piece).unwrap();
+                worst = worst.max(c.worst_input.unwrap());
+                peak = peak.max(c.peak_error);
+            }
+            let (w, p) = (whole.worst_input.unwrap(), whole.peak_error);
+            eprintln!("{lo}..{hi} in {n}: input {w:.6e} against {worst:.6e}, error {p:.6e} against {peak:.6e}");
+            assert!(w <= worst * (1.0 + 1e-9), "{w} looser than {worst}");
+            assert!(p <= peak * (1.0 + 1e-9), "{p} looser than {peak}");
+        }
+    }
+}

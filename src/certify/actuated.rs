@@ -54,7 +54,7 @@
 //! rounding of `ε_T` relative, not modelled). Loops that `T`'s arithmetic
 //! cannot realise are refused as for [`SampledLoop`].
 
-use super::range::{centre, near, Piece, Pieces, MAX_PIECES};
+use super::range::{near, partition, Piece, Pieces};
 use super::sampled::realisable;
 use super::*;
 use crate::control::actuator::{Actuator, DelayLine, MAX_DELAY};
@@ -500,24 +500,9 @@ pub(super) fn pieces<T: RealField + Copy>(
         delay: (cfg.actuator.delay as usize).min(MAX_DELAY),
         lag: cfg.actuator.lag.map(to_f64),
     };
-    let mut out = Pieces {
-        list: [Piece::default(); MAX_PIECES],
-        len: count,
-    };
-    for (i, piece) in out.list[..count].iter_mut().enumerate() {
-        let (beta, r) = centre(lo, hi, count, i, nominal);
-        *piece = gains.piece::<T>(beta, r, class, window, noise)?;
-    }
-    if count > 1 {
-        // as for the ideal loop: never looser than the one-piece bounds
-        let (beta, r) = centre(lo, hi, 1, 0, nominal);
-        if let Ok(whole) = gains.piece::<T>(beta, r, class, window, noise) {
-            for piece in &mut out.list[..count] {
-                *piece = piece.min(&whole);
-            }
-        }
-    }
-    Ok(out)
+    partition(lo, hi, count, nominal, |beta, r| {
+        gains.piece::<T>(beta, r, class, window, noise)
+    })
 }
 
 impl Gains {

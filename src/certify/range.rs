@@ -281,25 +281,9 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             l1: to_f64(l1),
             l2: to_f64(l2),
         };
-        let mut out = Pieces {
-            list: [Piece::default(); MAX_PIECES],
-            len: n,
-        };
-        for (i, piece) in out.list[..n].iter_mut().enumerate() {
-            let (beta_m, r) = centre(lo, hi, n, i, nominal);
-            *piece = g.piece(beta_m, r, class, window, noise)?;
-        }
-        if n > 1 {
-            // the one-piece bounds hold for any inertia of the range, so
-            // for one that stays in a piece too: never looser than them
-            let (beta_m, r) = centre(lo, hi, 1, 0, nominal);
-            if let Ok(whole) = g.piece(beta_m, r, class, window, noise) {
-                for piece in &mut out.list[..n] {
-                    *piece = piece.min(&whole);
-                }
-            }
-        }
-        Ok(out)
+        partition(lo, hi, n, nominal, |beta_m, r| {
+            g.piece(beta_m, r, class, window, noise)
+        })
     }
 }
 
@@ -321,21 +305,24 @@ pub(super) fn near(lo: f64, hi: f64, nominal: f64) -> Result<(), Error> {
     Ok(())
 }
 
-/// Piece `i` of `n` of equal ratio in `[lo, hi]`, as `1/b` from `1/b_b` to
-/// `1/b_a`: its centre `β_m` and radius `r` (rounded up to cover both
-/// ends); the nominal piece is centred exactly on the controller.
-pub(super) fn centre(lo: f64, hi: f64, n: usize, i: usize, nominal: f64) -> (f64, f64) {
+/// Pieces `i0..i1` of `n` of equal ratio in `[lo, hi]`, together, as `1/b`
+/// from `1/b_b` to `1/b_a`: their centre `β_m` and radius `r` (rounded up
+/// to cover both ends); the nominal range is centred exactly on the
+/// controller.
+pub(super) fn span(
+    lo: f64,
+    hi: f64,
+    n: usize,
+    (i0, i1): (usize, usize),
+    nominal: f64,
+) -> (f64, f64) {
     let ratio = hi / lo;
-    let b_a = if i == 0 {
-        lo
-    } else {
-        lo * cx::exp(cx::ln(ratio) * i as f64 / n as f64)
+    let at = |i: usize| match i {
+        0 => lo,
+        i if i == n => hi,
+        i => lo * cx::exp(cx::ln(ratio) * i as f64 / n as f64),
     };
-    let b_b = if i + 1 == n {
-        hi
-    } else {
-        lo * cx::exp(cx::ln(ratio) * (i + 1) as f64 / n as f64)
-    };
+    let (b_a, b_b) = (at(i0), at(i1));
     if b_a == nominal && b_b == nominal {
         (1.0 / nominal, 0.0)
     } else {
@@ -346,6 +333,36 @@ pub(super) fn centre(lo: f64, hi: f64, n: usize, i: usize, nominal: f64) -> (f64
             (m - x).max(y - m) * (1.0 + 1e-12) + 4.0 * f64::EPSILON * m,
         )
     }
+}
+
+/// The `n` pieces of `[lo, hi]`, each certified by `piece(β_m, r)`, and
+/// each bounded also by the whole range's one piece where that is
+/// certified: its bounds hold for any inertia of the range, so for one
+/// that stays in a piece too, and the pieces are never looser than it.
+pub(super) fn partition(
+    lo: f64,
+    hi: f64,
+    n: usize,
+    nominal: f64,
+    mut piece: impl FnMut(f64, f64) -> Result<Piece, Error>,
+) -> Result<Pieces, Error> {
+    let mut out = Pieces {
+        list: [Piece::default(); MAX_PIECES],
+        len: n,
+    };
+    for (i, p) in out.list[..n].iter_mut().enumerate() {
+        let (beta, r) = span(lo, hi, n, (i, i + 1), nominal);
+        *p = piece(beta, r)?;
+    }
+    if n > 1 {
+        let (beta, r) = span(lo, hi, n, (0, n), nominal);
+        if let Ok(whole) = piece(beta, r) {
+            for p in &mut out.list[..n] {
+                *p = p.min(&whole);
+            }
+        }
+    }
+    Ok(out)
 }
 
 struct Fixed {
@@ -400,7 +417,8 @@ impl Fixed {
         // the controller runs in `U`: its rounding must not swamp the
         // slowest mode of any piece
         let [slow_a, slow_d] = lp.blocks();
-        super::sampled::realisable::<U>(cx::exp(-slow_a.rate().min(slow_d.rate())))?;
+        let slowest = slow_a.rate().min(slow_d.rate());
+        super::sampled::realisable::<U>(cx::exp(-slowest))?;
         let [x2, e, z] = impulse_rows(kp, ki);
         let phi = delta + M4::identity();
         // noise: B₀ at nₖ, B₁ at nₖ₊₁ (analysis/noise.rs), with the observer
@@ -491,7 +509,10 @@ impl Fixed {
             effort: units.map(|u| u[2]),
             error: units.map(|u| u[1]),
         };
-        if !spent {
+        // propagation takes about 25 time constants of the slowest mode to
+        // reach the tail: beyond 20 000 samples it costs more than the
+        // looseness it would remove is worth
+        if !spent || 25.0 / slowest > 20_000.0 {
             return Ok(piece);
         }
         // fifteen signals share the walk's budget, and one that spends it
