@@ -189,6 +189,9 @@ pub struct Eso<T> {
     /// discrete gains `l₁` (dimensionless) and `l₂` (input units per output unit)
     l1: T,
     l2: T,
+    /// how far the output estimate moves per unit the disturbance estimate
+    /// is moved by its bound (see [`bound_disturbance`](Self::bound_disturbance))
+    bound_shift: T,
     x1: T,
     x2: T,
 }
@@ -232,6 +235,7 @@ impl<T: RealField + Copy> Eso<T> {
             t_over_b,
             l1,
             l2,
+            bound_shift: bound_shift(l1, l2, t_over_b),
             x1: T::zero(),
             x2: T::zero(),
         };
@@ -307,10 +311,20 @@ impl<T: RealField + Copy> Eso<T> {
         }
     }
 
-    /// Keeps `|x̂₂| ≤ bound`.
+    /// Keeps `|x̂₂| ≤ limit`, moving `x̂₁` with it so that the estimate
+    /// comes no further from any state within the bound (see
+    /// `bound_shift`): clipping `x̂₂` alone breaks the loop through which
+    /// the disturbance estimate stabilizes the output estimate, and once
+    /// `l₁ > 2` (forward Euler at `ω_o T > 1`) `x̂₁` then diverges
+    /// (`x̂₁ₖ₊₁ − yₖ₊₁ ≈ (1 − l₁)(x̂₁ₖ − yₖ)`) and never lets go of the bound.
+    /// Within the bound `x̂₁` is left bit for bit as it was.
     #[inline]
     pub(crate) fn bound_disturbance(&mut self, limit: T) {
-        self.x2 = crate::math::bound(self.x2, limit);
+        let x2 = crate::math::bound(self.x2, limit);
+        if x2 != self.x2 {
+            self.x1 += self.bound_shift * (x2 - self.x2);
+            self.x2 = x2;
+        }
     }
 
     /// Estimated output `x̂₁` (rad/s or m/s).
@@ -380,6 +394,24 @@ impl<T: RealField + Copy> Eso<T> {
     pub fn spectral_radius(&self) -> T {
         spectral_radius(&self.transition())
     }
+}
+
+/// The step of `x̂₁` per unit step of `x̂₂` that makes moving `x̂₂` onto a
+/// bound the projection onto the bounded set in the norm `‖x̃‖_P` in which
+/// the estimation error contracts (`AᵀPA − P = −I` in the coordinates
+/// `[x̃₁, x̃₂·T/b]`, with `A` the [`transition`](Eso::transition)
+/// `[[a, 1], [−γ, 1]]`, `a = 1 − l₁`, `γ = l₂T/b`): `−P₁₂/P₁₁·T/b`, which
+/// solving the three equations gives as
+/// `(2 − a² − aγ)/(2 + γ + aγ + γ²)·T/b`. A projection onto a convex set
+/// comes no further from any point of it, so a disturbance within the
+/// bound is still approached at the observer's own rate. Held on the bound
+/// (a disturbance beyond it), `x̂₁ − y` is multiplied by
+/// `a + γ·(2 − a² − aγ)/(2 + γ + aγ + γ²)` per sample, within `(−1, 1)`
+/// for the stable pairs of gains, so it stays bounded there too.
+fn bound_shift<T: RealField + Copy>(l1: T, l2: T, t_over_b: T) -> T {
+    let (a, g) = (1.0 - to_f64(l1), to_f64(l2) * to_f64(t_over_b));
+    let ratio = (2.0 - a * a - a * g) / (2.0 + g + a * g + g * g);
+    convert::<f64, T>(ratio) * t_over_b
 }
 
 fn error_matrix<T: RealField + Copy>(b: T, l: T, eta: T) -> Matrix2<T> {
