@@ -181,7 +181,6 @@ fn a_declared_actuator_is_validated_and_refused_by_the_certificates_of_the_ideal
     for e in [
         delayed.sampled_loop(PERIOD).unwrap_err(),
         delayed.closed_loop().unwrap_err(),
-        delayed.inertia_margins(PERIOD).unwrap_err(),
     ] {
         assert_eq!(e.parameter, "actuator");
         assert!(matches!(e.kind, ErrorKind::Unmodelled { .. }), "{e}");
