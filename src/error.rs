@@ -4,6 +4,7 @@ use core::fmt;
 
 /// Why a parameter was refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ErrorKind {
     /// The value is NaN or infinite.
     NonFinite,
@@ -140,6 +141,7 @@ pub enum ErrorKind {
 /// `"linear"`) so that an error in a two-channel configuration says where it
 /// is.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Error {
     /// The channel the parameter belongs to, when the error comes from a
     /// composed controller.
@@ -324,6 +326,7 @@ fn infeasible(
 /// the error stays small (it is returned by value, without allocation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ChannelBudget {
     /// The channel's limit: the yaw torque `τ̄max` (N·m) or the force
     /// `F_max` (N) of the two tracks together (eq. 14).
@@ -360,6 +363,7 @@ impl ChannelBudget {
 /// carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct MotorBudget {
     /// The angular channel (shares of `τ̄max`).
     pub angular: ChannelBudget,
@@ -509,6 +513,7 @@ pub(crate) fn stabilizing<T: nalgebra::RealField + Copy>(
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Constraint {
     /// The motors' limit: a faster tuning would ask the tracks for more
     /// torque than they have (disturbance, initial errors and noise).

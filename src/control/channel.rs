@@ -55,6 +55,7 @@ impl<T> Default for Plausibility<T> {
 /// as it was, and its output is the last input that was applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Faults {
     /// The reference was NaN or infinite.
     pub reference: bool,
@@ -89,6 +90,7 @@ impl Faults {
 /// mistake the sample for a real one at rest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ChannelOutput<T> {
     /// Reference `r` of this sample (after any conditioning).
     pub reference: T,

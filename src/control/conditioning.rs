@@ -142,6 +142,7 @@ impl<T: RealField + Copy> Default for ConditioningConfig<T> {
 /// Which conditioning acted in a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Conditioned {
     /// No command arrived within the timeout: the targets are zero.
     pub timed_out: bool,

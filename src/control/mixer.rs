@@ -81,6 +81,7 @@ impl<T: RealField + Copy> MixerConfig<T> {
 /// Result of one [`TrackMixer::mix`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct MixOutput<T> {
     /// Left track torque `τ_l` (N·m), within `±τ_max`.
     pub left: T,

@@ -16,6 +16,7 @@ use crate::math::to_f64;
 /// A pair of body-frame velocities.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Velocities<T> {
     /// Linear velocity `v` (m/s).
     pub linear: T,
@@ -178,6 +179,7 @@ fn plausible_robot<T: RealField + Copy>(
 /// Everything one [`VelocityController::step`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ControllerOutput<T> {
     /// Track torques to send, with the force and torque they apply.
     pub tracks: MixOutput<T>,
@@ -211,6 +213,7 @@ impl<T> ControllerOutput<T> {
 /// motor driver reported.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct DriverReport<T> {
     /// The force (N) the reported track torques apply, `2(τ_r + τ_l)/d`.
     pub force: T,
