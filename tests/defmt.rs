@@ -33,6 +33,6 @@ const _: fn() = || {
     loggable::<Constraint>();
     loggable::<MotorBudget>();
     loggable::<ChannelBudget>();
-    // what a firmware's construction returns
-    loggable::<Result<adrc::VelocityController<f32>, Error>>();
+    // a result that carries either
+    loggable::<Result<ControllerOutput<f32>, Error>>();
 };
