@@ -44,6 +44,42 @@ fn config<T: RealField + Copy>(
 /// What one sample of a run shows: `x̃₂ = d̄ − x̂₂`, `e`, `u + d̄`.
 type Signals = [f64; 3];
 
+/// The simulated plant's actuator path, written from its physics: the
+/// command arrives `delay` samples late, then drives `τ ȧ = arriving − a`
+/// over the period (exactly, the arriving command held).
+struct Path {
+    line: VecDeque<f64>,
+    lag: Option<f64>,
+    lagged: f64,
+    period: f64,
+}
+
+impl Path {
+    fn new(delay: usize, lag: Option<f64>, period: f64) -> Self {
+        Self {
+            line: std::iter::repeat_n(0.0, delay).collect(),
+            lag,
+            lagged: 0.0,
+            period,
+        }
+    }
+
+    /// The mean input acting over the coming period, with `applied` the
+    /// command of this sample.
+    fn acting(&mut self, applied: f64) -> f64 {
+        self.line.push_back(applied);
+        let arriving = self.line.pop_front().unwrap();
+        let Some(tau) = self.lag else {
+            return arriving;
+        };
+        let x = self.period / tau;
+        let end = 1.0 - (-x).exp();
+        let mean = self.lagged + (arriving - self.lagged) * (1.0 - end / x);
+        self.lagged += (arriving - self.lagged) * end;
+        mean
+    }
+}
+
 /// Runs the controller of `config` at `period` from rest against the mean
 /// disturbance `d[k]` of each period, on the plant `b ẏ = a + d` whose input
 /// `a` is the command `delay` samples late through the lag `lag` (s), with
@@ -57,26 +93,13 @@ fn run<T: RealField + Copy>(
 ) -> Vec<Signals> {
     let mut channel = Adrc::new(config, c(period)).unwrap();
     let b = f(config.inertia);
-    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, delay).collect();
-    let (mut y, mut lagged) = (0.0_f64, 0.0_f64);
+    let mut path = Path::new(delay, lag, period);
+    let mut y = 0.0_f64;
     let mut out = Vec::with_capacity(d.len());
     for &dk in d {
         let o = channel.step(T::zero(), c(y));
         out.push([dk - f(o.disturbance), f(o.error), f(o.command) + dk]);
-        line.push_back(f(o.applied));
-        let arriving = line.pop_front().unwrap();
-        let acting = match lag {
-            None => arriving,
-            Some(tau) => {
-                // τ ȧ = arriving − a over the period: its mean and its end
-                let x = period / tau;
-                let end = 1.0 - (-x).exp();
-                let mean = lagged + (arriving - lagged) * (1.0 - end / x);
-                lagged += (arriving - lagged) * end;
-                mean
-            }
-        };
-        y += period / b * (acting + dk);
+        y += period / b * (path.acting(f(o.applied)) + dk);
     }
     out
 }
@@ -206,26 +229,14 @@ fn noisy<T: RealField + Copy>(
 ) -> Vec<[f64; 2]> {
     let mut channel = Adrc::new(config, c(period)).unwrap();
     let b = f(config.inertia);
-    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, delay).collect();
-    let (mut y, mut lagged) = (0.0_f64, 0.0_f64);
+    let mut path = Path::new(delay, lag, period);
+    let mut y = 0.0_f64;
     noise
         .iter()
         .map(|&n| {
             let o = channel.step(T::zero(), c(y + n));
             let out = [f(o.command), -y];
-            line.push_back(f(o.applied));
-            let arriving = line.pop_front().unwrap();
-            let acting = match lag {
-                None => arriving,
-                Some(tau) => {
-                    let x = period / tau;
-                    let end = 1.0 - (-x).exp();
-                    let mean = lagged + (arriving - lagged) * (1.0 - end / x);
-                    lagged += (arriving - lagged) * end;
-                    mean
-                }
-            };
-            y += period / b * acting;
+            y += period / b * path.acting(f(o.applied));
             out
         })
         .collect()
@@ -543,8 +554,8 @@ fn a_range_certificate_with_a_declared_actuator_holds_on_the_running_controller(
         for run in 0..12 {
             let bp = b * (0.8 + 0.5 * (run as f64 / 11.0));
             let mut channel = Adrc::new(&cfg, t).unwrap();
-            let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, d).collect();
-            let (mut y, mut lagged, mut level, mut since) = (0.0_f64, 0.0, 0.0_f64, 0usize);
+            let mut path = Path::new(d, lag, t);
+            let (mut y, mut level, mut since) = (0.0_f64, 0.0_f64, 0usize);
             let gap = (dwell / t).ceil() as usize;
             for _ in 0..3000 {
                 level += rate * t * rand();
@@ -563,19 +574,7 @@ fn a_range_certificate_with_a_declared_actuator_holds_on_the_running_controller(
                 );
                 assert!(u.abs() <= worst_input, "{u} beyond {worst_input}");
                 closest = closest.max(e.abs() / verdict.peak_error);
-                line.push_back(o.applied);
-                let arriving = line.pop_front().unwrap();
-                let acting = match lag {
-                    None => arriving,
-                    Some(tau) => {
-                        let x = t / tau;
-                        let end = 1.0 - (-x).exp();
-                        let mean = lagged + (arriving - lagged) * (1.0 - end / x);
-                        lagged += (arriving - lagged) * end;
-                        mean
-                    }
-                };
-                y += t / bp * (acting + level);
+                y += t / bp * (path.acting(o.applied) + level);
             }
         }
     }
@@ -662,8 +661,8 @@ fn the_rms_error_with_a_declared_actuator_matches_a_long_simulation() {
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     };
     let mut channel = Adrc::new(&cfg, t).unwrap();
-    let mut line: VecDeque<f64> = std::iter::repeat_n(0.0, d).collect();
-    let (mut y, mut lagged, mut dist) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut path = Path::new(d, lag, t);
+    let (mut y, mut dist) = (0.0_f64, 0.0_f64);
     let (mut sum, mut count) = (0.0, 0usize);
     for k in 0..420_000 {
         let o = channel.step(0.0, y + sigma * gauss());
@@ -671,13 +670,7 @@ fn the_rms_error_with_a_declared_actuator_matches_a_long_simulation() {
             sum += y * y;
             count += 1;
         }
-        line.push_back(o.applied);
-        let arriving = line.pop_front().unwrap();
-        let x = t / lag.unwrap();
-        let end = 1.0 - (-x).exp();
-        let acting = lagged + (arriving - lagged) * (1.0 - end / x);
-        lagged += (arriving - lagged) * end;
-        y += t / bp * (acting + dist);
+        y += t / bp * (path.acting(o.applied) + dist);
         dist += q * t.sqrt() * gauss();
     }
     let simulated = (sum / count as f64).sqrt();

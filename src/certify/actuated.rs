@@ -98,8 +98,6 @@ pub struct ActuatedLoop<T> {
     input: Vect,
     n: usize,
     period: T,
-    kp: f64,
-    ki: f64,
 }
 
 impl<T: RealField + Copy> AdrcConfig<T> {
@@ -112,19 +110,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// Those of [`Eso::new`], of the gains' resolution and of the actuator
     /// (a delay beyond [`MAX_DELAY`], a lag out of range).
     pub fn actuated_loop(&self, period: T) -> Result<ActuatedLoop<T>, Error> {
-        DelayLine::new(&self.actuator, period)?;
-        let eso = Eso::new(&self.eso(), period)?;
-        let (kp, ki) = self.controller.resolve(self.inertia)?;
-        let (l1, l2) = eso.discrete_gains();
-        Ok(ActuatedLoop::new(
-            self.inertia,
-            kp,
-            ki,
-            period,
-            l1,
-            l2,
-            &self.actuator,
-        ))
+        Ok(ActuatedLoop::of(Gains::of(self, period)?, period))
     }
 }
 
@@ -144,17 +130,11 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     /// clamped to it.
     #[must_use]
     pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T, actuator: &Actuator<T>) -> Self {
-        let [b, kp, ki, t, l1, l2] = [b, kp, ki, period, l1, l2].map(to_f64);
-        let gains = Gains {
-            t,
-            beta_c: 1.0 / b,
-            kp,
-            ki,
-            l1,
-            l2,
-            delay: (actuator.delay as usize).min(MAX_DELAY),
-            lag: actuator.lag.map(to_f64),
-        };
+        Self::of(Gains::new(b, kp, ki, period, l1, l2, actuator), period)
+    }
+
+    /// The loop of `gains` at the controller's own inertia.
+    fn of(gains: Gains, period: T) -> Self {
         let m = gains.model(gains.beta_c);
         Self {
             gains,
@@ -162,8 +142,6 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
             input: m.input,
             n: m.n,
             period,
-            kp,
-            ki,
         }
     }
 
@@ -207,7 +185,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
         let mut r = [[0.0; MAX_ORDER]; 3];
         r[0][3] = 1.0;
         r[1][1] = 1.0;
-        r[2][..4].copy_from_slice(&[self.ki, self.kp, 0.0, 1.0]);
+        r[2][..4].copy_from_slice(&[self.gains.ki, self.gains.kp, 0.0, 1.0]);
         r
     }
 
@@ -249,7 +227,7 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
         let rows = [m.rows[2], m.rows[1]];
         let [u, e] = c.walk(n, &start, &rows, None)?;
         // h₀ = c B₁ + D: −T kI − kP for the input, 0 for the error
-        let direct = (self.gains.t * self.ki + self.kp).abs();
+        let direct = (self.gains.t * self.gains.ki + self.gains.kp).abs();
         let up = |x: f64| x * (1.0 + 1e-12);
         Ok(NoiseGains {
             input: round_up(up(direct + u.l1))?,
@@ -379,6 +357,51 @@ pub(super) struct Model {
 }
 
 impl Gains {
+    /// The coefficients of `cfg` running at `period`, as its recursion
+    /// computes them in `T`, into f64.
+    ///
+    /// # Errors
+    /// Those of the actuator, of [`Eso::new`] and of the gains' resolution.
+    fn of<T: RealField + Copy>(cfg: &AdrcConfig<T>, period: T) -> Result<Self, Error> {
+        DelayLine::new(&cfg.actuator, period)?;
+        let eso = Eso::new(&cfg.eso(), period)?;
+        let (kp, ki) = cfg.controller.resolve(cfg.inertia)?;
+        let (l1, l2) = eso.discrete_gains();
+        Ok(Self::new(
+            cfg.inertia,
+            kp,
+            ki,
+            period,
+            l1,
+            l2,
+            &cfg.actuator,
+        ))
+    }
+
+    /// The coefficients as given, into f64; a delay beyond [`MAX_DELAY`]
+    /// clamped to it.
+    fn new<T: RealField + Copy>(
+        b: T,
+        kp: T,
+        ki: T,
+        period: T,
+        l1: T,
+        l2: T,
+        actuator: &Actuator<T>,
+    ) -> Self {
+        let [b, kp, ki, t, l1, l2] = [b, kp, ki, period, l1, l2].map(to_f64);
+        Self {
+            t,
+            beta_c: 1.0 / b,
+            kp,
+            ki,
+            l1,
+            l2,
+            delay: (actuator.delay as usize).min(MAX_DELAY),
+            lag: actuator.lag.map(to_f64),
+        }
+    }
+
     /// The loop with the plant's `β`: the controller and its observer keep
     /// `β_c`, the plant moves by `TβQ` a period, so the observer misses
     /// `T(β − β_c)Q` (the rank-one term of `range.rs`, through the acting
@@ -482,24 +505,10 @@ pub(super) fn pieces<T: RealField + Copy>(
     noise: f64,
     (lo, hi, count): (f64, f64, usize),
 ) -> Result<Pieces, Error> {
-    DelayLine::new(&cfg.actuator, period)?;
-    let t = to_f64(period);
-    let window = dwell_samples(class, t)?;
+    let gains = Gains::of(cfg, period)?;
+    let window = dwell_samples(class, gains.t)?;
     let nominal = to_f64(cfg.inertia);
     near(lo, hi, nominal)?;
-    let eso = Eso::new(&cfg.eso(), period)?;
-    let (kp, ki) = cfg.controller.resolve(cfg.inertia)?;
-    let (l1, l2) = eso.discrete_gains();
-    let gains = Gains {
-        t,
-        beta_c: 1.0 / nominal,
-        kp: to_f64(kp),
-        ki: to_f64(ki),
-        l1: to_f64(l1),
-        l2: to_f64(l2),
-        delay: (cfg.actuator.delay as usize).min(MAX_DELAY),
-        lag: cfg.actuator.lag.map(to_f64),
-    };
     partition(lo, hi, count, nominal, |beta, r| {
         gains.piece::<T>(beta, r, class, window, noise)
     })
@@ -595,20 +604,7 @@ pub(super) fn rms<T: RealField + Copy>(
     q: f64,
     sigma: f64,
 ) -> Result<f64, Error> {
-    DelayLine::new(&cfg.actuator, period)?;
-    let eso = Eso::new(&cfg.eso(), period)?;
-    let (kp, ki) = cfg.controller.resolve(cfg.inertia)?;
-    let (l1, l2) = eso.discrete_gains();
-    let gains = Gains {
-        t: to_f64(period),
-        beta_c: 1.0 / to_f64(cfg.inertia),
-        kp: to_f64(kp),
-        ki: to_f64(ki),
-        l1: to_f64(l1),
-        l2: to_f64(l2),
-        delay: (cfg.actuator.delay as usize).min(MAX_DELAY),
-        lag: cfg.actuator.lag.map(to_f64),
-    };
+    let gains = Gains::of(cfg, period)?;
     let m = gains.model(1.0 / inertia);
     let n = m.n;
     let c = contraction::<T>(&m.a, n).map_err(|e| match e.kind {
