@@ -27,10 +27,19 @@
 //! ```
 //!
 //! and the observer rows of eq. 27. The order is `4 + d` plus one for the
-//! lag, at most [`ActuatedLoop::MAX_ORDER`]. A loop started from rest with its actuator path
-//! holding the initial disturbance (`p = L = 0`) is the undelayed loop's
-//! start; a disturbance that steps at the first sample sets every stored
-//! input's `p` and `L` with `x̃₂`, which is the input vector `B`.
+//! lag, at most [`ActuatedLoop::MAX_ORDER`]. A loop started from rest with
+//! its actuator path holding the initial disturbance (`p = L = 0`) is the
+//! undelayed loop's start; a disturbance that steps at the first sample
+//! sets every stored input's `p` and `L` with `x̃₂`, which is the input
+//! vector `B`.
+//!
+//! # Noise, and a robot of another inertia
+//! Noise on the measured velocity enters the controller's error, its
+//! integral and the observer's innovation, as in `noise.rs`. A plant of
+//! inertia `1/β` other than the controller's moves by `TβQₖ` a period
+//! where the observer expects `TQₖ/b`: the rank-one term of `range.rs`,
+//! through the acting input `Q`, so that the range certificate's
+//! small-gain bound closes the loop on `Q` ([`Gains::model`]).
 //!
 //! # How the norms are bounded
 //! The impulse responses `c Aᵏ B` are propagated in f64, and what is not
@@ -62,6 +71,8 @@ use crate::control::adrc::AdrcConfig;
 use crate::control::eso::Eso;
 
 const MAX_ORDER: usize = 5 + MAX_DELAY;
+// `radius` names every order up to this one
+const _: () = assert!(MAX_ORDER == 13);
 const MAX_SAMPLES: usize = 1 << 18;
 
 type Mat = [[f64; MAX_ORDER]; MAX_ORDER];
@@ -164,12 +175,20 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     }
 
     fn radius(&self) -> f64 {
-        radius(&self.a, self.n)
+        let rho = radius(&self.a, self.n);
+        if rho.is_nan() {
+            // the bound the contraction gives, where there is one
+            Contraction::of(&self.a, self.n).map_or(rho, |c| c.radius())
+        } else {
+            rho
+        }
     }
 
     /// Spectral radius of the closed-loop matrix (its eigenvalues in f64,
-    /// rounded to nearest): below 1 exactly when the loop is stable. The
-    /// certificates do not rest on it; they prove a contraction instead.
+    /// rounded to nearest; where they cannot be found, the upper bound a
+    /// contraction of its powers gives, or NaN): below 1 exactly when the
+    /// loop is stable. The certificates do not rest on it; they prove a
+    /// contraction instead.
     #[must_use]
     pub fn spectral_radius(&self) -> T {
         convert(self.radius())
@@ -314,11 +333,7 @@ fn contraction<T: RealField + Copy>(a: &Mat, n: usize) -> Result<Contraction, Er
     ))?;
     // where the eigenvalues cannot be found, the contraction bounds them:
     // ρ ≤ q^(1/m)
-    let rho = if rho.is_finite() {
-        rho
-    } else {
-        cx::exp(cx::ln(c.q) / c.m as f64)
-    };
+    let rho = if rho.is_finite() { rho } else { c.radius() };
     realisable::<T>(rho)?;
     Ok(c)
 }
@@ -720,6 +735,11 @@ struct Contraction {
 }
 
 impl Contraction {
+    /// The bound on the spectral radius it gives: `ρ ≤ q^(1/m)`.
+    fn radius(&self) -> f64 {
+        cx::exp(cx::ln(self.q) / self.m as f64)
+    }
+
     /// Squares `A` until a power contracts to half (or at least below one
     /// at the last square): each product's rounding `γₙ|X||X|`, and the
     /// error carried from the factors, bounded in the ∞-norm.
