@@ -82,9 +82,9 @@ pub use stochastic::Stochastic;
 pub use tracks::{Load, TrackCompatibility};
 
 impl<T: RealField + Copy> crate::control::adrc::AdrcConfig<T> {
-    /// The loop the certificates model: a declared actuator delay or lag
-    /// makes a loop of higher order, which they refuse rather than certify
-    /// the ideal loop in its place.
+    /// The loops of the ideal actuator (`sampled_loop`, `closed_loop`): a
+    /// declared delay or lag makes a loop of higher order, which they
+    /// refuse rather than describe the ideal loop in its place.
     pub(crate) fn modelled(&self) -> Result<(), Error> {
         if self.actuator.is_ideal() {
             Ok(())

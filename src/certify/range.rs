@@ -152,7 +152,6 @@ pub(crate) struct Piece {
     pub(crate) error: [f64; 3],
 }
 
-/// The pieces of a range, without allocation.
 impl Piece {
     /// Each bound the smaller of two pieces' bounds of the same quantities.
     pub(crate) fn min(&self, other: &Self) -> Self {
@@ -166,6 +165,7 @@ impl Piece {
     }
 }
 
+/// The pieces of a range, without allocation.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Pieces {
     pub(crate) list: [Piece; MAX_PIECES],
@@ -187,7 +187,10 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     /// and `worst_input` with everything). The method is in the docs of
     /// `src/certify/range.rs`: exact stability over the range, then a
     /// small-gain bound per piece of the range (an upper bound, never an
-    /// estimate from a grid).
+    /// estimate from a grid). With a declared
+    /// [`actuator`](Self::actuator), each piece is the loop with it
+    /// ([`ActuatedLoop`](crate::ActuatedLoop)'s method), and the small-gain
+    /// bound at every piece is what proves the range stable.
     ///
     /// # Example
     /// ```
@@ -287,7 +290,6 @@ impl<T: RealField + Copy> AdrcConfig<T> {
     }
 }
 
-/// The fixed parts of the sampled loop, in f64.
 /// A range ten times away from the controller's inertia is the other
 /// channel's, or in another unit.
 pub(super) fn near(lo: f64, hi: f64, nominal: f64) -> Result<(), Error> {
@@ -365,6 +367,7 @@ pub(super) fn partition(
     Ok(out)
 }
 
+/// The fixed parts of the sampled loop, in f64.
 struct Fixed {
     t: f64,
     beta_c: f64,
