@@ -569,8 +569,9 @@ impl<T: RealField + Copy, L: Channel<T>> VelocityController<T, L> {
     /// linearly, and the command of the next step does not depend on it,
     /// so this is exact; see [`Channel::correct_applied`]); the next step
     /// counts the shortfall as saturation, so that one in the direction of
-    /// a channel's error holds its integral, as a saturated mix does. The state the watchdog resumes from
-    /// keeps the mixer's model (what was sent).
+    /// a channel's error holds its integral, as a saturated mix does. The
+    /// state the watchdog resumes from keeps the mixer's model (what was
+    /// sent).
     ///
     /// The report is the torque that acted, not the one commanded: with a
     /// delay or lag declared in [`Actuator`](crate::Actuator), the mean
