@@ -135,6 +135,10 @@ struct SkidStudy {
     case2: Result<Tuning<f64>, adrc::Error>,
     protocol: SkidProtocol,
     skid: SkidResults,
+    /// the same runs through real actuators, and the tuning told of them
+    /// (which the motors may not carry)
+    delayed: SkidResults,
+    told: Result<Tuning<f64>, adrc::Error>,
 }
 
 /// The skid robot's half: identified the same way, tuned for case 1's
@@ -156,13 +160,33 @@ fn skid_study(threads: usize) -> SkidStudy {
         tuned.config,
         false,
     ));
+    let real = Actuators::typical();
+    let told = TuningRequest {
+        actuator: Actuator {
+            delay: real.delay,
+            lag: Some(real.lag),
+        },
+        ..request(&ident, ranges, case1)
+    }
+    .tune();
+    if let Ok(t) = &told {
+        candidates.push(SkidCandidate::new(CERTIFIED_TOLD, t.config, false));
+    }
     let skid = protocol
         .run_all(&candidates, &SkidCase::paper(), threads)
         .expect("valid configurations");
+    let delayed = SkidProtocol {
+        actuators: real,
+        ..protocol.clone()
+    }
+    .run_all(&candidates, &SkidCase::paper(), threads)
+    .expect("valid configurations");
     SkidStudy {
         id,
         tuned,
         case2,
+        delayed,
+        told,
         protocol,
         skid,
     }
@@ -277,6 +301,8 @@ fn main() {
         case2,
         protocol: skid_protocol,
         skid,
+        delayed: skid_delayed,
+        told: skid_told,
     } = skid_study;
     println!(
         "Skid robot identified: m = {:.1} kg, J = {:.2} kg·m² (the body alone: 150, 10); \
@@ -291,6 +317,19 @@ fn main() {
         skid_tuned.binding,
         margins(&skid_tuned)
     );
+    match &skid_told {
+        Ok(t) => println!(
+            "  told of one period of delay and a 15 ms lag: ω_c, ω_o = {:.2}, {:.1} rad/s \
+             (angular), {:.3}, {:.2} rad/s (linear), binding {:?}; {}",
+            t.angular.omega_c,
+            t.angular.omega_o,
+            t.linear.omega_c,
+            t.linear.omega_o,
+            t.binding,
+            margins(t)
+        ),
+        Err(e) => println!("  told of one period of delay and a 15 ms lag, case 1's loads: {e}"),
+    }
     match case2 {
         Ok(t) => println!("case 2's loads certified too: {:?}", t.binding),
         Err(e) => println!("case 2's loads: {e}"),
@@ -412,6 +451,29 @@ fn main() {
         let cells = [skid.distance(i, 0), skid.distance(i, 1), skid.average(i)];
         for (x, p) in cells.into_iter().zip(paper) {
             print!(" {} [{}]", cell(Some(x), 9, 4), cell(p, 6, 3));
+        }
+        println!();
+    }
+
+    let who = if skid_told.is_ok() {
+        "which only the tuning told of it knows"
+    } else {
+        "which none of these is told of (told of it, no tuning is certified on these motors)"
+    };
+    println!(
+        "\nThe same runs through real actuators: one period (20 ms) of delay and a 15 ms motor \
+         lag, {who} (PMAE in m; the ideal actuators' in brackets)"
+    );
+    for (i, name) in skid_delayed.names.iter().enumerate() {
+        print!("{name:<28}");
+        let real = [
+            skid_delayed.distance(i, 0),
+            skid_delayed.distance(i, 1),
+            skid_delayed.average(i),
+        ];
+        let ideal = [skid.distance(i, 0), skid.distance(i, 1), skid.average(i)];
+        for (x, p) in real.into_iter().zip(ideal) {
+            print!(" {} [{}]", cell(Some(x), 9, 4), cell(Some(p), 6, 3));
         }
         println!();
     }
