@@ -1288,7 +1288,11 @@ mod tests {
                 } else {
                     core::f64::consts::PI * uniform()
                 };
-                let zi = Complex::from_polar(radius, angle);
+                // `from_polar` needs std; the crate's tests also run without
+                let zi = Complex::new(
+                    radius * ComplexField::cos(angle),
+                    radius * ComplexField::sin(angle),
+                );
                 if n + 2 <= degree && uniform() < 0.7 {
                     z[n] = zi;
                     z[n + 1] = zi.conj();
@@ -1298,7 +1302,7 @@ mod tests {
                     n += 1;
                 }
             }
-            let inside = z[..n].iter().all(|r| r.norm() < 1.0);
+            let inside = z[..n].iter().all(|r| modulus(*r) < 1.0);
             let open = from_roots(&z[..n]);
             assert_eq!(schur_stable(&open, 0.0), inside, "{:?}", &z[..n]);
             if inside {
