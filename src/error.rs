@@ -45,6 +45,14 @@ pub enum ErrorKind {
         /// Largest accepted value.
         max: f64,
     },
+    /// The value is above the largest the crate accepts, where zero is
+    /// accepted too (a count, a share).
+    AtMost {
+        /// The value given.
+        value: f64,
+        /// Largest accepted value.
+        max: f64,
+    },
     /// The value is finite and in range, but together with the rest of the
     /// configuration it describes no tracked robot: the typical slip of a
     /// unit (a radius for a diameter, centimetres for metres, `1/m` for
@@ -204,6 +212,10 @@ impl fmt::Display for Error {
             ErrorKind::OutOfRange { value, min, max } => write!(
                 f,
                 "`{p}` = {value} is outside the accepted range [{min}, {max}]"
+            ),
+            ErrorKind::AtMost { value, max } => write!(
+                f,
+                "`{p}` = {value} is above the accepted range [0, {max}]"
             ),
             ErrorKind::Implausible {
                 what,

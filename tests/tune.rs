@@ -1263,3 +1263,38 @@ fn a_declared_actuator_is_tuned_for() {
     // delay is what makes the difference
     assert!(blind[0] > 0.1, "{blind:?}");
 }
+
+/// A newcomer's unit slips in a request are named as such: a period in
+/// Hz, a lag in milliseconds, a delay beyond the line, each with the
+/// request's own field.
+#[test]
+fn unit_slips_in_a_request_are_named() {
+    use adrc::Actuator;
+    let hz = TuningRequest {
+        period: 50.0,
+        ..request(Goal::SmallestError)
+    };
+    let e = hz.tune().unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::NotSeconds { .. }), "{e}");
+    assert!(e.to_string().contains("0.02 s"), "{e}");
+    let with = |actuator| TuningRequest {
+        actuator,
+        ..request(Goal::SmallestError)
+    };
+    let e = with(Actuator {
+        delay: 1,
+        lag: Some(15.0),
+    })
+    .tune()
+    .unwrap_err();
+    assert_eq!((e.channel, e.parameter), (None, "actuator.lag"), "{e}");
+    assert!(e.to_string().contains("15 ms is 0.015"), "{e}");
+    let e = with(Actuator {
+        delay: 20,
+        lag: None,
+    })
+    .tune()
+    .unwrap_err();
+    assert_eq!((e.channel, e.parameter), (None, "actuator.delay"), "{e}");
+    assert!(e.to_string().contains("[0, 8]"), "{e}");
+}

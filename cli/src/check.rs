@@ -122,8 +122,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             ),
         };
         println!(
-            "    margins{beyond}: delay {:.1} ms ({} whole samples of extra input delay), \
-             phase {}, gain {} up and {} down, disk {:.3}.",
+            "    margins{beyond}, at the inertia it is built for: delay {:.1} ms ({} whole \
+             samples of extra input delay), phase {}, gain {} up and {} down, disk {:.3}.",
             1e3 * r.delay.seconds,
             r.delay.samples,
             r.phase

@@ -280,7 +280,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         samples.len(),
         t,
         if tracked { "tracked" } else { "scalar" },
-        if lag > 0 {
+        if lag == 1 {
+            " with 1 period of delay".to_owned()
+        } else if lag > 1 {
             format!(" with {lag} periods of delay")
         } else {
             String::new()

@@ -80,18 +80,30 @@ impl<T: RealField + Copy> DelayLine<T> {
         if actuator.delay as usize > MAX_DELAY {
             return Err(Error::new(
                 "delay",
-                ErrorKind::OutOfRange {
+                ErrorKind::AtMost {
                     value: f64::from(actuator.delay),
-                    min: 0.0,
                     max: MAX_DELAY as f64,
                 },
             ));
         }
         let (mut end, mut mean) = (T::one(), T::one());
         if let Some(lag) = actuator.lag {
-            // a motor's lag is milliseconds: 1 s or more is most likely a
+            // a motor's lag is milliseconds: more than 1 s is most likely a
             // lag typed in milliseconds
-            let tau = positive("lag", lag).and_then(|t| within("lag", t, 1e-6, 1.0))?;
+            let tau = positive("lag", lag)?;
+            if tau > T::one() {
+                return Err(Error::new(
+                    "lag",
+                    ErrorKind::Implausible {
+                        what: "the actuator's time constant in seconds",
+                        value: crate::math::to_f64(tau),
+                        min: 1e-6,
+                        max: 1.0,
+                        hint: "the lag is in seconds: 15 ms is 0.015",
+                    },
+                ));
+            }
+            let tau = within("lag", tau, 1e-6, 1.0)?;
             // a step in the command held over the period, through
             // τu̇ = u_cmd − u: 1 − e^(−T/τ) of it by the end, and
             // 1 − (τ/T)(1 − e^(−T/τ)) of it on average

@@ -60,15 +60,34 @@ impl<T: RealField + Copy> core::fmt::Display for TuningReport<'_, T> {
         let t = self.0;
         let r = &t.requirements;
         let lag_ms = 1000.0 * to_f64(r.actuator_lag);
-        writeln!(
+        let samples = if r.delay_samples == 1 {
+            "sample"
+        } else {
+            "samples"
+        };
+        write!(
             f,
-            "Certified: at every inertia of both ranges, the margins required ({} sample(s) \
+            "Certified: at every inertia of both ranges, the margins required ({} {samples} \
              of extra delay plus {lag_ms:.1} ms of actuator lag, {:.1}° of phase, {:.1} dB \
-             of gain each way).",
+             of gain each way)",
             r.delay_samples,
             to_f64(r.phase_degrees),
             to_f64(r.gain_db),
         )?;
+        // the request's actuator is the angular channel's as much as the
+        // linear one's
+        let a = t.config.angular.actuator;
+        match (a.delay, a.lag) {
+            (0, None) => writeln!(f, ".")?,
+            (d, lag) => {
+                let samples = if d == 1 { "sample" } else { "samples" };
+                let lag = lag.map_or(0.0, |l| 1000.0 * to_f64(l));
+                writeln!(
+                    f,
+                    ", beyond the declared {d} {samples} of delay and {lag:.1} ms of lag."
+                )?;
+            }
+        }
         let share = 100.0 * to_f64(t.motor_share);
         if t.motors_certified() {
             writeln!(

@@ -67,7 +67,7 @@ use crate::certify::modal::cx;
 use crate::certify::{
     range_verdict, InertiaRange, Load, Margins, Stochastic, TrackCompatibility, VelocityMargins,
 };
-use crate::control::actuator::Actuator;
+use crate::control::actuator::{Actuator, DelayLine};
 use crate::control::adrc::AdrcConfig;
 use crate::control::channel::Plausibility;
 use crate::control::conditioning::ConditioningConfig;
@@ -410,16 +410,27 @@ impl<T: RealField + Copy> TuningRequest<T> {
     /// carry even the slowest tuning, the smallest noise share, or the
     /// smallest certified error per channel when a target is missed.
     pub fn tune(&self) -> Result<Tuning<T>, Error> {
-        let period = positive("period", self.period)?;
+        // first, so that a period in Hz or ms is named as such rather than
+        // by what it makes of the rest
+        let period = crate::error::period(self.period)?;
         let share_max = to_f64(non_negative("noise_share", self.noise_share)?);
         if share_max > 1.0 {
-            let kind = ErrorKind::OutOfRange {
+            let kind = ErrorKind::AtMost {
                 value: share_max,
-                min: 0.0,
                 max: 1.0,
             };
             return Err(Error::new("noise_share", kind));
         }
+        // the request's own actuator, named as its field (the channels
+        // built from it would name a channel the user never wrote)
+        DelayLine::new(&self.actuator, period).map_err(|e| Error {
+            parameter: match e.parameter {
+                "delay" => "actuator.delay",
+                "lag" => "actuator.lag",
+                p => p,
+            },
+            ..e
+        })?;
         for (ch, req) in [("angular", &self.angular), ("linear", &self.linear)] {
             // the range is the request's, not the load's: two would disagree
             if req.load.inertia.is_some() {
