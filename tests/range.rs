@@ -755,3 +755,106 @@ fn a_range_is_never_looser_than_its_pieces_one_by_one() {
         }
     }
 }
+
+/// How loose the single-inertia certificate is, over a random family: a
+/// controller built for `b_c` on a robot of inertia `b` (0.7 to 1.4 times
+/// `b_c`), bandwidths `ω_c` 1-20 rad/s, `ω_o/ω_c` 2-6, 100 and 50 Hz, both
+/// discretizations. Each bound against the worst case on the running
+/// controller (a rate-limited disturbance: `T·Σ|h|` of the step response;
+/// a bounded variation: its peak; noise: `Σ|h|` of the input's impulse
+/// response), never below it, within 1 % of it; the medians and worst
+/// ratios are printed (`cargo test --release --test range -- --nocapture
+/// looseness`) and quoted in the certificates guide.
+#[test]
+fn looseness_over_a_random_family() {
+    let mut s = 0x5851_f42d_4c95_7f2d_u64;
+    let mut uniform = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let names = [
+        "rate |u + d|",
+        "rate |e|",
+        "step |u + d|",
+        "step |e|",
+        "noise |u|",
+    ];
+    let mut ratios: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut loops = 0;
+    while loops < 40 {
+        let bc = 0.5 * (5.3 * uniform()).exp();
+        let wc = 1.0 + 19.0 * uniform();
+        let ratio = 2.0 + 4.0 * uniform();
+        let t = if uniform() < 0.5 { 0.01 } else { 0.02 };
+        let disc = if uniform() < 0.5 {
+            Discretization::ZeroOrderHold
+        } else {
+            Discretization::ForwardEuler
+        };
+        let b = bc * (0.7 + 0.7 * uniform());
+        let cfg = unguarded(bandwidth(bc, wc, wc * ratio, disc));
+        let range = InertiaRange::nominal(b);
+        let rate = DisturbanceClass::BoundedRate { rate: 1.0 };
+        let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
+        let (Ok(by_rate), Ok(by_var), Ok(by_noise)) = (
+            cfg.range_compatibility(t, &query(rate), 0.0, &range),
+            cfg.range_compatibility(t, &query(var), 0.0, &range),
+            cfg.range_compatibility(t, &query(var), 1.0, &range),
+        ) else {
+            continue;
+        };
+        let steps = 60_000;
+        let step = run(&cfg, t, steps, |_| b, |_| 1.0, |_| 0.0);
+        let imp = run(
+            &cfg,
+            t,
+            steps,
+            |_| b,
+            |_| 0.0,
+            |k| f64::from(u8::from(k == 0)),
+        );
+        // only loops that have decayed within the run: their sums are whole
+        let peak = step.iter().fold(0.0_f64, |m, x| m.max(x.0.abs()));
+        if step[steps - 1].0.abs() > 1e-12 * peak {
+            continue;
+        }
+        let sum = |v: &[Sample], f: fn(&Sample) -> f64| v.iter().map(|x| f(x).abs()).sum::<f64>();
+        let top =
+            |v: &[Sample], f: fn(&Sample) -> f64| v.iter().fold(0.0_f64, |m, x| m.max(f(x).abs()));
+        let pairs = [
+            (t * sum(&step, |x| x.0), by_rate.bounds.effort),
+            (t * sum(&step, |x| x.1), by_rate.bounds.tracking),
+            (top(&step, |x| x.0), by_var.bounds.effort),
+            (top(&step, |x| x.1), by_var.bounds.tracking),
+            (
+                sum(&imp, |x| x.0),
+                by_noise.worst_input.unwrap() - by_var.worst_input.unwrap(),
+            ),
+        ];
+        for (i, (reached, bound)) in pairs.into_iter().enumerate() {
+            assert!(
+                reached <= bound * (1.0 + 1e-9),
+                "{}: {reached} > {bound} for {cfg:?} on {b}",
+                names[i]
+            );
+            assert!(
+                bound <= 1.01 * reached,
+                "{}: {bound} ≫ {reached} for {cfg:?} on {b}",
+                names[i]
+            );
+            ratios[i].push(bound / reached);
+        }
+        loops += 1;
+    }
+    for (name, mut r) in names.iter().zip(ratios) {
+        r.sort_by(f64::total_cmp);
+        println!(
+            "{name}: bound / worst case − 1: median {:.1e}, worst {:.1e} over {} loops",
+            r[r.len() / 2] - 1.0,
+            r[r.len() - 1] - 1.0,
+            r.len()
+        );
+    }
+}
