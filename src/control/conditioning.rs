@@ -349,6 +349,14 @@ impl<T: RealField + Copy> Shaper<T> {
             // down within the jerk limit
             r = goal;
         }
+        // Braking faster than it may accelerate, the rate that lands on
+        // zero can carry the reference an ulp across it by rounding: a
+        // crossing step only the deceleration limit allows lands on zero.
+        if let (Some(a), true) = (self.acceleration, self.r * r < T::zero()) {
+            if (r - self.r).abs() > a * self.period {
+                r = T::zero();
+            }
+        }
         if let Some(v) = self.velocity {
             // a reset above the limit comes back at the deceleration
             // limit, so only a reference already within the limit is held
