@@ -36,8 +36,9 @@ pub struct Args {
     /// The plant's yaw inertia (kg·m²); default the configuration's angular inertia
     #[arg(long, value_name = "J")]
     yaw: Option<f64>,
-    /// Transport delay between the controller and the plant (s), rounded to
-    /// whole periods
+    /// Transport delay between the controller and the plant, in seconds (not
+    /// samples, unlike a configuration's `actuator.delay`), rounded to whole
+    /// periods; at most 1 s
     #[arg(long, value_name = "D", default_value_t = 0.0)]
     delay: f64,
     /// Length of the run (s)
@@ -178,6 +179,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         return Err(Failure::usage("--delay must be zero or positive"));
     }
     let t = config.period;
+    // an actuator's delay is milliseconds: a second or more is most likely
+    // a count of samples, as a configuration's `actuator.delay` is
+    if args.delay > 1.0 {
+        return Err(Failure::usage(format!(
+            "--delay {} is in seconds and longer than any actuator's: {} samples would be \
+             --delay {}",
+            args.delay,
+            args.delay,
+            args.delay * t
+        )));
+    }
     let force = args.force.unwrap_or(0.2 * mixer.force_limit());
     let torque = args.torque.unwrap_or(0.2 * mixer.torque_limit());
     let plant = |inertia| {

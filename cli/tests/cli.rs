@@ -451,6 +451,23 @@ fn usage_and_io_errors_exit_2() {
     assert_eq!(out.status.code(), Some(2));
     let out = adrc(&["tune", "--no-such-flag"]);
     assert_eq!(out.status.code(), Some(2));
+    // a delay in samples where seconds are asked
+    let (config, dir) = (data("tuned.toml"), tempfile::tempdir().unwrap());
+    let csv = dir.path().join("run.csv");
+    let out = adrc(&[
+        "simulate",
+        config.to_str().unwrap(),
+        "--delay",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("in seconds"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 /// A request that declares its actuator path is tuned for it, and `check`
