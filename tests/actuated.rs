@@ -419,6 +419,9 @@ fn an_unstable_or_invalid_actuated_loop_is_refused() {
         },
     );
     assert!(bad.actuated_loop(0.02).is_err());
+    // built from its parts, the same actuator is refused, not clamped
+    let refused = adrc::ActuatedLoop::new(1.0, 6.0, 9.0, 0.02, 0.5, 0.1, &bad.actuator);
+    assert!(refused.is_err());
 }
 
 /// Against the 50-digit reference of `scripts/delayed_reference.py`
@@ -447,7 +450,7 @@ fn the_norms_bound_a_high_precision_reference() {
             delay: d as u32,
             lag: (tau > 0.0).then_some(tau),
         };
-        let lp = ActuatedLoop::new(b, kp, ki, t, l1, l2, &actuator);
+        let lp = ActuatedLoop::new(b, kp, ki, t, l1, l2, &actuator).unwrap();
         // near-double poles put the eigenvalues within √ε, not ε
         assert!((lp.spectral_radius() - v[9]).abs() < 1e-6, "{line}");
         // rate 1/T gives the ℓ1 norms, variation 1 the peaks, jumps of 1

@@ -6,9 +6,8 @@
 mod common;
 
 use adrc::{
-    AdrcConfig, Channel, ConditioningConfig, Discretization, MixerConfig, ObserverGains, PiGains,
-    PlantConfig, ReferenceLimits, SaturatedScalarPlant, Velocities, VelocityConfig,
-    VelocityController,
+    Channel, ConditioningConfig, PlantConfig, ReferenceLimits, SaturatedScalarPlant, Velocities,
+    VelocityConfig, VelocityController,
 };
 use common::{c, f};
 use nalgebra::RealField;
@@ -19,27 +18,7 @@ const PERIOD: f64 = 0.02;
 /// A 45 kg robot (J = 2.5 kg·m²), 15 cm sprockets 0.5 m apart, 20 N·m
 /// motors (F_max 533 N, τ̄max 133 N·m), bandwidth-tuned.
 fn config<T: RealField + Copy>(conditioning: ConditioningConfig<T>) -> VelocityConfig<T> {
-    let channel = |inertia: f64| AdrcConfig {
-        inertia: c(inertia),
-        controller: PiGains::Bandwidth { omega_c: c(3.0) },
-        observer: ObserverGains::Bandwidth { omega_o: c(15.0) },
-        discretization: Discretization::ZeroOrderHold,
-        output_limit: None,
-        plausibility: Default::default(),
-        actuator: Default::default(),
-    };
-    VelocityConfig {
-        period: c(PERIOD),
-        angular: channel(2.5),
-        linear: channel(45.0),
-        mixer: MixerConfig {
-            sprocket_diameter: c(0.15),
-            track_spacing: c(0.5),
-            torque_limit: c(20.0),
-            policy: Default::default(),
-        },
-        conditioning,
-    }
+    common::robot(conditioning, Default::default())
 }
 
 /// The two channels of eqs. 15-16, unsaturated: the mixer does the

@@ -8,9 +8,8 @@
 mod common;
 
 use adrc::{
-    AdrcConfig, ConditioningConfig, ControllerOutput, Discretization, MixerConfig, ObserverGains,
-    PiGains, PlantConfig, SaturatedScalarPlant, SaturationPolicy, Velocities, VelocityConfig,
-    VelocityController,
+    ConditioningConfig, ControllerOutput, PlantConfig, SaturatedScalarPlant, SaturationPolicy,
+    Velocities, VelocityConfig, VelocityController,
 };
 use common::{c, f};
 use nalgebra::RealField;
@@ -21,27 +20,7 @@ const MOTOR_LIMIT: f64 = 20.0;
 /// A 45 kg robot (J = 2.5 kg·m²), 15 cm sprockets 0.5 m apart, 20 N·m
 /// motors (F_max 533 N), bandwidth-tuned.
 fn config<T: RealField + Copy>(conditioning: ConditioningConfig<T>) -> VelocityConfig<T> {
-    let channel = |inertia: f64| AdrcConfig {
-        inertia: c(inertia),
-        controller: PiGains::Bandwidth { omega_c: c(3.0) },
-        observer: ObserverGains::Bandwidth { omega_o: c(15.0) },
-        discretization: Discretization::ZeroOrderHold,
-        output_limit: None,
-        plausibility: Default::default(),
-        actuator: Default::default(),
-    };
-    VelocityConfig {
-        period: c(PERIOD),
-        angular: channel(2.5),
-        linear: channel(45.0),
-        mixer: MixerConfig {
-            sprocket_diameter: c(0.15),
-            track_spacing: c(0.5),
-            torque_limit: c(MOTOR_LIMIT),
-            policy: SaturationPolicy::YawPriority,
-        },
-        conditioning,
-    }
+    common::robot(conditioning, SaturationPolicy::YawPriority)
 }
 
 /// One logged sample.

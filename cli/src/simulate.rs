@@ -386,85 +386,91 @@ fn plot(path: &Path, samples: &[Sample], motor: f64) -> Result<(), Failure> {
     let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         samples.iter().map(|s| (s.t, f(s))).collect()
     };
-    let span = |lines: &[&Vec<(f64, f64)>]| {
-        let (lo, hi) = lines
-            .iter()
-            .flat_map(|l| l.iter().map(|p| p.1))
-            .fold((0.0_f64, 0.0_f64), |(a, b), y| (a.min(y), b.max(y)));
-        let pad = 0.1 * (hi - lo).max(1e-3);
-        (lo - pad)..(hi + pad)
-    };
-    let v = series(&|s| s.velocity.0);
-    let vr = series(&|s| s.reference.0);
-    let w = series(&|s| s.velocity.1);
-    let wr = series(&|s| s.reference.1);
-    let mut chart = ChartBuilder::on(&top)
-        .caption("velocities", ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(30)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..end, span(&[&v, &vr, &w, &wr]))
-        .map_err(|e| fail(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("m/s, rad/s")
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    for (data, color, name) in [
-        (&v, BLUE.mix(1.0), "v (m/s)"),
-        (&vr, BLUE.mix(0.4), "v reference"),
-        (&w, RED.mix(1.0), "ω (rad/s)"),
-        (&wr, RED.mix(0.4), "ω reference"),
-    ] {
-        chart
-            .draw_series(LineSeries::new(data.iter().copied(), color))
-            .map_err(|e| fail(e.to_string()))?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
+    let (v, vr) = (series(&|s| s.velocity.0), series(&|s| s.reference.0));
+    let (w, wr) = (series(&|s| s.velocity.1), series(&|s| s.reference.1));
+    panel(
+        &top,
+        ("velocities", "m/s, rad/s"),
+        end,
+        &[
+            (&v, BLUE.mix(1.0), Some("v (m/s)")),
+            (&vr, BLUE.mix(0.4), Some("v reference")),
+            (&w, RED.mix(1.0), Some("ω (rad/s)")),
+            (&wr, RED.mix(0.4), Some("ω reference")),
+        ],
+    )
+    .map_err(fail)?;
     let left = series(&|s| s.out.tracks.left);
     let right = series(&|s| s.out.tracks.right);
-    let limit = vec![(0.0, motor), (end, motor)];
-    let neg = vec![(0.0, -motor), (end, -motor)];
-    let mut chart = ChartBuilder::on(&bottom)
-        .caption("track torques", ("sans-serif", 18))
+    let limit = [(0.0, motor), (end, motor)];
+    let neg = [(0.0, -motor), (end, -motor)];
+    panel(
+        &bottom,
+        ("track torques", "N·m"),
+        end,
+        &[
+            (&left, GREEN.mix(1.0), Some("left")),
+            (&right, MAGENTA.mix(1.0), Some("right")),
+            (&limit, BLACK.mix(0.5), Some("motor limit")),
+            (&neg, BLACK.mix(0.5), None),
+        ],
+    )
+    .map_err(fail)?;
+    root.present().map_err(|e| fail(e.to_string()))
+}
+
+/// A line of a panel: its points, colour and legend (none for a line the
+/// legend already names, as the limit's other side).
+type Line<'a> = (
+    &'a [(f64, f64)],
+    plotters::style::RGBAColor,
+    Option<&'a str>,
+);
+
+/// One panel of the plot over `[0, end]` s, with `(caption, y label)`, its
+/// y range padded around the lines (and zero).
+fn panel(
+    area: &plotters::drawing::DrawingArea<
+        plotters::backend::SVGBackend<'_>,
+        plotters::coord::Shift,
+    >,
+    (caption, y_desc): (&str, &str),
+    end: f64,
+    lines: &[Line<'_>],
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    let (lo, hi) = lines
+        .iter()
+        .flat_map(|l| l.0.iter().map(|p| p.1))
+        .fold((0.0_f64, 0.0_f64), |(a, b), y| (a.min(y), b.max(y)));
+    let pad = 0.1 * (hi - lo).max(1e-3);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(30)
         .y_label_area_size(50)
-        .build_cartesian_2d(0.0..end, span(&[&left, &right, &limit, &neg]))
-        .map_err(|e| fail(e.to_string()))?;
+        .build_cartesian_2d(0.0..end, (lo - pad)..(hi + pad))
+        .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc("t (s)")
-        .y_desc("N·m")
+        .y_desc(y_desc)
         .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    for (data, color, name) in [
-        (&left, GREEN.mix(1.0), "left"),
-        (&right, MAGENTA.mix(1.0), "right"),
-        (&limit, BLACK.mix(0.5), "motor limit"),
-    ] {
-        chart
+        .map_err(|e| e.to_string())?;
+    for &(data, color, name) in lines {
+        let drawn = chart
             .draw_series(LineSeries::new(data.iter().copied(), color))
-            .map_err(|e| fail(e.to_string()))?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .map_err(|e| e.to_string())?;
+        if let Some(name) = name {
+            drawn
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        }
     }
-    chart
-        .draw_series(LineSeries::new(neg.iter().copied(), BLACK.mix(0.5)))
-        .map_err(|e| fail(e.to_string()))?;
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+        .map_err(|e| e.to_string())
 }

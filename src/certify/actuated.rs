@@ -135,13 +135,28 @@ impl<T: RealField + Copy> ActuatedLoop<T> {
     pub const MAX_SAMPLES: usize = MAX_SAMPLES;
 
     /// The loop of input gain `b`, PI gains `kP`, `kI`, period `T`, the
-    /// observer's discrete gains `l₁, l₂` and the actuator path. The
-    /// actuator is taken as given (validate it with
-    /// [`AdrcConfig::actuated_loop`]); a delay beyond [`MAX_DELAY`] is
-    /// clamped to it.
-    #[must_use]
-    pub fn new(b: T, kp: T, ki: T, period: T, l1: T, l2: T, actuator: &Actuator<T>) -> Self {
-        Self::of(Gains::new(b, kp, ki, period, l1, l2, actuator), period)
+    /// observer's discrete gains `l₁, l₂` and the actuator path. Stability
+    /// is reported by [`spectral_radius`](Self::spectral_radius), and
+    /// gains that cannot be certified are refused by the certificates.
+    ///
+    /// # Errors
+    /// An actuator the controller refuses: a delay beyond [`MAX_DELAY`], a
+    /// lag out of range, or a period that is not (as
+    /// [`AdrcConfig::actuated_loop`]).
+    pub fn new(
+        b: T,
+        kp: T,
+        ki: T,
+        period: T,
+        l1: T,
+        l2: T,
+        actuator: &Actuator<T>,
+    ) -> Result<Self, Error> {
+        DelayLine::new(actuator, period)?;
+        Ok(Self::of(
+            Gains::new(b, kp, ki, period, l1, l2, actuator),
+            period,
+        ))
     }
 
     /// The loop of `gains` at the controller's own inertia.
@@ -393,8 +408,8 @@ impl Gains {
         ))
     }
 
-    /// The coefficients as given, into f64; a delay beyond [`MAX_DELAY`]
-    /// clamped to it.
+    /// The coefficients as given, into f64, for a validated actuator (a
+    /// delay beyond [`MAX_DELAY`] would be clamped to it).
     fn new<T: RealField + Copy>(
         b: T,
         kp: T,

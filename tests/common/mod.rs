@@ -1,13 +1,47 @@
-//! Helpers shared by the integration tests: float conversion and a
-//! closed-loop simulation of one channel on the saturated plant.
+//! Helpers shared by the integration tests: float conversion, the README's
+//! 45 kg robot and a closed-loop simulation of one channel on the
+//! saturated plant.
 #![allow(dead_code)]
 
-use adrc::{Channel, ChannelOutput, PlantConfig, SaturatedScalarPlant};
+use adrc::{
+    AdrcConfig, Channel, ChannelOutput, ConditioningConfig, Discretization, MixerConfig,
+    ObserverGains, PiGains, PlantConfig, SaturatedScalarPlant, SaturationPolicy, VelocityConfig,
+};
 use nalgebra::RealField;
 
 /// Literal in the test's float type.
 pub fn c<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert(x)
+}
+
+/// The README's robot at 50 Hz: 45 kg, J = 2.5 kg·m², 15 cm sprockets
+/// 0.5 m apart, 20 N·m motors (F_max 533 N, τ̄max 133 N·m), both channels
+/// bandwidth-tuned (ω_c 3, ω_o 15 rad/s).
+pub fn robot<T: RealField + Copy>(
+    conditioning: ConditioningConfig<T>,
+    policy: SaturationPolicy,
+) -> VelocityConfig<T> {
+    let channel = |inertia: f64| AdrcConfig {
+        inertia: c(inertia),
+        controller: PiGains::Bandwidth { omega_c: c(3.0) },
+        observer: ObserverGains::Bandwidth { omega_o: c(15.0) },
+        discretization: Discretization::ZeroOrderHold,
+        output_limit: None,
+        plausibility: Default::default(),
+        actuator: Default::default(),
+    };
+    VelocityConfig {
+        period: c(0.02),
+        angular: channel(2.5),
+        linear: channel(45.0),
+        mixer: MixerConfig {
+            sprocket_diameter: c(0.15),
+            track_spacing: c(0.5),
+            torque_limit: c(20.0),
+            policy,
+        },
+        conditioning,
+    }
 }
 
 /// Back to f64 for comparisons.
