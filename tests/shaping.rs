@@ -183,13 +183,23 @@ fn asymmetric<T: RealField + Copy>(
         let rate = slowest.unwrap_or(distance / t + 2.0 * vt.unwrap_or(distance) / t);
         let land = match (slowest, jt) {
             // braking from the deceleration limit to the acceleration
-            // limit before crossing zero adds at most (d − a)/j
+            // limit before crossing zero adds at most (d − a)/j; a rate
+            // still running at the segment's start carries the reference
+            // on by up to r'²/(2j) while the jerk limit brakes it (r'/j),
+            // and that is covered back at the slowest rate
             (_, Some(j)) => {
                 let crossing = match (at, dt) {
                     (Some(a), Some(d)) => (d - a).max(0.0) / j,
                     _ => 0.0,
                 };
-                4.0 * rate / j + 4.0 * (distance / j).cbrt() + distance / rate + crossing
+                let running = ((rs[k - 1] - rs[k - 2]) / t).abs();
+                let overshoot = running * running / (2.0 * j) + running * t;
+                4.0 * rate / j
+                    + 4.0 * (distance / j).cbrt()
+                    + distance / rate
+                    + crossing
+                    + running / j
+                    + 2.0 * overshoot / rate
             }
             (Some(a), None) => distance / a,
             (None, None) => 0.0,
