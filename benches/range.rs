@@ -1,14 +1,16 @@
 //! Cost of the channel certificate over a range of true inertia
 //! ([`AdrcConfig::range_compatibility`](adrc::AdrcConfig::range_compatibility))
 //! against the nominal sampled certificate of the same channel, in the
-//! same run (the target: one channel over a range within 2 ms).
+//! same run (the targets: one channel over a range within 2 ms however
+//! many pieces, the robot's track verdict within 100 µs).
 //!
 //! `cargo bench --bench range`
 //!
 //! Cases: the paper's linear channel (7.7 kg) carrying up to 50 % more,
-//! frozen (11 pieces of 4 %, and 64 pieces) and varying (one piece); the
-//! nominal sampled test it reduces to with the controller's own inertia;
-//! and the paper robot's track verdict at its nominal inertias.
+//! frozen (11 pieces of 4 %, and 64 pieces, certified as 16 sets refined
+//! where the worst case sits) and varying (one piece); the nominal sampled
+//! test it reduces to with the controller's own inertia; and the paper
+//! robot's track verdict at its nominal inertias.
 
 use adrc::{DisturbanceClass, InertiaRange, Load, SaturationQuery, VelocityConfig};
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -1001,7 +1001,7 @@ fn an_infeasible_crawler_is_told_what_takes_its_motors() {
     );
 }
 
-/// A range of ratio 5 without margin requirements: some grid points are
+/// A range of ratio 7 without margin requirements: some grid points are
 /// stable over it but too wide for the small-gain certificate, and those
 /// the search meets are counted as refused. The count is at most that of
 /// the whole grid (module docs of the tuner: `ω_c T` on 16 geometric
@@ -1013,8 +1013,8 @@ fn range_certificate_refusals_are_counted() {
     let mut req = request(Goal::SmallestError);
     req.margins = MarginRequirements::none();
     let (j, m) = (0.2, 7.7);
-    req.angular.inertia = InertiaRange::frozen(j, 5.0 * j);
-    req.linear.inertia = InertiaRange::frozen(m, 5.0 * m);
+    req.angular.inertia = InertiaRange::frozen(j, 7.0 * j);
+    req.linear.inertia = InertiaRange::frozen(m, 7.0 * m);
     let tuning = req.tune().unwrap();
     let mut recounted = 0;
     let mixer = adrc::TrackMixer::new(&req.mixer).unwrap();

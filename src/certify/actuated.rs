@@ -63,7 +63,7 @@
 //! rounding of `ε_T` relative, not modelled). Loops that `T`'s arithmetic
 //! cannot realise are refused as for [`SampledLoop`].
 
-use super::range::{near, partition, Piece, Pieces};
+use super::range::{near, partition, Certified, Piece, Pieces};
 use super::sampled::realisable;
 use super::*;
 use crate::control::actuator::{Actuator, DelayLine, MAX_DELAY};
@@ -534,12 +534,13 @@ pub(super) fn pieces<T: RealField + Copy>(
     class: &DisturbanceClass<T>,
     noise: f64,
     (lo, hi, count): (f64, f64, usize),
+    initial: [f64; 3],
 ) -> Result<Pieces, Error> {
     let gains = Gains::of(cfg, period)?;
     let window = dwell_samples(class, gains.t)?;
     let nominal = to_f64(cfg.inertia);
     near(lo, hi, nominal)?;
-    partition(lo, hi, count, nominal, |beta, r| {
+    partition((lo, hi, count), nominal, initial, |beta, r| {
         gains.piece::<T>(beta, r, class, window, noise)
     })
 }
@@ -552,7 +553,7 @@ impl Gains {
         class: &DisturbanceClass<T>,
         window: Option<u64>,
         noise: f64,
-    ) -> Result<Piece, Error> {
+    ) -> Result<Certified, Error> {
         let m = self.model(beta);
         let n = m.n;
         let c = contraction::<T>(&m.a, n).map_err(|e| match e.kind {
@@ -590,19 +591,22 @@ impl Gains {
                 .sum::<f64>();
         }
         let noisy = c.walk(n, &start, &m.rows, None)?;
-        let gains: [f64; 4] = core::array::from_fn(|i| {
+        let per_noise: [f64; 4] = core::array::from_fn(|i| {
             let direct: f64 = m.direct[i]
                 + m.rows[i][..n]
                     .iter()
                     .zip(&m.b1[..n])
                     .map(|(a, b)| a * b)
                     .sum::<f64>();
-            up(noise * up(direct.abs() * (1.0 + 4.0 * f64::EPSILON) + noisy[i].l1))
+            up(direct.abs() * (1.0 + 4.0 * f64::EPSILON) + noisy[i].l1)
         });
+        let gains = per_noise.map(|g| up(noise * g));
+        let unit_noise = through(per_noise);
         // the initial errors' peaks: e(0) with its integral T·e(0), x̃₁(0),
         // x̃₂(0), the actuator path holding the disturbance
         let mut units = [[0.0; 3]; 3];
-        for (j, unit) in units.iter_mut().enumerate() {
+        let mut alone = [[0.0; 3]; 3];
+        for (j, (unit, alone)) in units.iter_mut().zip(&mut alone).enumerate() {
             let mut s0 = [0.0; MAX_ORDER];
             if j == 0 {
                 s0[0] = self.t;
@@ -612,12 +616,24 @@ impl Gains {
             }
             let peaks = c.walk(n, &s0, &m.rows, None)?.map(|x| x.sup);
             *unit = through([0.0, peaks[1], peaks[2], peaks[3]]);
+            *alone = [0.0, peaks[1], peaks[2]];
         }
-        Ok(Piece {
-            disturbance: through(bounds),
-            noise: through(gains),
-            effort: units.map(|u| u[2]),
-            error: units.map(|u| u[1]),
+        let first = |q: [f64; 4]| [q[0], q[1], q[2]];
+        Ok(Certified {
+            over: Piece {
+                disturbance: through(bounds),
+                noise: through(gains),
+                effort: units.map(|u| u[2]),
+                error: units.map(|u| u[1]),
+                noise_gains: [unit_noise[2], unit_noise[1]],
+            },
+            centre: Piece {
+                disturbance: first(bounds),
+                noise: first(gains),
+                effort: alone.map(|u| u[2]),
+                error: alone.map(|u| u[1]),
+                noise_gains: [per_noise[2], per_noise[1]],
+            },
         })
     }
 }
@@ -985,8 +1001,12 @@ mod tests {
                     max: hi,
                     pieces: n,
                 };
-                let modal = cfg.pieces(paper.period, &class, noise, &range).unwrap();
-                let walked = pieces(&cfg, paper.period, &class, noise, (lo, hi, n)).unwrap();
+                let initial = [0.1, 0.0, 0.0];
+                let modal = cfg
+                    .pieces(paper.period, &class, noise, &range, initial)
+                    .unwrap();
+                let walked =
+                    pieces(&cfg, paper.period, &class, noise, (lo, hi, n), initial).unwrap();
                 for (x, y) in modal.iter().zip(walked.iter()) {
                     let pairs = x
                         .disturbance

@@ -40,6 +40,23 @@
 //! The loop's stability over the whole range is first decided exactly
 //! ([`AdrcConfig::inertia_margins`]).
 //!
+//! # Many pieces at a bounded cost
+//! Up to 16 pieces, each is certified on its own. A range of more is
+//! first certified as 16 sets of neighbouring pieces (each set a piece of
+//! the argument above: its bounds hold for every inertia in it). Every
+//! figure drawn from the pieces grows with their bounds, so only the set
+//! that holds a largest figure can lower it: while one holds a figure
+//! more than 0.5 % above both the largest the loops at the sets' centres
+//! give alone (the same figure at a single inertia, which no bound over
+//! the range can be below) and every other set's, it is halved, down to
+//! single pieces, at most eight times. A range therefore costs at most 33
+//! certificates however many pieces it has; it is never looser than its
+//! 16 sets, and where a figure peaks sharply (the worst input, at one end
+//! of the range, typically) it comes to within a fraction of a per cent of
+//! its pieces certified one by one. A flat figure keeps about what the 16
+//! sets give it (up to 2.3 % above the pieces one by one in the loops of
+//! `tests/range.rs`).
+//!
 //! # How the fixed loop's norms are computed
 //! `Φ(β_m)` is not block triangular when `β_m ≠ 1/b_c`; its real Schur form
 //! `Φ(β_m) − I = Q U Qᵀ` is, after the one reordering a 4×4 may need (a 2×2
@@ -77,7 +94,9 @@ pub struct InertiaRange<T> {
     /// Pieces of equal ratio the range is split into, `1..=64`. With one
     /// piece the bounds hold while the inertia changes at any rate inside
     /// the range; with more they hold for an inertia that stays inside one
-    /// piece, and are tighter.
+    /// piece, and are tighter. Beyond 16, the pieces are certified in sets
+    /// refined where the worst case sits, at a bounded cost (the method is
+    /// in the docs of `src/certify/range.rs`).
     pub pieces: usize,
 }
 
@@ -150,17 +169,26 @@ pub(crate) struct Piece {
     pub(crate) effort: [f64; 3],
     /// per unit initial `e`, `x̃₁`, `x̃₂`: `|e|`
     pub(crate) error: [f64; 3],
+    /// per unit of noise: `|ζ|` (the noise's share of the input) and `|e|`
+    pub(crate) noise_gains: [f64; 2],
 }
 
 impl Piece {
     /// Each bound the smaller of two pieces' bounds of the same quantities.
     pub(crate) fn min(&self, other: &Self) -> Self {
-        let m = |a: [f64; 3], b: [f64; 3]| core::array::from_fn(|i| a[i].min(b[i]));
+        self.zip(other, f64::min)
+    }
+
+    /// Each bound `f` of the two pieces' bounds of the same quantity.
+    fn zip(&self, other: &Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let m = |a: [f64; 3], b: [f64; 3]| core::array::from_fn(|i| f(a[i], b[i]));
+        let [a, b] = [self.noise_gains, other.noise_gains];
         Self {
             disturbance: m(self.disturbance, other.disturbance),
             noise: m(self.noise, other.noise),
             effort: m(self.effort, other.effort),
             error: m(self.error, other.error),
+            noise_gains: [f(a[0], b[0]), f(a[1], b[1])],
         }
     }
 }
@@ -242,22 +270,25 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             .disturbance_bound
             .map(|d| non_negative("disturbance_bound", d).map(to_f64))
             .transpose()?;
-        let pieces = self.pieces(period, &query.class, noise, range)?;
+        let pieces = self.pieces(period, &query.class, noise, range, initial)?;
         range_verdict(&pieces, limit, d, initial)
     }
 
-    /// The pieces of `range`, each certified (module docs).
+    /// The pieces of `range`, each certified (module docs), refined where
+    /// the figures with the initial errors `initial` (`|e|`, `|x̃₁|`,
+    /// `|x̃₂|`) are largest.
     pub(crate) fn pieces(
         &self,
         period: T,
         class: &DisturbanceClass<T>,
         noise: T,
         range: &InertiaRange<T>,
+        initial: [f64; 3],
     ) -> Result<Pieces, Error> {
         let (lo, hi, n) = range.check()?;
         let noise = to_f64(non_negative("measurement_noise", noise)?);
         if !self.actuator.is_ideal() {
-            return super::actuated::pieces(self, period, class, noise, (lo, hi, n));
+            return super::actuated::pieces(self, period, class, noise, (lo, hi, n), initial);
         }
         let sampled = self.sampled_loop(period)?;
         let window = sampled.window(class)?;
@@ -284,7 +315,7 @@ impl<T: RealField + Copy> AdrcConfig<T> {
             l1: to_f64(l1),
             l2: to_f64(l2),
         };
-        partition(lo, hi, n, nominal, |beta_m, r| {
+        partition((lo, hi, n), nominal, initial, |beta_m, r| {
             g.piece(beta_m, r, class, window, noise)
         })
     }
@@ -337,34 +368,190 @@ pub(super) fn span(
     }
 }
 
-/// The `n` pieces of `[lo, hi]`, each certified by `piece(β_m, r)`, and
-/// each bounded also by the whole range's one piece where that is
-/// certified: its bounds hold for any inertia of the range, so for one
-/// that stays in a piece too, and the pieces are never looser than it.
+/// Sets of neighbouring pieces a range is first certified as, at most.
+const SETS: usize = 16;
+
+/// Halvings of a range's worst sets, at most, after the first sets (two
+/// certificates each): with [`SETS`], a range costs 33 certificates at
+/// most, however many pieces it has.
+const HALVINGS: usize = 8;
+
+/// How far a range's largest bound may stay above the largest that the
+/// loops at its sets' centres give, relative, before the set that holds
+/// it is halved.
+const CLOSE: f64 = 5e-3;
+
+/// What the certificate of a set of pieces gives: bounds that hold over
+/// all of it, and the bounds of the loop at its centre alone. The latter
+/// are those of one inertia of the range, which the worst case over the
+/// range reaches (to the walk's accuracy), so no bound over the range can
+/// be below them.
+pub(super) struct Certified {
+    pub(super) over: Piece,
+    pub(super) centre: Piece,
+}
+
+/// A set of pieces `first..end`: whether its certificate held, whether
+/// the pieces' bounds in the list hold (its own, or those it inherits from
+/// the set it was cut from), and the figures at its centre.
+#[derive(Clone, Copy)]
+struct Set {
+    first: usize,
+    end: usize,
+    held: bool,
+    bounded: bool,
+    centre: [f64; 7],
+}
+
+/// The `n` pieces of `[lo, hi]`, each bounded by the certificate
+/// `piece(β_m, r)` of a set of neighbouring pieces that contains it.
+///
+/// Up to [`SETS`] pieces, each piece is its own set. A range of more is
+/// first certified as [`SETS`] sets of neighbouring pieces; then, while a
+/// bound of the range is more than [`CLOSE`] above the largest bound of
+/// the same kind at the sets' centres, the set that holds it is halved
+/// (down to single pieces, at most [`HALVINGS`] times). So a range of many
+/// pieces is never looser than its first sets, is tight where its worst
+/// case sits, and costs at most 33 certificates: each figure drawn from
+/// the pieces grows with their bounds, so the sets that do not hold a
+/// largest bound do not change it.
+///
+/// Every set keeps the smaller of its own bounds and those of the set it
+/// was cut from, and the first sets those of the whole range's one piece
+/// where that is certified: both hold for it, and the pieces are never
+/// looser than the range's one piece. A set that `piece` refuses is halved
+/// until its halves are certified; a single piece that it refuses refuses
+/// the range, as it would alone.
 pub(super) fn partition(
-    lo: f64,
-    hi: f64,
-    n: usize,
+    (lo, hi, n): (f64, f64, usize),
     nominal: f64,
-    mut piece: impl FnMut(f64, f64) -> Result<Piece, Error>,
+    initial: [f64; 3],
+    mut piece: impl FnMut(f64, f64) -> Result<Certified, Error>,
 ) -> Result<Pieces, Error> {
     let mut out = Pieces {
         list: [Piece::default(); MAX_PIECES],
         len: n,
     };
-    for (i, p) in out.list[..n].iter_mut().enumerate() {
-        let (beta, r) = span(lo, hi, n, (i, i + 1), nominal);
-        *p = piece(beta, r)?;
-    }
+    let mut bounded = false;
     if n > 1 {
         let (beta, r) = span(lo, hi, n, (0, n), nominal);
         if let Ok(whole) = piece(beta, r) {
-            for p in &mut out.list[..n] {
-                *p = p.min(&whole);
+            out.list[..n].fill(whole.over);
+            bounded = true;
+        }
+    }
+    // certifies pieces `first..end`, each keeping the smaller of its own
+    // bounds and those it inherits
+    let mut certify = |list: &mut [Piece], (first, end): (usize, usize), inherits: bool| {
+        let (beta, r) = span(lo, hi, n, (first, end), nominal);
+        match piece(beta, r) {
+            Ok(c) => {
+                for p in &mut list[first..end] {
+                    *p = if inherits { c.over.min(p) } else { c.over };
+                }
+                Ok(Set {
+                    first,
+                    end,
+                    held: true,
+                    bounded: true,
+                    centre: figures(&c.centre, initial),
+                })
+            }
+            Err(e) if end - first == 1 => Err(e),
+            Err(_) => Ok(Set {
+                first,
+                end,
+                held: false,
+                bounded: inherits,
+                centre: [0.0; 7],
+            }),
+        }
+    };
+    let empty = Set {
+        first: 0,
+        end: 0,
+        held: false,
+        bounded: false,
+        centre: [0.0; 7],
+    };
+    let mut sets = [empty; MAX_PIECES];
+    let m = n.min(SETS);
+    for (j, set) in sets[..m].iter_mut().enumerate() {
+        *set = certify(&mut out.list, (j * n / m, (j + 1) * n / m), bounded)?;
+    }
+    let (mut len, mut halvings) = (m, 0);
+    loop {
+        // a refused set is always halved, down to the pieces
+        let k = match sets[..len].iter().position(|s| !s.held) {
+            Some(k) => k,
+            None if halvings < HALVINGS => match worst(&sets[..len], &out.list, initial) {
+                Some(k) => {
+                    halvings += 1;
+                    k
+                }
+                None => break,
+            },
+            None => break,
+        };
+        let Set {
+            first,
+            end,
+            bounded,
+            ..
+        } = sets[k];
+        let mid = first + (end - first) / 2;
+        sets[k] = certify(&mut out.list, (first, mid), bounded)?;
+        sets[len] = certify(&mut out.list, (mid, end), bounded)?;
+        len += 1;
+    }
+    Ok(out)
+}
+
+/// The figures drawn from a piece, with `initial` the initial errors'
+/// bounds: each bound of `x̃₂`, `e` and `ζ` from the disturbance, those of
+/// `e` and `ζ` from the noise, and those of `ζ` and `e` from the initial
+/// errors. Every consumer's figure grows with these.
+fn figures(p: &Piece, initial: [f64; 3]) -> [f64; 7] {
+    let dot = |a: [f64; 3]| a[0] * initial[0] + a[1] * initial[1] + a[2] * initial[2];
+    let [d0, d1, d2] = p.disturbance;
+    [
+        d0,
+        d1,
+        d2,
+        p.noise[1],
+        p.noise[2],
+        dot(p.effort),
+        dot(p.error),
+    ]
+}
+
+/// The set to halve next: one of more than one piece that holds a
+/// largest figure more than [`CLOSE`] above both the largest at the sets'
+/// centres and every other set's (the one farthest above), so that
+/// halving it can lower that figure. `list` holds the pieces' bounds.
+fn worst(sets: &[Set], list: &[Piece], initial: [f64; 3]) -> Option<usize> {
+    let of = |s: &Set| figures(&list[s.first], initial);
+    let mut best = None;
+    for i in 0..7 {
+        let reach = sets.iter().map(|s| s.centre[i]).fold(0.0, f64::max);
+        let (mut k, mut top, mut second) = (0, 0.0, 0.0);
+        for (j, s) in sets.iter().enumerate() {
+            let f = of(s)[i];
+            if f > top {
+                (k, top, second) = (j, f, top);
+            } else {
+                second = f64::max(second, f);
+            }
+        }
+        let below = f64::max(reach, second);
+        if sets[k].end - sets[k].first > 1 && top > (1.0 + CLOSE) * below {
+            let ratio = top / below;
+            if best.is_none_or(|(_, r)| ratio > r) {
+                best = Some((k, ratio));
             }
         }
     }
-    Ok(out)
+    best.map(|(k, _)| k)
 }
 
 /// The fixed parts of the sampled loop, in f64.
@@ -394,7 +581,7 @@ impl Fixed {
         delta
     }
 
-    /// One piece: centre `β_m`, radius `r`.
+    /// One set of pieces: centre `β_m`, radius `r`.
     fn piece<U: RealField + Copy>(
         &self,
         beta: f64,
@@ -402,7 +589,7 @@ impl Fixed {
         class: &DisturbanceClass<U>,
         window: Option<u64>,
         noise: f64,
-    ) -> Result<Piece, Error> {
+    ) -> Result<Certified, Error> {
         let (t, kp, ki) = (self.t, self.kp, self.ki);
         let delta = self.delta(beta);
         // a form that fails, or a loop that the modal method cannot index,
@@ -448,9 +635,6 @@ impl Fixed {
             (x2, e4),
             (e, e4),
             (z, e4),
-            (x2, w),
-            (e, w),
-            (z, w),
             (x2, noise_start),
             (e, noise_start),
             (z, noise_start),
@@ -460,29 +644,68 @@ impl Fixed {
             (e, starts[0]),
             (e, starts[1]),
             (e, starts[2]),
+            (x2, w),
+            (e, w),
+            (z, w),
         ]
         .map(|(c, s0): (R4, V4)| (c * q, qt * s0));
-        let signals = pairs.map(|(c, s0)| lp.signal(&c, &s0));
+        // the initial errors' responses (6..12) are wanted for their peaks
+        // only, which lets the walk retire them early
+        let mut i = 0;
+        let signals = pairs.map(|(c, s0)| {
+            i += 1;
+            let s = lp.signal(&c, &s0);
+            if (7..=12).contains(&i) {
+                s.peak_only()
+            } else {
+                s
+            }
+        });
         if !signals.iter().all(|s| s.finite()) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
-        let (n, spent) = spent_norms(&lp, signals, window.map(|n| (n, 3))).ok_or_else(refuse)?;
-        let n = n.map(|n| Norms {
+        let windows = window.map(|n| (n, 3));
+        // the gains from `w` (12..15) only where the inertia can differ
+        // from the centre's
+        let (n, spent) = if r == 0.0 {
+            let first: [_; 12] = core::array::from_fn(|i| signals[i]);
+            let (n, spent) = spent_norms(&lp, first, windows).ok_or_else(refuse)?;
+            let none = Norms {
+                l1: 0.0,
+                sup: 0.0,
+                windows: 0.0,
+            };
+            (
+                core::array::from_fn(|i| n.get(i).copied().unwrap_or(none)),
+                spent,
+            )
+        } else {
+            spent_norms(&lp, signals, windows).ok_or_else(refuse)?
+        };
+        let n: [Norms; 15] = n.map(|n| Norms {
             l1: n.l1 * inflate,
             sup: n.sup * inflate,
             windows: n.windows * inflate,
         });
-        if !n.iter().all(Norms::finite) {
+        let finite = |i: usize| {
+            let n = &n[i];
+            if (6..12).contains(&i) {
+                n.sup.is_finite()
+            } else {
+                n.finite()
+            }
+        };
+        if !(0..15).all(finite) {
             return Err(Error::new("gains", ErrorKind::NonFinite));
         }
         let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
         // the small-gain loop
-        let loop_gain = up(r * n[5].l1);
+        let loop_gain = up(r * n[14].l1);
         if loop_gain.is_nan() || loop_gain >= 1.0 {
             return Err(Error::new("inertia", ErrorKind::RangeTooWide { loop_gain }));
         }
         let amplify = up(1.0 / (1.0 - loop_gain));
-        let gw = [n[3].l1, n[4].l1, n[5].l1];
+        let gw = [n[12].l1, n[13].l1, n[14].l1];
         // a source's bounds [x̃₂, e, ζ] in the fixed loop → with the loop
         let through = |q0: [f64; 3]| -> [f64; 3] {
             let zeta = up(q0[2] * amplify);
@@ -500,17 +723,29 @@ impl Fixed {
         // noise: |h₀| + Σ|c Φᵐ (B₀ + Φ B₁)|, h₀ = c B₁ + D (−T kI − kP for ζ)
         let direct = (t * ki + kp).abs();
         let noisy = [
-            up(noise * n[6].l1),
-            up(noise * n[7].l1),
-            up(noise * up(direct + n[8].l1)),
+            up(noise * n[3].l1),
+            up(noise * n[4].l1),
+            up(noise * up(direct + n[5].l1)),
         ];
-        let unit = |i: usize| through([0.0, n[12 + i].sup, n[9 + i].sup]);
+        let per_noise = [n[3].l1, n[4].l1, up(direct + n[5].l1)];
+        let gains = through(per_noise);
+        let unit = |i: usize| through([0.0, n[9 + i].sup, n[6 + i].sup]);
         let units = [unit(0), unit(1), unit(2)];
-        let piece = Piece {
-            disturbance: through(dist),
-            noise: through(noisy),
-            effort: units.map(|u| u[2]),
-            error: units.map(|u| u[1]),
+        let piece = Certified {
+            over: Piece {
+                disturbance: through(dist),
+                noise: through(noisy),
+                effort: units.map(|u| u[2]),
+                error: units.map(|u| u[1]),
+                noise_gains: [gains[2], gains[1]],
+            },
+            centre: Piece {
+                disturbance: dist,
+                noise: noisy,
+                effort: [n[6].sup, n[7].sup, n[8].sup],
+                error: [n[9].sup, n[10].sup, n[11].sup],
+                noise_gains: [per_noise[2], per_noise[1]],
+            },
         };
         // propagation takes about 25 time constants of the slowest mode to
         // reach the tail: beyond 20 000 samples it costs more than the
@@ -518,7 +753,7 @@ impl Fixed {
         if !spent || 25.0 / slowest > 20_000.0 {
             return Ok(piece);
         }
-        // fifteen signals share the walk's budget, and one that spends it
+        // the signals share the walk's budget, and one that spends it
         // leaves the rest of every signal bounded from where the walk
         // stood, which can be loose by a large factor; the propagation
         // engine bounds the same quantities, and the smaller of two upper
@@ -534,7 +769,10 @@ impl Fixed {
             lag: None,
         };
         Ok(match gains.piece::<U>(beta, r, class, window, noise) {
-            Ok(other) => piece.min(&other),
+            Ok(other) => Certified {
+                over: piece.over.min(&other.over),
+                centre: piece.centre.min(&other.centre),
+            },
             Err(_) => piece,
         })
     }
@@ -634,4 +872,119 @@ pub(crate) fn range_verdict<T: RealField + Copy>(
         transient_effort: round_up(max(&|p| dot(p.effort)))?,
         peak_error: round_up(max(&|p| up(p.disturbance[1] + p.noise[1] + dot(p.error))))?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A made-up certificate: each bound the largest over the set of a
+    /// figure of `β = 1/b` that grows with it (steeply for the
+    /// disturbance, flat for the rest), inflated by the set's width as the
+    /// small-gain bound is; the centre's the figure there.
+    fn made_up(beta: f64, r: f64) -> Certified {
+        let at = |beta: f64| {
+            let steep = 10.0 * beta;
+            let flat = 1.0 + 0.01 * beta;
+            Piece {
+                disturbance: [steep; 3],
+                noise: [flat; 3],
+                effort: [flat; 3],
+                error: [flat; 3],
+                noise_gains: [flat; 2],
+            }
+        };
+        let worst = at(beta + r);
+        let mut over = worst.zip(&worst, |x, _| x * (1.0 + 2.0 * r / beta));
+        // a narrow set whose walk spent its budget: looser than a wider one
+        if r < 0.015 * beta {
+            over.error = over.error.map(|x| 1.1 * x);
+        }
+        Certified {
+            over,
+            centre: at(beta),
+        }
+    }
+
+    /// The largest of each figure over piece `i` of `n`: at its lightest
+    /// inertia.
+    fn truth(lo: f64, hi: f64, n: usize, i: usize) -> Piece {
+        made_up(1.0 / (lo * (hi / lo).powf(i as f64 / n as f64)), 0.0).centre
+    }
+
+    #[test]
+    fn every_piece_is_covered_and_the_cost_is_bounded() {
+        let (lo, hi) = (2.0, 8.0);
+        for n in [1, 5, 16, 17, 40, 64] {
+            let mut calls = 0;
+            let pieces = partition((lo, hi, n), 5.0, [1.0, 0.0, 0.0], |b, r| {
+                calls += 1;
+                Ok(made_up(b, r))
+            })
+            .unwrap();
+            let sets = n.min(SETS);
+            if n <= SETS {
+                assert_eq!(calls, n + usize::from(n > 1));
+            } else {
+                assert!(calls <= 1 + SETS + 2 * HALVINGS, "{calls} calls");
+            }
+            for (i, p) in pieces.iter().enumerate() {
+                // each piece's bounds hold over it, and are no looser
+                // than its first set's
+                let t = truth(lo, hi, n, i);
+                let j = (0..sets).find(|j| (j + 1) * n / sets > i).unwrap();
+                let (beta, r) = span(lo, hi, n, (j * n / sets, (j + 1) * n / sets), 5.0);
+                let first = made_up(beta, r).over;
+                for (b, (t, f)) in figures(p, [1.0; 3])
+                    .iter()
+                    .zip(figures(&t, [1.0; 3]).iter().zip(figures(&first, [1.0; 3])))
+                {
+                    assert!(
+                        b >= t && *b <= f,
+                        "piece {i} of {n}: {b} outside [{t}, {f}]"
+                    );
+                }
+            }
+            if n > SETS {
+                // the steep figure is refined where it peaks, at `lo`,
+                // down to the single piece there
+                let top = pieces.iter().map(|p| p.disturbance[0]).fold(0.0, f64::max);
+                let (beta, r) = span(lo, hi, n, (0, 1), 5.0);
+                let single = made_up(beta, r).over.disturbance[0];
+                assert_eq!(top, single, "{n} pieces");
+            }
+        }
+    }
+
+    #[test]
+    fn refused_sets_are_halved_and_a_refused_piece_refuses() {
+        let (lo, hi, n) = (2.0, 8.0, 40);
+        let too_wide = || Error::new("inertia", ErrorKind::RangeTooWide { loop_gain: 1.0 });
+        // sets wider than the two lightest pieces are refused: the whole
+        // range and some first sets of three pieces
+        let width = span(lo, hi, n, (0, 2), 5.0).1;
+        let (mut refused, mut held) = (0, 0);
+        let pieces = partition((lo, hi, n), 5.0, [1.0, 0.0, 0.0], |b, r| {
+            if r > width * 1.001 {
+                refused += 1;
+                Err(too_wide())
+            } else {
+                held += 1;
+                Ok(made_up(b, r))
+            }
+        })
+        .unwrap();
+        assert!(refused > 1 && held > 16, "{refused} refused, {held} held");
+        for (i, p) in pieces.iter().enumerate() {
+            assert!(p.disturbance[0] >= truth(lo, hi, n, i).disturbance[0]);
+        }
+        // every set refused: the single pieces are too
+        let e = partition((lo, hi, n), 5.0, [1.0, 0.0, 0.0], |_, _| {
+            Err::<Certified, _>(too_wide())
+        });
+        assert!(matches!(
+            e.unwrap_err().kind,
+            ErrorKind::RangeTooWide { .. }
+        ));
+    }
 }

@@ -150,13 +150,11 @@ impl<T: RealField + Copy> VelocityConfig<T, AdrcConfig<T>> {
         let ang =
             Side::new(&self.angular, angular, self.period, ang_lim).map_err(named("angular"))?;
         let lin = Side::new(&self.linear, linear, self.period, lin_lim).map_err(named("linear"))?;
-        let ang_noise = self
-            .angular
-            .noise_gains(self.period)
+        let ang_noise = ang
+            .noise_gains(&self.angular, self.period)
             .map_err(named("angular"))?;
-        let lin_noise = self
-            .linear
-            .noise_gains(self.period)
+        let lin_noise = lin
+            .noise_gains(&self.linear, self.period)
             .map_err(named("linear"))?;
         // in f64: |τ_track| ≤ a|F| + b|τ|, a = τ_max/F_max, b = τ_max/τ̄max
         let (a, b) = (tau / f_max, tau / t_max);
@@ -220,6 +218,8 @@ struct Side {
     limit: f64,
     d: Option<f64>,
     initial: [f64; 3],
+    /// the load's inertia is the controller's own
+    nominal: bool,
 }
 
 impl Side {
@@ -242,13 +242,32 @@ impl Side {
         let range = load
             .inertia
             .unwrap_or_else(|| InertiaRange::nominal(cfg.inertia));
-        let pieces = cfg.pieces(period, &load.class, load.measurement_noise, &range)?;
+        let noise = load.measurement_noise;
+        let pieces = cfg.pieces(period, &load.class, noise, &range, initial)?;
         Ok(Self {
             pieces,
             limit,
             d,
             initial,
+            nominal: range == InertiaRange::nominal(cfg.inertia),
         })
+    }
+
+    /// The channel's noise gains at the controller's inertia: those of its
+    /// one piece when that is the load's inertia (the same walk), else
+    /// their own certificate.
+    fn noise_gains<T: RealField + Copy>(
+        &self,
+        cfg: &AdrcConfig<T>,
+        period: T,
+    ) -> Result<NoiseGains<T>, Error> {
+        match self.pieces.iter().next() {
+            Some(p) if self.nominal => Ok(NoiseGains {
+                input: round_up(p.noise_gains[0])?,
+                error: round_up(p.noise_gains[1])?,
+            }),
+            _ => cfg.noise_gains(period),
+        }
     }
 
     /// `(W₀, W₁)` of one piece: its worst input from zero initial errors,

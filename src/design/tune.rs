@@ -1007,7 +1007,8 @@ impl<T: RealField + Copy> TuningRequest<T> {
         refused: &mut bool,
     ) -> Result<Option<Figures>, Error> {
         let load = &side.request.load;
-        let pieces = match cfg.pieces(self.period, &load.class, load.measurement_noise, range) {
+        let noise = load.measurement_noise;
+        let pieces = match cfg.pieces(self.period, &load.class, noise, range, side.initial) {
             Ok(p) => p,
             Err(e) => {
                 return match e.kind {
