@@ -8,9 +8,10 @@
 //!
 //! Cases: the paper's linear channel (7.7 kg) carrying up to 50 % more,
 //! frozen (11 pieces of 4 %, and 64 pieces, certified as 16 sets refined
-//! where the worst case sits) and varying (one piece); the nominal sampled
-//! test it reduces to with the controller's own inertia; and the paper
-//! robot's track verdict at its nominal inertias.
+//! where the worst case sits; and 64 pieces from half to twice its mass,
+//! the most certificates a range takes) and varying (one piece); the
+//! nominal sampled test it reduces to with the controller's own inertia;
+//! and the paper robot's track verdict at its nominal inertias.
 
 use adrc::{DisturbanceClass, InertiaRange, Load, SaturationQuery, VelocityConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -62,6 +63,21 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             black_box(
                 ch.range_compatibility(t, black_box(&query), 0.01, &pieces_64)
+                    .unwrap(),
+            )
+        })
+    });
+    // a range four times wide in 64 pieces: every halving spent, the most
+    // certificates a range takes (29)
+    let wide = InertiaRange {
+        min: 0.5 * 7.7,
+        max: 2.0 * 7.7,
+        pieces: 64,
+    };
+    g.bench_function("frozen_64_pieces_wide", |b| {
+        b.iter(|| {
+            black_box(
+                ch.range_compatibility(t, black_box(&query), 0.01, &wide)
                     .unwrap(),
             )
         })

@@ -49,7 +49,7 @@
 //! more than 0.5 % above both the largest the loops at the sets' centres
 //! give alone (the same figure at a single inertia, which no bound over
 //! the range can be below) and every other set's, it is halved, down to
-//! single pieces, at most eight times. A range therefore costs at most 33
+//! single pieces, at most six times. A range therefore costs at most 29
 //! certificates however many pieces it has; it is never looser than its
 //! 16 sets, and where a figure peaks sharply (the worst input, at one end
 //! of the range, typically) it comes to within a fraction of a per cent of
@@ -372,9 +372,9 @@ pub(super) fn span(
 const SETS: usize = 16;
 
 /// Halvings of a range's worst sets, at most, after the first sets (two
-/// certificates each): with [`SETS`], a range costs 33 certificates at
+/// certificates each): with [`SETS`], a range costs 29 certificates at
 /// most, however many pieces it has.
-const HALVINGS: usize = 8;
+const HALVINGS: usize = 6;
 
 /// How far a range's largest bound may stay above the largest that the
 /// loops at its sets' centres give, relative, before the set that holds
@@ -408,11 +408,11 @@ struct Set {
 ///
 /// Up to [`SETS`] pieces, each piece is its own set. A range of more is
 /// first certified as [`SETS`] sets of neighbouring pieces; then, while a
-/// bound of the range is more than [`CLOSE`] above the largest bound of
-/// the same kind at the sets' centres, the set that holds it is halved
-/// (down to single pieces, at most [`HALVINGS`] times). So a range of many
+/// set holds a largest figure more than [`CLOSE`] above both every other
+/// set's and the same figure at the sets' centres, it is halved (down to
+/// single pieces, at most [`HALVINGS`] times). So a range of many
 /// pieces is never looser than its first sets, is tight where its worst
-/// case sits, and costs at most 33 certificates: each figure drawn from
+/// case sits, and costs at most 29 certificates: each figure drawn from
 /// the pieces grows with their bounds, so the sets that do not hold a
 /// largest bound do not change it.
 ///
