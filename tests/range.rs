@@ -179,73 +179,111 @@ fn the_nominal_range_is_the_sampled_test() {
 #[test]
 fn range_bounds_hold_on_every_plant_and_are_close() {
     for (cfg, t, lo, hi) in cases() {
-        let cfg = unguarded(cfg);
-        let range = InertiaRange::frozen(lo, hi);
-        let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
-        let rate = DisturbanceClass::BoundedRate { rate: 1.0 };
-        let by_var = cfg
-            .range_compatibility(t, &query(var), 0.0, &range)
-            .unwrap();
-        let by_rate = cfg
-            .range_compatibility(t, &query(rate), 0.0, &range)
-            .unwrap();
-        let by_noise = cfg
-            .range_compatibility(t, &query(var), 1.0, &range)
-            .unwrap();
-        let noise_u = by_noise.worst_input.unwrap() - by_var.worst_input.unwrap();
-        // the slowest mode sets the horizon
-        let steps = 400_000;
-        let (mut step_u, mut step_e, mut step_x) = (0.0_f64, 0.0_f64, 0.0_f64);
-        let (mut l1_u, mut l1_e, mut n_u) = (0.0_f64, 0.0_f64, 0.0_f64);
-        for i in 0..=24 {
-            let b = lo * (hi / lo).powf(f64::from(i) / 24.0);
-            let step = run(&cfg, t, steps, |_| b, |_| 1.0, |_| 0.0);
-            step_u = step.iter().fold(step_u, |m, s| m.max(s.0.abs()));
-            step_e = step.iter().fold(step_e, |m, s| m.max(s.1.abs()));
-            step_x = step.iter().fold(step_x, |m, s| m.max(s.2.abs()));
-            // the step response is the impulse response of Δd̄; at rate 1
-            // each increment is at most T, so T·Σ|h| is the rate gain
-            let sum = |f: fn(&Sample) -> f64| step.iter().map(|s| f(s).abs()).sum::<f64>();
-            l1_u = l1_u.max(t * sum(|s| s.0));
-            l1_e = l1_e.max(t * sum(|s| s.1));
-            let imp = run(
-                &cfg,
-                t,
-                steps,
-                |_| b,
-                |_| 0.0,
-                |k| f64::from(u8::from(k == 0)),
-            );
-            n_u = n_u.max(imp.iter().map(|s| s.0.abs()).sum::<f64>());
-        }
-        let pairs = [
-            ("step |u + d|", step_u, by_var.bounds.effort),
-            ("step |e|", step_e, by_var.bounds.tracking),
-            ("step |x̃₂|", step_x, by_var.bounds.estimation),
-            ("rate |u + d|", l1_u, by_rate.bounds.effort),
-            ("rate |e|", l1_e, by_rate.bounds.tracking),
-            ("noise |u|", n_u, noise_u),
-        ];
-        for (what, reached, bound) in pairs {
-            eprintln!(
-                "{:>8.3}..{:<8.3} {what}: reached {reached:.6e}, bound {bound:.6e}, ratio {:.4}",
-                lo,
-                hi,
-                bound / reached
-            );
-            assert!(
-                reached <= bound * (1.0 + 1e-9),
-                "{what}: {reached} > {bound}"
-            );
+        let worst = on_every_plant(&cfg, t, &InertiaRange::frozen(lo, hi), 24).unwrap();
+        for (what, reached, bound) in worst {
             assert!(bound <= 1.06 * reached, "{what}: {bound} ≫ {reached}");
         }
         // the crate's plant agrees with the hand-written one
+        let cfg = unguarded(cfg);
         let a = run_plant(&cfg, t, 2000, hi, 1.0);
         let b = run(&cfg, t, 2000, |_| hi, |_| 1.0, |_| 0.0);
         for (x, y) in a.iter().zip(&b) {
             assert!((x.1 - y.1).abs() <= 1e-9 * (1.0 + y.1.abs()));
         }
     }
+}
+
+/// The same for ranges of 64 pieces, certified in refined sets: each
+/// loop's range, and a wider one (0.6 to 1.8 times its inertia) where its
+/// margins allow.
+#[test]
+fn ranges_of_many_pieces_hold_on_every_plant() {
+    let mut wide = 0;
+    for (cfg, t, lo, hi) in cases() {
+        let range = InertiaRange {
+            min: lo,
+            max: hi,
+            pieces: 64,
+        };
+        on_every_plant(&cfg, t, &range, 32).unwrap();
+        let b = cfg.inertia;
+        let range = InertiaRange {
+            min: 0.6 * b,
+            max: 1.8 * b,
+            pieces: 64,
+        };
+        match on_every_plant(&cfg, t, &range, 32) {
+            Ok(_) => wide += 1,
+            Err(e) => eprintln!("{b}: 0.6-1.8× not certified: {e}"),
+        }
+    }
+    assert!(wide >= 3, "{wide} wide ranges certified");
+}
+
+/// The running controller on plants of `grid + 1` inertias across `range`
+/// against its certificate: each (what, the grid's worst, the bound), every
+/// worst asserted at most its bound.
+fn on_every_plant(
+    cfg: &AdrcConfig<f64>,
+    t: f64,
+    range: &InertiaRange<f64>,
+    grid: u32,
+) -> Result<[(&'static str, f64, f64); 6], adrc::Error> {
+    let cfg = unguarded(*cfg);
+    let var = DisturbanceClass::BoundedVariation { variation: 1.0 };
+    let rate = DisturbanceClass::BoundedRate { rate: 1.0 };
+    let by_var = cfg.range_compatibility(t, &query(var), 0.0, range)?;
+    let by_rate = cfg.range_compatibility(t, &query(rate), 0.0, range)?;
+    let by_noise = cfg.range_compatibility(t, &query(var), 1.0, range)?;
+    let noise_u = by_noise.worst_input.unwrap() - by_var.worst_input.unwrap();
+    let (lo, hi) = (range.min, range.max);
+    // the slowest mode sets the horizon
+    let steps = 400_000;
+    let (mut step_u, mut step_e, mut step_x) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut l1_u, mut l1_e, mut n_u) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for i in 0..=grid {
+        let b = lo * (hi / lo).powf(f64::from(i) / f64::from(grid));
+        let step = run(&cfg, t, steps, |_| b, |_| 1.0, |_| 0.0);
+        step_u = step.iter().fold(step_u, |m, s| m.max(s.0.abs()));
+        step_e = step.iter().fold(step_e, |m, s| m.max(s.1.abs()));
+        step_x = step.iter().fold(step_x, |m, s| m.max(s.2.abs()));
+        // the step response is the impulse response of Δd̄; at rate 1
+        // each increment is at most T, so T·Σ|h| is the rate gain
+        let sum = |f: fn(&Sample) -> f64| step.iter().map(|s| f(s).abs()).sum::<f64>();
+        l1_u = l1_u.max(t * sum(|s| s.0));
+        l1_e = l1_e.max(t * sum(|s| s.1));
+        let imp = run(
+            &cfg,
+            t,
+            steps,
+            |_| b,
+            |_| 0.0,
+            |k| f64::from(u8::from(k == 0)),
+        );
+        n_u = n_u.max(imp.iter().map(|s| s.0.abs()).sum::<f64>());
+    }
+    let pairs = [
+        ("step |u + d|", step_u, by_var.bounds.effort),
+        ("step |e|", step_e, by_var.bounds.tracking),
+        ("step |x̃₂|", step_x, by_var.bounds.estimation),
+        ("rate |u + d|", l1_u, by_rate.bounds.effort),
+        ("rate |e|", l1_e, by_rate.bounds.tracking),
+        ("noise |u|", n_u, noise_u),
+    ];
+    for (what, reached, bound) in pairs {
+        eprintln!(
+            "{:>8.3}..{:<8.3} in {}: {what}: reached {reached:.6e}, bound {bound:.6e}, ratio {:.4}",
+            lo,
+            hi,
+            range.pieces,
+            bound / reached
+        );
+        assert!(
+            reached <= bound * (1.0 + 1e-9),
+            "{what}: {reached} > {bound}"
+        );
+    }
+    Ok(pairs)
 }
 
 /// One piece holds while the inertia jumps about inside the range at every
