@@ -376,9 +376,9 @@ const SETS: usize = 16;
 /// most, however many pieces it has.
 const HALVINGS: usize = 6;
 
-/// How far a range's largest bound may stay above the largest that the
-/// loops at its sets' centres give, relative, before the set that holds
-/// it is halved.
+/// How far, relative, the set that holds a largest figure may stay above
+/// both every other set's and the largest the loops at the sets' centres
+/// give alone before it is halved.
 const CLOSE: f64 = 5e-3;
 
 /// What the certificate of a set of pieces gives: bounds that hold over
@@ -409,12 +409,12 @@ struct Set {
 /// Up to [`SETS`] pieces, each piece is its own set. A range of more is
 /// first certified as [`SETS`] sets of neighbouring pieces; then, while a
 /// set holds a largest figure more than [`CLOSE`] above both every other
-/// set's and the same figure at the sets' centres, it is halved (down to
-/// single pieces, at most [`HALVINGS`] times). So a range of many
-/// pieces is never looser than its first sets, is tight where its worst
-/// case sits, and costs at most 29 certificates: each figure drawn from
-/// the pieces grows with their bounds, so the sets that do not hold a
-/// largest bound do not change it.
+/// set's and the largest of that figure at the sets' centres alone, it is
+/// halved (down to single pieces, at most [`HALVINGS`] times). So a range
+/// of many pieces is never looser than its first sets, is tight where its
+/// worst case sits, and costs at most 29 certificates: each figure drawn
+/// from the pieces grows with their bounds, so the sets that do not hold
+/// a largest figure do not change it.
 ///
 /// Every set keeps the smaller of its own bounds and those of the set it
 /// was cut from, and the first sets those of the whole range's one piece
