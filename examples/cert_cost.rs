@@ -12,9 +12,15 @@
 //! each (the least of three runs) and prints the slowest calls; `-- scan
 //! <count> <seed> near` draws loops whose poles nearly coincide and ring
 //! lightly instead (`ω_o = ω_c(1 + δ)`, `δ` from 1e-9 to 0.1, `ζ_c` from
-//! 0.01 to 0.3, `ζ_o` within half of it).
+//! 0.01 to 0.3, `ζ_o` within half of it). `-- range <name> <N>` runs a
+//! range certificate of the paper's robot `N` times (`range list` names
+//! them: the linear channel carrying up to 50 % more in 11 and 64 pieces,
+//! from half to twice its mass in 64, its nominal test, and the robot's
+//! track verdict at its nominal inertias).
 
-use adrc::{ClosedLoop, DisturbanceClass, SampledLoop, SaturationQuery, VelocityConfig};
+use adrc::{
+    ClosedLoop, DisturbanceClass, InertiaRange, Load, SampledLoop, SaturationQuery, VelocityConfig,
+};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -182,6 +188,17 @@ fn main() {
                 });
             }
         }
+        Some("range") if args.get(1).map(String::as_str) == Some("list") => {
+            for name in ["nominal", "frozen_11", "frozen_64", "wide_64", "track"] {
+                println!("{name}");
+            }
+        }
+        Some("range") => {
+            let n: u32 = args[2].parse().unwrap();
+            for _ in 0..n {
+                range_case(&args[1]);
+            }
+        }
         Some("show") => {
             // one case's certificates, to compare two builds
             let (lp, _) = case(&args[1]).expect("unknown case");
@@ -309,5 +326,56 @@ fn main() {
         _ => eprintln!(
             "cert_cost list | case <name> <N> [dwell] | show <name> [dwell] | scan <count> [seed] [near] | dump <count> [seed]"
         ),
+    }
+}
+
+/// One range certificate of the paper's robot, as `benches/range.rs` runs
+/// it.
+fn range_case(name: &str) {
+    let config = VelocityConfig::<f64>::paper_experiment();
+    let (ch, t) = (config.linear, config.period);
+    let query = SaturationQuery {
+        class: DisturbanceClass::RateAndJumps {
+            rate: 2.0,
+            jump: 5.0,
+            dwell: 0.5,
+        },
+        disturbance_bound: Some(10.0),
+        input_limit: 83.3,
+        initial_error: 0.1,
+        initial_estimation_error: [0.0, 0.0],
+    };
+    let range = |lo: f64, hi: f64, pieces| InertiaRange {
+        min: lo * 7.7,
+        max: hi * 7.7,
+        pieces,
+    };
+    let on = |r: InertiaRange<f64>| {
+        black_box(ch.range_compatibility(t, &query, 0.01, &r).unwrap());
+    };
+    match name {
+        "nominal" => {
+            black_box(ch.sampled_loop(t).unwrap().compatibility(&query).unwrap());
+        }
+        "frozen_11" => on(range(1.0, 1.5, 11)),
+        "frozen_64" => on(range(1.0, 1.5, 64)),
+        "wide_64" => on(range(0.5, 2.0, 64)),
+        "track" => {
+            let load = |jump: f64, bound: f64| Load {
+                class: DisturbanceClass::RateAndJumps {
+                    rate: 0.5 * jump,
+                    jump,
+                    dwell: 1.0,
+                },
+                disturbance_bound: Some(bound),
+                initial_error: 0.1,
+                initial_estimation_error: [0.0, 0.0],
+                measurement_noise: 0.005,
+                inertia: None,
+            };
+            let (angular, linear) = (load(1.0, 2.0), load(5.0, 10.0));
+            black_box(config.track_compatibility(&angular, &linear).unwrap());
+        }
+        _ => panic!("unknown range case {name}"),
     }
 }
