@@ -1,3 +1,14 @@
+// The README links the guides by reference. These definitions come
+// first, and the first definition of a label wins, so rustdoc links the
+// rendered guides; the README read on its own has only its own, the
+// guides' sources.
+#![doc = "[guide-identification]: crate::guide::method#identification"]
+#![doc = "[guide-configuration]: crate::guide::configuration"]
+#![doc = "[guide-certificates]: crate::guide::certificates"]
+#![doc = "[guide-validation]: crate::guide::validation"]
+#![doc = "[guide-method]: crate::guide::method"]
+#![doc = "[guide-reproduction]: crate::guide::reproduction"]
+#![doc = ""]
 #![doc = include_str!("../README.md")]
 #![no_std]
 
