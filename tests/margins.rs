@@ -800,7 +800,7 @@ fn with_actuator(cfg: &AdrcConfig<f64>, delay: u32, lag: Option<f64>) -> AdrcCon
     }
 }
 
-/// Channels drawn at random with a declared delay of 1 to 4 samples and a
+/// Channels drawn at random with a declared delay of 1 to 8 samples and a
 /// lag of none to 30 ms, each with the inertia range it is checked over.
 fn declared_cases(count: usize) -> Vec<(AdrcConfig<f64>, f64, f64, f64)> {
     let mut s = 0x2545_f491_4f6c_dd1d_u64;
@@ -816,7 +816,7 @@ fn declared_cases(count: usize) -> Vec<(AdrcConfig<f64>, f64, f64, f64)> {
         let b = 0.1 * 1000f64.powf(uniform());
         let wc = 0.003 / period * 60f64.powf(uniform());
         let wo = wc * (2.0 + 8.0 * uniform());
-        let delay = 1 + (4.0 * uniform()) as u32;
+        let delay = 1 + (8.0 * uniform()) as u32;
         let lag = (uniform() < 0.75).then(|| 0.001 + 0.029 * uniform());
         let cfg = AdrcConfig {
             inertia: b,
@@ -849,7 +849,13 @@ fn paper_declared() -> Vec<(String, AdrcConfig<f64>, f64, f64, f64)> {
     let paper = VelocityConfig::<f64>::paper_experiment();
     let mut out = Vec::new();
     for (name, ch) in [("angular", paper.angular), ("linear", paper.linear)] {
-        for (d, lag) in [(1, None), (2, None), (2, Some(0.01)), (4, Some(0.03))] {
+        for (d, lag) in [
+            (1, None),
+            (2, None),
+            (2, Some(0.01)),
+            (4, Some(0.03)),
+            (8, Some(0.01)),
+        ] {
             for k in [1.0, 1.5] {
                 out.push((
                     format!("paper {name} d {d} lag {lag:?} ×{k}"),
