@@ -251,9 +251,20 @@ impl<const L: usize> Poly<L> {
     }
 
     fn derivative(&self) -> Self {
+        self.derivative_n(1)
+    }
+
+    /// The `j`-th derivative, rounded as `j` derivatives taken one after
+    /// the other: the coefficient of `σᵏ` is `c_{k+j}` times `k + j`, then
+    /// `k + j − 1`, down to `k + 1`.
+    fn derivative_n(&self, j: usize) -> Self {
         let mut d = Self::ZERO;
-        for i in 1..L {
-            d.c[i - 1] = i as f64 * self.c[i];
+        for k in 0..L.saturating_sub(j) {
+            let mut x = self.c[k + j];
+            for f in (k + 1..=k + j).rev() {
+                x *= f as f64;
+            }
+            d.c[k] = x;
         }
         d
     }
@@ -382,26 +393,48 @@ fn z_derivative<const W: usize>(a: &WPoly<W>) -> WPoly<W> {
 }
 
 /// The real roots of `p` in `[lo, hi]`, ascending, each found between two
-/// consecutive roots of its derivative (where `p` is monotone).
+/// consecutive roots of its derivative (where `p` is monotone). The
+/// derivatives are taken from the highest down, each one's roots
+/// bracketing the next's, in a loop: a recursion held three polynomials a
+/// degree, over 80 KB of stack (x86-64) for the degree 52 of eight samples
+/// of declared delay, and the 64 KiB Cortex-M3 of `ci/cortex-m3` hung in
+/// it.
 fn roots<const L: usize>(p: &Poly<L>, lo: f64, hi: f64, out: &mut [f64; L], n: &mut usize) {
     *n = 0;
     let deg = p.degree();
     if deg == 0 {
         return;
     }
+    // the roots of the derivative of the degree last done (at first the
+    // linear one's: none bracket it)
+    let mut crit = [0.0; L];
+    let mut nc = 0;
+    for j in (0..deg).rev() {
+        monotone_roots(&p.derivative_n(j), lo, hi, &crit[..nc], out, n);
+        crit = *out;
+        nc = *n;
+    }
+}
+
+/// The real roots of `p` in `[lo, hi]`, ascending, given the roots `crit`
+/// of its derivative there (ascending): one at most between two of them.
+fn monotone_roots<const L: usize>(
+    p: &Poly<L>,
+    lo: f64,
+    hi: f64,
+    crit: &[f64],
+    out: &mut [f64; L],
+    n: &mut usize,
+) {
+    *n = 0;
     // lo, the derivative's roots (at most L − 2 of them) and hi
     let mut knots = [0.0; L];
     knots[0] = lo;
     let mut k = 1;
-    if deg >= 2 {
-        let mut crit = [0.0; L];
-        let mut nc = 0;
-        roots(&p.derivative(), lo, hi, &mut crit, &mut nc);
-        for &c in &crit[..nc] {
-            if c > knots[k - 1] && c < hi && k + 1 < L {
-                knots[k] = c;
-                k += 1;
-            }
+    for &c in crit {
+        if c > knots[k - 1] && c < hi && k + 1 < L {
+            knots[k] = c;
+            k += 1;
         }
     }
     knots[k] = hi;

@@ -1,13 +1,13 @@
 //! The crate on the class of microcontroller the paper's robot used: the
 //! paper's controller in f32 (no FPU: soft float) against the paper's
-//! channel model with a friction jump, and a certificate computed on the
+//! channel model with a friction jump, and certificates computed on the
 //! target. Exits non-zero on any failure.
 #![no_std]
 #![no_main]
 
 use adrc::{
-    DisturbanceClass, PlantConfig, SampledLoop, SaturatedScalarPlant, Velocities, VelocityConfig,
-    VelocityController,
+    Actuator, DisturbanceClass, PlantConfig, SampledLoop, SaturatedScalarPlant, Velocities,
+    VelocityConfig, VelocityController,
 };
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
@@ -108,7 +108,28 @@ fn run() -> bool {
             Err(_) => false,
         };
     }
-    let certified = certified && sampled_certified;
+    // the margins of a declared actuator (8 samples of delay, a 10 ms lag):
+    // polynomials of degree 52, within the target's 64 KiB of RAM; the host
+    // computes a phase margin of 33.45307° and 6 whole samples in f32
+    let mut declared = config.angular;
+    declared.actuator = Actuator {
+        delay: 8,
+        lag: Some(0.01),
+    };
+    let b = declared.inertia;
+    let margins_certified = match declared.margins(config.period, b, 1.5 * b) {
+        Ok(m) => {
+            let phase = m.phase.map_or(0.0, |p| p.degrees);
+            hprintln!(
+                "declared actuator: phase margin {} deg, {} samples of delay",
+                phase,
+                m.delay.samples
+            );
+            (phase - 33.45307).abs() < 1e-4 && m.delay.samples == 6
+        }
+        Err(_) => false,
+    };
+    let certified = certified && sampled_certified && margins_certified;
     // a NaN from the gyro is held and flagged, not propagated
     let bad = Velocities {
         linear: surge.output(),
