@@ -12,7 +12,7 @@ mod common;
 use std::collections::VecDeque;
 
 use adrc::{
-    Actuator, Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, ErrorKind,
+    Actuator, Adrc, AdrcConfig, Channel, Discretization, DisturbanceClass, ErrorKind, Load,
     ObserverGains, PiGains, VelocityConfig,
 };
 use common::{c, f};
@@ -242,6 +242,10 @@ fn noisy<T: RealField + Copy>(
         .collect()
 }
 
+/// The noise gains, the channel's own and those the track verdict reports
+/// (from its nominal piece), against the running controller's worst noise
+/// for one sample (the signs of its impulse response, reversed): never
+/// below it, within 1e-6 of it.
 #[test]
 fn the_worst_noise_for_one_sample_meets_the_noise_gains() {
     let mut worst_gap = 0.0_f64;
@@ -252,11 +256,32 @@ fn the_worst_noise_for_one_sample_meets_the_noise_gains() {
         };
         let cfg = config::<f64>(b, wc, ratio, disc, actuator);
         let gains = cfg.noise_gains(t).unwrap();
+        // the track verdict's, taken from its channel's nominal piece
+        let robot = VelocityConfig {
+            angular: cfg,
+            linear: cfg,
+            period: t,
+            ..VelocityConfig::paper_experiment()
+        };
+        let load = Load {
+            class: DisturbanceClass::BoundedVariation { variation: 1.0 },
+            disturbance_bound: None,
+            initial_error: 0.0,
+            initial_estimation_error: [0.0, 0.0],
+            measurement_noise: 0.01,
+            inertia: None,
+        };
+        let track = robot
+            .track_compatibility(&load, &load)
+            .unwrap()
+            .angular_noise;
         let k = 6000;
         let mut impulse = vec![0.0; k];
         impulse[0] = 1.0;
         let h = noisy(&cfg, t, d, lag, &impulse);
-        for (s, gain) in [gains.input, gains.error].into_iter().enumerate() {
+        let all = [gains.input, gains.error, track.input, track.error];
+        for (i, gain) in all.into_iter().enumerate() {
+            let s = i % 2;
             let worst: Vec<f64> = (0..k).map(|i| h[k - 1 - i][s].signum()).collect();
             let reached = noisy(&cfg, t, d, lag, &worst)[k - 1][s].abs();
             assert!(
