@@ -651,11 +651,10 @@ impl Fixed {
         .map(|(c, s0): (R4, V4)| (c * q, qt * s0));
         // the initial errors' responses (6..12) are wanted for their peaks
         // only, which lets the walk retire them early
-        let mut i = 0;
-        let signals = pairs.map(|(c, s0)| {
-            i += 1;
-            let s = lp.signal(&c, &s0);
-            if (7..=12).contains(&i) {
+        let peaks = 6..12;
+        let signals: [_; 15] = core::array::from_fn(|i| {
+            let s = lp.signal(&pairs[i].0, &pairs[i].1);
+            if peaks.contains(&i) {
                 s.peak_only()
             } else {
                 s
@@ -689,7 +688,7 @@ impl Fixed {
         });
         let finite = |i: usize| {
             let n = &n[i];
-            if (6..12).contains(&i) {
+            if peaks.contains(&i) {
                 n.sup.is_finite()
             } else {
                 n.finite()
